@@ -1,0 +1,5 @@
+"""``python -m prp3``: the same as the ``prp3`` console command."""
+
+from .cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,9 @@
+"""The paper's presets ("Trajectory Tracking Control of 3-PRP Parallel Robot Based on
+Fuzzy PI"). Every number traces to the paper or to a reason stated in its docstring; the
+readings of ambiguous passages follow ``shared/docs/paper-notes.md``."""
+
+from __future__ import annotations
+
+from .planner import adept_gate_path, gate_path
+
+__all__ = ["adept_gate_path", "gate_path"]

@@ -1,0 +1,172 @@
+//! The one error type of the core. The binding layer maps each variant to a Python
+//! exception class of `prp3.errors`; nothing here panics on user input.
+
+use std::fmt;
+
+/// Every failure the core reports. Variants carry what a user needs to fix the input.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// A parameter outside its allowed range (maps to `InvalidParameterError`, a `ValueError`).
+    InvalidParameter {
+        /// The parameter's name as the user spelled it (e.g. `"duration"`).
+        name: String,
+        /// The offending value, formatted.
+        value: String,
+        /// The allowed range or set, in words (e.g. `"finite and > 0 s"`).
+        allowed: String,
+    },
+    /// A pose the robot cannot reach (maps to `UnreachablePoseError`).
+    Unreachable {
+        /// Leg number (1-based, the paper's numbering).
+        leg: usize,
+        /// Sample index in the request.
+        index: usize,
+        /// Time of that sample in s, when the request has times.
+        time: Option<f64>,
+        /// How far out of reach, in mm (or the limit's own unit, named in `detail`).
+        excess: f64,
+        /// What limit was hit.
+        detail: String,
+    },
+    /// A loop whose linearisation is unstable for the chosen step (maps to `UnstableLoopError`).
+    Unstable {
+        /// The largest step that would be stable, in s, when one exists.
+        max_stable_step: Option<f64>,
+        /// Why, in words.
+        detail: String,
+    },
+    /// A simulation whose state became non-finite or left its bound (maps to `DivergenceError`).
+    Diverged {
+        /// Simulated time at which the divergence was detected, in s.
+        time: f64,
+        /// Which state and which bound.
+        detail: String,
+    },
+    /// A malformed input file (maps to `ParseError`, a `ValueError`).
+    Parse {
+        /// 1-based line number.
+        line: usize,
+        /// What was expected there.
+        message: String,
+    },
+    /// The user interrupted a long call (maps to `KeyboardInterrupt`).
+    Interrupted,
+    /// A file could not be read or written.
+    Io(String),
+}
+
+/// Result with the core's error type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub fn invalid(
+        name: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Error::InvalidParameter {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => {
+                write!(f, "invalid {name} = {value}: allowed {allowed}")
+            }
+            Error::Unreachable {
+                leg,
+                index,
+                time,
+                excess,
+                detail,
+            } => {
+                write!(f, "leg {leg} cannot reach sample {index}")?;
+                if let Some(t) = time {
+                    write!(f, " (t = {t} s)")?;
+                }
+                write!(f, ": {detail}, out of reach by {excess:.6}")
+            }
+            Error::Unstable {
+                max_stable_step,
+                detail,
+            } => {
+                write!(f, "unstable loop: {detail}")?;
+                if let Some(h) = max_stable_step {
+                    write!(f, "; the largest stable step is about {h:.4e} s")?;
+                }
+                Ok(())
+            }
+            Error::Diverged { time, detail } => {
+                write!(f, "simulation diverged at t = {time} s: {detail}")
+            }
+            Error::Parse { line, message } => write!(f, "line {line}: {message}"),
+            Error::Interrupted => write!(f, "interrupted"),
+            Error::Io(msg) => write!(f, "{msg}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Check that `value` is finite; the error names `name`.
+pub fn finite(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, value, "a finite number"))
+    }
+}
+
+/// Check that `value` is finite and strictly positive; `unit` is appended to the range.
+pub fn positive(name: &str, value: f64, unit: &str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            value,
+            format!("finite and > 0 {unit}").trim_end().to_string(),
+        ))
+    }
+}
+
+/// Check that `value` is finite and not negative.
+pub fn non_negative(name: &str, value: f64, unit: &str) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            value,
+            format!("finite and >= 0 {unit}").trim_end().to_string(),
+        ))
+    }
+}
+
+/// Largest number of samples one request may produce. A sampled trajectory costs about
+/// 80 bytes a sample (t, three 3-vectors), so this caps one request near 2 GB on a
+/// 24 GiB machine instead of letting a typo exhaust memory.
+pub const MAX_SAMPLES: usize = 25_000_000;
+
+/// Check a requested sample count against [`MAX_SAMPLES`].
+pub fn sample_count(name: &str, n: usize) -> Result<usize> {
+    if n <= MAX_SAMPLES {
+        Ok(n)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("{n} samples"),
+            format!("at most {MAX_SAMPLES} samples per call"),
+        ))
+    }
+}

@@ -1,0 +1,19 @@
+//! The PyO3 binding layer: the only code that names Python. Each submodule wraps one
+//! concept of the core; every call goes through [`errors::run`], which releases the GIL,
+//! turns a core [`crate::Error`] into the matching `prp3.errors` exception and stops any
+//! panic from reaching Python.
+
+use pyo3::prelude::*;
+
+pub mod arrays;
+pub mod errors;
+pub mod planner;
+
+/// The extension module `prp3._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
+    planner::register(m)?;
+    Ok(())
+}
