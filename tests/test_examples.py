@@ -16,7 +16,11 @@ EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("[0
 def test_example_runs(script: Path, tmp_path: Path) -> None:
     env = dict(os.environ, MPLBACKEND="Agg", PRP3_EXAMPLE_OUT=str(tmp_path))
     proc = subprocess.run(
-        [sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
+        [sys.executable, str(script)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
         timeout=600,
     )
     assert proc.returncode == 0, f"{script.name} failed:\n{proc.stdout}\n{proc.stderr}"

@@ -113,16 +113,12 @@ class PointToPoint:
     def from_peak_acceleration(cls, distance: float, a_max: float) -> Any:
         """The shortest motion of ``distance`` mm with peak |acceleration| ``a_max`` mm/s²
         (T = √(10/√3·|S|/a_max) for the quintic, paper eq. 6)."""
-        return cls._wrap(
-            _core.Motion.from_peak_acceleration(cls.profile, float(distance), float(a_max))
-        )
+        return cls._wrap(_core.Motion.from_peak_acceleration(cls.profile, float(distance), float(a_max)))
 
     @classmethod
     def from_limits(cls, distance: float, v_max: float, a_max: float) -> Any:
         """The shortest motion within both limits (mm/s, mm/s²): the longer duration wins."""
-        return cls._wrap(
-            _core.Motion.from_limits(cls.profile, float(distance), float(v_max), float(a_max))
-        )
+        return cls._wrap(_core.Motion.from_limits(cls.profile, float(distance), float(v_max), float(a_max)))
 
     @property
     def distance(self) -> float:

@@ -47,7 +47,9 @@ def run(args: argparse.Namespace) -> int:
             written.append(fname)
     v, a = path.peaks()
     print(f"{path!r}")
-    print(f"duration {path.duration:.6g} s; peak |v| per axis (m/s) {np.round(v / 1000, 4)}; "
-          f"peak |a| per axis (m/s^2) {np.round(a / 1000, 3)}")
+    print(
+        f"duration {path.duration:.6g} s; peak |v| per axis (m/s) {np.round(v / 1000, 4)}; "
+        f"peak |a| per axis (m/s^2) {np.round(a / 1000, 3)}"
+    )
     print(f"wrote {', '.join(written)} to {out}")
     return 0

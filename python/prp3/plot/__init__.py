@@ -18,9 +18,7 @@ def require_matplotlib() -> Any:
             matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "prp3's plots need matplotlib: pip install 'prp3[plot]'"
-        ) from exc
+        raise ImportError("prp3's plots need matplotlib: pip install 'prp3[plot]'") from exc
     return plt
 
 

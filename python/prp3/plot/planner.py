@@ -19,7 +19,8 @@ def _fig_ax(ax: Any, **kw: Any) -> tuple[Figure, Any]:
     if ax is None:
         fig, ax = plt.subplots(**kw)
         return fig, ax
-    return ax.figure, ax
+    figure: Figure = ax.figure
+    return figure, ax
 
 
 def profile_figure(motion: PointToPoint, n: int = 501, axes: Any = None) -> Figure:
@@ -27,9 +28,8 @@ def profile_figure(motion: PointToPoint, n: int = 501, axes: Any = None) -> Figu
     the traverse S2). Units: mm, m/s, m/s²."""
     plt = require_matplotlib()
     if axes is None:
-        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 6.4))
-    else:
-        fig = axes[0].figure
+        _, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 6.4))
+    fig: Figure = axes[0].figure
     t = np.linspace(0.0, motion.duration, n)
     s = motion.sample(t)
     axes[0].plot(t, s.position)
