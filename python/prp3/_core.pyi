@@ -1,4 +1,6 @@
 # Stubs of the Rust extension module prp3._core. Kept by hand; checked by mypy.stubtest.
+from typing import final
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -8,6 +10,7 @@ MAX_SAMPLES: int
 _F = NDArray[np.float64]
 _P3 = tuple[float, float, float]
 
+@final
 class Motion:
     def __new__(cls, profile_name: str, distance: float, duration: float) -> Motion: ...
     @staticmethod
@@ -31,6 +34,7 @@ class Motion:
     def sample(self, t: _F) -> tuple[_F, _F, _F, _F]: ...
     def __getnewargs__(self) -> tuple[str, float, float]: ...
 
+@final
 class GatePath:
     def __new__(
         cls,
