@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod interrupt;
+pub mod kinematics;
 pub mod paper;
 pub mod planner;
 
