@@ -23,21 +23,37 @@ from .errors import (
     UnreachablePoseError,
     UnstableLoopError,
 )
+from .kinematics import (
+    ForwardSolutions,
+    JointTrajectory,
+    PlanarPRP3,
+    Robot,
+    SingularityMeasures,
+    SpatialPRP3,
+    WorkspaceSlice,
+)
 from .planner import GatePath, PointToPoint, ProfileSample, Quintic, Septic, Trajectory
 
 __all__ = [
     "DivergenceError",
+    "ForwardSolutions",
     "GatePath",
     "InvalidParameterError",
+    "JointTrajectory",
     "ParseError",
+    "PlanarPRP3",
     "PointToPoint",
     "ProfileSample",
     "Prp3Error",
     "Quintic",
+    "Robot",
     "Septic",
+    "SingularityMeasures",
+    "SpatialPRP3",
     "Trajectory",
     "UnreachablePoseError",
     "UnstableLoopError",
+    "WorkspaceSlice",
     "__version__",
     "errors",
     "paper",

@@ -1,7 +1,7 @@
 //! Kinematics: the paper's hand-checked point, round trips (proptest), Jacobians and
-#![allow(clippy::needless_range_loop)]
 //! rates against central finite differences, singularities where the closed forms put
 //! them, and bad input.
+#![allow(clippy::needless_range_loop)]
 
 use proptest::prelude::*;
 use prp3::kinematics::{
@@ -438,7 +438,7 @@ fn batch_calls_match_single_calls_and_name_the_failing_sample() {
     }
     bad[3 * 17] = f64::NAN;
     match r.inverse_rows(&bad, &mut q).unwrap_err() {
-        Error::InvalidParameter { name, .. } => assert_eq!(name, "pose[0][17]"),
+        Error::InvalidParameter { name, .. } => assert_eq!(name, "pose[17][0]"),
         other => panic!("{other:?}"),
     }
     // Rates: same answer as the per-sample closed form; the failing time is named.

@@ -29,6 +29,7 @@
 // comparisons (`!(x > 0.0)`) are deliberate: they also reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod batch;
 mod planar;
 mod reference;
 mod spatial;
@@ -226,7 +227,8 @@ pub(crate) fn unreachable(leg: usize, excess: f64, detail: String) -> Error {
 }
 
 /// Put a sample index and time into an error from a single-pose call. Unreachable poses
-/// get the fields set; an invalid parameter gets `[index]` appended to its name.
+/// get the fields set; an invalid parameter gets the row index after its base name
+/// (`pose[2]` → `pose[17][2]`).
 pub fn at_sample(err: Error, index: usize, time: Option<f64>) -> Error {
     match err {
         Error::Unreachable {
@@ -246,7 +248,11 @@ pub fn at_sample(err: Error, index: usize, time: Option<f64>) -> Error {
             value,
             allowed,
         } => Error::InvalidParameter {
-            name: format!("{name}[{index}]"),
+            // "pose[2]" (z) of sample 17 becomes "pose[17][2]": row first, as in numpy.
+            name: match name.find('[') {
+                Some(b) => format!("{}[{index}]{}", &name[..b], &name[b..]),
+                None => format!("{name}[{index}]"),
+            },
             value: match time {
                 Some(t) => format!("{value} (t = {t} s)"),
                 None => value,

@@ -1,0 +1,452 @@
+"""Kinematics of 3-PRP parallel robots (paper section 2.1), behind one interface.
+
+:class:`SpatialPRP3` is the paper's robot read as a spatial translational 3-PRP
+(``prp3.paper.robot()``): three vertical rails at the vertices of an equilateral
+triangle, a carriage on each joined to the platform by a link of constant length. Pose =
+platform centre (x, y, z) in mm; q = carriage heights in mm.
+
+:class:`PlanarPRP3` is the textbook planar 3-PRP (``prp3.paper.planar_robot()``):
+sliders on three base rails, a revolute joint on each, a slot in the platform. Pose =
+(x mm, y mm, φ **degrees**); q = slider positions in mm. Jacobian columns of φ are in
+mm/deg, rates of φ in deg/s and deg/s².
+
+Both share :class:`Robot`'s methods. Conventions:
+
+- The Jacobian is J = ∂q/∂pose, shape (N, 3, 3), rows = legs 1, 2, 3, so q̇ = J·ẋ.
+- Singularity measures are in [0, 1] (the parallel one signed, > 0 in the working
+  assembly mode), 0 at the singularity: ``serial`` (for the paper robot: a link
+  horizontal) and ``parallel`` (the three links parallel to one plane).
+- Joint → motor: ``transmission_deg_per_mm`` (default 1: 1 mm ↔ 1°, paper section 4) is
+  applied in one place, :attr:`JointTrajectory.motor_angle` and friends, and every
+  result carries it.
+- An unreachable pose raises :class:`prp3.UnreachablePoseError` naming the leg, the
+  sample index (and time) and the excess; bad numbers raise
+  :class:`prp3.InvalidParameterError`. Nothing returns NaN silently.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _core
+from ._arrays import FloatArray, _invalid, rows, vector
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .planner import Trajectory
+
+__all__ = [
+    "ForwardSolutions",
+    "JointTrajectory",
+    "PlanarPRP3",
+    "Robot",
+    "SingularityMeasures",
+    "SpatialPRP3",
+    "WorkspaceSlice",
+]
+
+_NO_STROKE = ((-math.inf, math.inf),) * 3
+
+
+def _stroke(value: ArrayLike | None) -> tuple[tuple[float, float], ...]:
+    if value is None:
+        return _NO_STROKE
+    a = np.asarray(value, dtype=np.float64)
+    if a.shape == (2,):
+        a = np.tile(a, (3, 1))
+    if a.shape != (3, 2):
+        raise _invalid("stroke", f"an array of shape {a.shape}", "(min, max) mm or three of them")
+    return tuple((float(lo), float(hi)) for lo, hi in a)
+
+
+def _triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
+    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    if a.shape != (3,):
+        raise _invalid(name, f"an array of shape {np.shape(value)}", "three values")
+    return float(a[0]), float(a[1]), float(a[2])
+
+
+def _points(name: str, value: ArrayLike) -> tuple[tuple[float, float], ...]:
+    a = np.asarray(value, dtype=np.float64)
+    if a.shape != (3, 2):
+        raise _invalid(name, f"an array of shape {a.shape}", "three (x, y) points in mm")
+    return tuple((float(x), float(y)) for x, y in a)
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """Joint references of all three legs along a trajectory.
+
+    ``t`` (N,) s; ``q`` (N, 3) mm; ``q_dot`` (N, 3) mm/s; ``q_ddot`` (N, 3) mm/s².
+    Columns are legs 1, 2, 3. ``transmission_deg_per_mm`` is the joint → motor factor
+    used by :attr:`motor_angle`, :attr:`motor_velocity` and :attr:`motor_acceleration`
+    (deg, deg/s, deg/s²).
+    """
+
+    t: FloatArray
+    q: FloatArray
+    q_dot: FloatArray
+    q_ddot: FloatArray
+    transmission_deg_per_mm: float = 1.0
+    robot: str = ""
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def motor_angle(self) -> FloatArray:
+        """Motor angles, deg: ``transmission_deg_per_mm · q``."""
+        return self.transmission_deg_per_mm * self.q
+
+    @property
+    def motor_velocity(self) -> FloatArray:
+        """Motor speeds, deg/s."""
+        return self.transmission_deg_per_mm * self.q_dot
+
+    @property
+    def motor_acceleration(self) -> FloatArray:
+        """Motor accelerations, deg/s²."""
+        return self.transmission_deg_per_mm * self.q_ddot
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields (and the motor arrays) as a dict."""
+        return {
+            "t": self.t,
+            "q": self.q,
+            "q_dot": self.q_dot,
+            "q_ddot": self.q_ddot,
+            "transmission_deg_per_mm": self.transmission_deg_per_mm,
+            "motor_angle": self.motor_angle,
+            "motor_velocity": self.motor_velocity,
+            "motor_acceleration": self.motor_acceleration,
+            "robot": self.robot,
+        }
+
+    def plot(self, axes: Any = None, motor: bool = False) -> Figure:
+        """The paper's Fig. 6: joint displacement (and rates) against time. Needs
+        matplotlib; ``motor=True`` plots motor angles (deg) instead of mm."""
+        from .plot import kinematics as _plot
+
+        return _plot.joint_figure(self, axes=axes, motor=motor)
+
+
+@dataclass(frozen=True)
+class SingularityMeasures:
+    """``serial`` and ``parallel`` (N,) measures: 0 at a singularity, |·| ≤ 1; the parallel
+    one is positive in the working assembly mode."""
+
+    serial: FloatArray
+    parallel: FloatArray
+
+    def to_dict(self) -> dict[str, FloatArray]:
+        """The fields as a dict."""
+        return {"serial": self.serial, "parallel": self.parallel}
+
+
+@dataclass(frozen=True)
+class ForwardSolutions:
+    """Both forward-kinematics solutions, (N, 3) each: ``assembled`` (the working mode, what
+    :meth:`Robot.forward` returns) and ``other`` (equal at a parallel singularity)."""
+
+    assembled: FloatArray
+    other: FloatArray
+
+    def to_dict(self) -> dict[str, FloatArray]:
+        """The fields as a dict."""
+        return {"assembled": self.assembled, "other": self.other}
+
+
+@dataclass(frozen=True)
+class WorkspaceSlice:
+    """A plane through the workspace sampled on a grid.
+
+    ``u`` (nu,), ``v`` (nv,) are the grid coordinates along the plane's axes
+    ``axes`` (pose labels with units); ``reachable`` (nv, nu) bool; ``condition``,
+    ``serial``, ``parallel`` (nv, nu) with NaN where the legs cannot reach.
+    ``fixed`` is the pose coordinate held constant (label, value).
+    """
+
+    u: FloatArray
+    v: FloatArray
+    reachable: Any
+    condition: FloatArray
+    serial: FloatArray
+    parallel: FloatArray
+    axes: tuple[str, str]
+    fixed: tuple[str, float]
+    robot: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a dict."""
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+    def plot(self, ax: Any = None, max_condition: float = 20.0) -> Figure:
+        """Reachable region coloured by condition number. Needs matplotlib."""
+        from .plot import kinematics as _plot
+
+        return _plot.workspace_figure(self, ax=ax, max_condition=max_condition)
+
+
+class Robot:
+    """The interface both robots share (see the module docs for units and conventions).
+
+    Every method takes a single pose/joint vector (shape (3,)) or N of them ((N, 3)) and
+    answers in the same shape.
+    """
+
+    _core_robot: _core.Robot
+
+    @classmethod
+    def _wrap(cls, core: _core.Robot) -> Any:
+        obj = cls.__new__(cls)
+        obj._core_robot = core
+        return obj
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The constructor's arguments (lengths mm, angles deg)."""
+        return dict(self._core_robot.params)
+
+    @property
+    def transmission_deg_per_mm(self) -> float:
+        """Joint → motor factor: motor degrees per mm of joint travel."""
+        return self._core_robot.transmission_deg_per_mm
+
+    @property
+    def pose_labels(self) -> tuple[str, str, str]:
+        """Names and units of the pose coordinates."""
+        a, b, c = self._core_robot.pose_labels
+        return a, b, c
+
+    def inverse(self, position: ArrayLike) -> FloatArray:
+        """Joint values q (mm) of poses ``position`` ((3,) or (N, 3); see the pose units).
+
+        Raises :class:`prp3.UnreachablePoseError` (leg, index, excess) for a pose out of
+        reach, beyond a stroke or a singularity limit.
+        """
+        p, single = rows("position", position, 3)
+        q = self._core_robot.inverse(p)
+        return q[0] if single else q
+
+    def forward(self, q: ArrayLike) -> FloatArray:
+        """Poses of joint values ``q`` (mm; (3,) or (N, 3)) in the working assembly mode."""
+        return self.forward_solutions(q).assembled
+
+    def forward_solutions(self, q: ArrayLike) -> ForwardSolutions:
+        """Both assembly modes of joint values ``q`` (mm). Raises
+        :class:`prp3.InvalidParameterError` (``q``) when the legs cannot assemble."""
+        a, single = rows("q", q, 3)
+        s, o = self._core_robot.forward_solutions(a)
+        return ForwardSolutions(s[0], o[0]) if single else ForwardSolutions(s, o)
+
+    def jacobian(self, position: ArrayLike) -> FloatArray:
+        """J = ∂q/∂pose, (N, 3, 3) (or (3, 3) for one pose); q̇ = J·ẋ."""
+        p, single = rows("position", position, 3)
+        j = self._core_robot.jacobian(p).reshape(-1, 3, 3)
+        return j[0] if single else j
+
+    def condition(self, position: ArrayLike) -> FloatArray:
+        """2-norm condition number of the Jacobian (dimensionless; inf when singular)."""
+        p, single = rows("position", position, 3)
+        c = self._core_robot.condition(p)
+        return c[0] if single else c
+
+    def singularity(self, position: ArrayLike) -> SingularityMeasures:
+        """The serial and parallel singularity measures (see :class:`SingularityMeasures`)."""
+        p, single = rows("position", position, 3)
+        s, par = self._core_robot.singularity(p)
+        return SingularityMeasures(s[0], par[0]) if single else SingularityMeasures(s, par)
+
+    def joint_rates(
+        self,
+        position: ArrayLike,
+        velocity: ArrayLike,
+        acceleration: ArrayLike,
+        t: ArrayLike | None = None,
+    ) -> JointTrajectory:
+        """q, q̇, q̈ (mm, mm/s, mm/s²) from poses and their first and second time
+        derivatives (each (N, 3): pose units, per s, per s²), in closed form. ``t`` (N,) s,
+        when given, is kept and named in errors."""
+        p, _ = rows("position", position, 3)
+        v, _ = rows("velocity", velocity, 3)
+        a, _ = rows("acceleration", acceleration, 3)
+        ts = None if t is None else vector("t", t)[0]
+        q, qd, qdd = self._core_robot.joint_rates(ts, p, v, a)
+        if ts is None:
+            ts = np.full(q.shape[0], np.nan)
+        return JointTrajectory(ts, q, qd, qdd, self.transmission_deg_per_mm, repr(self))
+
+    def joint_trajectory(self, trajectory: Trajectory) -> JointTrajectory:
+        """The joint trajectories of all legs along a :class:`prp3.Trajectory` (for
+        instance ``GatePath.sample``): q, q̇, q̈ at its times, in closed form."""
+        return self.joint_rates(
+            trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t
+        )
+
+    def workspace_slice(
+        self,
+        plane: str = "xz",
+        at: float = 0.0,
+        u_range: tuple[float, float] = (-500.0, 500.0),
+        v_range: tuple[float, float] = (-700.0, 100.0),
+        n: int = 201,
+    ) -> WorkspaceSlice:
+        """Sample the plane ``plane`` (two of the pose letters, e.g. ``"xz"``, ``"xy"``;
+        ``"xp"`` for x–φ of the planar robot) with the third coordinate held at ``at``, on
+        an ``n`` × ``n`` grid over ``u_range`` × ``v_range`` (pose units)."""
+        letters = self._letters
+        if len(plane) != 2 or plane[0] == plane[1] or any(c not in letters for c in plane):
+            raise _invalid("plane", repr(plane), f"two different letters of {letters!r}")
+        n = int(n)
+        if not 2 <= n <= 2001:
+            raise _invalid("n", n, "in [2, 2001] points per axis")
+        iu, iv = letters.index(plane[0]), letters.index(plane[1])
+        fixed = 3 - iu - iv
+        u = np.linspace(float(u_range[0]), float(u_range[1]), n)
+        v = np.linspace(float(v_range[0]), float(v_range[1]), n)
+        uu, vv = np.meshgrid(u, v)
+        pose = np.empty((uu.size, 3))
+        pose[:, iu], pose[:, iv], pose[:, fixed] = uu.ravel(), vv.ravel(), float(at)
+        out = self._core_robot.survey(np.ascontiguousarray(pose)).reshape(n, n, 4)
+        labels = self.pose_labels
+        return WorkspaceSlice(
+            u,
+            v,
+            out[..., 0] > 0.5,
+            out[..., 1],
+            out[..., 2],
+            out[..., 3],
+            (labels[iu], labels[iv]),
+            (labels[fixed], float(at)),
+            repr(self),
+        )
+
+    _letters = "xyz"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (type(self), self.params))
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and isinstance(other, Robot) and self.params == other.params
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, repr(sorted(self.params.items()))))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
+        return f"{type(self).__name__}({args})"
+
+
+def _rebuild(cls: type[Robot], params: dict[str, Any]) -> Robot:
+    return cls(**params)
+
+
+class SpatialPRP3(Robot):
+    """The spatial translational 3-PRP (the paper's robot with the defaults).
+
+    Parameters
+    ----------
+    rail_radius : float
+        Circumradius R of the triangle of vertical rails, mm (paper: side BC = 275 mm,
+        R = 275/√3 = 158.77 mm). See :meth:`from_side`.
+    link_length : float
+        Link length L, mm (paper: 500).
+    platform_radius : float
+        Platform joint circumradius r, mm, in [0, R) (paper: 38).
+    leg_angles_deg : array_like, shape (3,)
+        Rail angle of legs 1, 2, 3 about +z from +x, deg (paper reading: 120, 240, 0).
+    branch : {"carriages_above", "carriages_below"}
+        Side of the platform the carriages stand on (paper: above).
+    stroke : array_like, shape (2,) or (3, 2), optional
+        Joint limits [min, max] per leg, mm (default: none).
+    min_serial, min_parallel : float
+        Smallest allowed singularity measures in [0, 1) (default 0: no limit).
+    transmission_deg_per_mm : float
+        Motor degrees per mm of carriage travel (paper: 1).
+    """
+
+    def __init__(
+        self,
+        rail_radius: float = 275.0 / math.sqrt(3.0),
+        link_length: float = 500.0,
+        platform_radius: float = 38.0,
+        leg_angles_deg: ArrayLike = (120.0, 240.0, 0.0),
+        branch: str = "carriages_above",
+        stroke: ArrayLike | None = None,
+        min_serial: float = 0.0,
+        min_parallel: float = 0.0,
+        transmission_deg_per_mm: float = 1.0,
+    ) -> None:
+        self._core_robot = _core.Robot.spatial(
+            float(rail_radius),
+            float(link_length),
+            float(platform_radius),
+            _triple("leg_angles_deg", leg_angles_deg),
+            str(branch),
+            _stroke(stroke),
+            float(min_serial),
+            float(min_parallel),
+            float(transmission_deg_per_mm),
+        )
+
+    @classmethod
+    def from_side(cls, side: float, **kwargs: Any) -> SpatialPRP3:
+        """A robot whose rail triangle has side ``side`` mm (R = side/√3)."""
+        return cls(rail_radius=float(side) / math.sqrt(3.0), **kwargs)
+
+
+class PlanarPRP3(Robot):
+    """The planar 3-PRP: pose (x mm, y mm, φ deg).
+
+    Parameters
+    ----------
+    rail_points : array_like, shape (3, 2)
+        Point of each rail where q_i = 0, mm.
+    rail_angles_deg : array_like, shape (3,)
+        Rail directions, deg from +x.
+    slot_points : array_like, shape (3, 2)
+        A point of each platform slot, platform frame, mm.
+    slot_angles_deg : array_like, shape (3,)
+        Slot directions in the platform frame, deg.
+    length_scale : float
+        ℓ, mm (> 0): φ is measured as rad × ℓ in the condition number and the parallel
+        measure, so both are dimensionless.
+    mode : {"positive", "negative"}
+        Working assembly mode: the sign of det J_x.
+    stroke, min_serial, min_parallel, transmission_deg_per_mm
+        As for :class:`SpatialPRP3`.
+    """
+
+    _letters = "xyp"
+
+    def __init__(
+        self,
+        rail_points: ArrayLike,
+        rail_angles_deg: ArrayLike,
+        slot_points: ArrayLike,
+        slot_angles_deg: ArrayLike,
+        length_scale: float,
+        mode: str = "positive",
+        stroke: ArrayLike | None = None,
+        min_serial: float = 0.0,
+        min_parallel: float = 0.0,
+        transmission_deg_per_mm: float = 1.0,
+    ) -> None:
+        self._core_robot = _core.Robot.planar(
+            _points("rail_points", rail_points),
+            _triple("rail_angles_deg", rail_angles_deg),
+            _points("slot_points", slot_points),
+            _triple("slot_angles_deg", slot_angles_deg),
+            float(length_scale),
+            str(mode),
+            _stroke(stroke),
+            float(min_serial),
+            float(min_parallel),
+            float(transmission_deg_per_mm),
+        )
