@@ -8,6 +8,7 @@
 //! Units: lengths in mm, times in s, angles in degrees unless a name says otherwise.
 
 pub mod error;
+pub mod fuzzy;
 pub mod interrupt;
 pub mod paper;
 pub mod planner;

@@ -1,6 +1,7 @@
 //! The paper's presets: every number here traces to the paper (section and equation
 //! named) or to a stated reason (see `shared/docs/paper-notes.md`).
 
+pub mod fuzzy;
 pub mod planner;
 
 pub use planner::{adept_gate_path, gate_path};

@@ -1,0 +1,22 @@
+//! Fuzzy inference: Mamdani (min/prod AND, max/probor OR, min/prod implication, max/sum/
+//! probor aggregation, centroid/bisector/mom/som/lom) and zero/first-order Takagi–Sugeno
+//! systems; a closed-form centroid for gaussian output sets; a precomputed lookup
+//! [`Surface`]; MATLAB `.fis` and IEC 61131-7 FCL files.
+//!
+//! The entry point is [`Fis`], built from a plain [`FisSpec`] by [`Fis::new`] (which
+//! validates everything a file or a user can get wrong) and evaluated by
+//! [`Fis::evaluate_into`] (one input vector into an output slice, allocation-free).
+
+pub mod infer;
+pub mod layer;
+pub mod mf;
+pub mod surface;
+pub mod system;
+
+pub use infer::Workspace;
+pub use mf::Mf;
+pub use surface::{Interpolation, Surface, DEFAULT_SURFACE_SIDE};
+pub use system::{
+    table_rules, Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, OrMethod,
+    OutOfRange, Resolution, Rule, Term, Variable,
+};

@@ -1,0 +1,329 @@
+//! A precomputed lookup surface of a two-input system: the outputs on a regular grid of the
+//! two universes, evaluated in O(1) by bilinear (default) or bicubic (Keys, a = −½)
+//! interpolation. Inputs are clipped to the grid (the saturating quantiser of a fuzzy
+//! controller). The surface measures its own error against exact inference at the
+//! midpoints of the grid (cell centres and edge midpoints, where interpolation errs most).
+
+use super::system::Fis;
+use crate::interrupt::Cancel;
+use crate::{Error, Result};
+
+/// Interpolation between grid nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    Bilinear,
+    /// Cubic convolution (Keys, a = −½), C¹, exact for quadratics.
+    Bicubic,
+}
+
+impl Interpolation {
+    /// From `"bilinear"` or `"bicubic"`.
+    pub fn from_name(name: &str) -> Result<Interpolation> {
+        match name {
+            "bilinear" | "linear" => Ok(Interpolation::Bilinear),
+            "bicubic" | "cubic" => Ok(Interpolation::Bicubic),
+            _ => Err(Error::invalid(
+                "method",
+                format!("{name:?}"),
+                "\"bilinear\" or \"bicubic\"",
+            )),
+        }
+    }
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Bilinear => "bilinear",
+            Interpolation::Bicubic => "bicubic",
+        }
+    }
+}
+
+/// Largest grid side of a surface (the error check evaluates (2n−1)² points).
+pub const MAX_SURFACE_SIDE: usize = 4001;
+/// The default grid side: keeps the paper system's bilinear error ≤ 0.1 % of the output
+/// range (see `rust/tests/fuzzy.rs`, `paper_surface_default_error`).
+pub const DEFAULT_SURFACE_SIDE: usize = 301;
+
+/// Outputs of a two-input system on an `nx × ny` grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    x_range: [f64; 2],
+    y_range: [f64; 2],
+    nx: usize,
+    ny: usize,
+    n_out: usize,
+    method: Interpolation,
+    /// Node values, `values[(iy·nx + ix)·n_out + k]`.
+    values: Vec<f64>,
+    /// Per output, the largest |surface − exact| on the midpoint grid.
+    max_error: Vec<f64>,
+    inv_dx: f64,
+    inv_dy: f64,
+}
+
+impl Surface {
+    /// Tabulate `fis` (two inputs) on an `nx × ny` grid spanning the input universes and
+    /// measure the interpolation error. Exact inference uses `fis`'s own resolution.
+    pub fn from_fis(
+        fis: &Fis,
+        nx: usize,
+        ny: usize,
+        method: Interpolation,
+        cancel: &dyn Cancel,
+    ) -> Result<Surface> {
+        if fis.n_inputs() != 2 {
+            return Err(Error::invalid(
+                "fis",
+                format!("{} inputs", fis.n_inputs()),
+                "exactly 2 inputs for a lookup surface",
+            ));
+        }
+        for (name, n) in [("resolution x", nx), ("resolution y", ny)] {
+            if !(2..=MAX_SURFACE_SIDE).contains(&n) {
+                return Err(Error::invalid(
+                    name,
+                    n,
+                    format!("2 to {MAX_SURFACE_SIDE} grid points"),
+                ));
+            }
+        }
+        let x_range = fis.spec().inputs[0].range;
+        let y_range = fis.spec().inputs[1].range;
+        let n_out = fis.n_outputs();
+        let grid = |n: usize, r: [f64; 2], i: usize| -> f64 {
+            if i + 1 == n {
+                r[1]
+            } else {
+                r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64
+            }
+        };
+        let mut values = vec![0.0; nx * ny * n_out];
+        let mut ws = super::infer::Workspace::new(fis);
+        for iy in 0..ny {
+            if cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+            let y = grid(ny, y_range, iy);
+            for ix in 0..nx {
+                let x = grid(nx, x_range, ix);
+                let o = (iy * nx + ix) * n_out;
+                fis.evaluate_with(&mut ws, &[x, y], &mut values[o..o + n_out])?;
+            }
+        }
+        let mut s = Surface {
+            x_range,
+            y_range,
+            nx,
+            ny,
+            n_out,
+            method,
+            values,
+            max_error: vec![0.0; n_out],
+            inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
+            inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
+        };
+        // The midpoint grid: every node, cell centre and edge midpoint.
+        let (mx, my) = (2 * nx - 1, 2 * ny - 1);
+        let mut exact = vec![0.0; n_out];
+        let mut approx = vec![0.0; n_out];
+        let mut err = vec![0.0f64; n_out];
+        for iy in 0..my {
+            if cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+            let y = grid(my, y_range, iy);
+            for ix in 0..mx {
+                if ix % 2 == 0 && iy % 2 == 0 {
+                    continue; // nodes are exact by construction
+                }
+                let x = grid(mx, x_range, ix);
+                fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
+                s.eval_into(x, y, &mut approx);
+                for k in 0..n_out {
+                    err[k] = err[k].max((exact[k] - approx[k]).abs());
+                }
+            }
+        }
+        s.max_error = err;
+        Ok(s)
+    }
+
+    /// Rebuild a surface from its parts (as [`Surface::to_parts`] gives them). `values`
+    /// is row-major over (y, x, output).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_parts(
+        x_range: [f64; 2],
+        y_range: [f64; 2],
+        nx: usize,
+        ny: usize,
+        n_out: usize,
+        method: Interpolation,
+        values: Vec<f64>,
+        max_error: Vec<f64>,
+    ) -> Result<Surface> {
+        for (name, r) in [("x_range", x_range), ("y_range", y_range)] {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
+                return Err(Error::invalid(
+                    name,
+                    format!("[{}, {}]", r[0], r[1]),
+                    "finite with min < max",
+                ));
+            }
+        }
+        for (name, n) in [("nx", nx), ("ny", ny)] {
+            if !(2..=MAX_SURFACE_SIDE).contains(&n) {
+                return Err(Error::invalid(name, n, format!("2 to {MAX_SURFACE_SIDE}")));
+            }
+        }
+        if n_out == 0 || n_out > super::system::MAX_VARIABLES {
+            return Err(Error::invalid("n_outputs", n_out, "1 to 64"));
+        }
+        if values.len() != nx * ny * n_out || values.iter().any(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                "values",
+                format!("{} values", values.len()),
+                format!("{} finite values (ny × nx × n_outputs)", nx * ny * n_out),
+            ));
+        }
+        if max_error.len() != n_out {
+            return Err(Error::invalid(
+                "max_error",
+                format!("{} values", max_error.len()),
+                format!("{n_out} (one per output)"),
+            ));
+        }
+        Ok(Surface {
+            x_range,
+            y_range,
+            nx,
+            ny,
+            n_out,
+            method,
+            values,
+            max_error,
+            inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
+            inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
+        })
+    }
+
+    /// Grid side lengths (nx, ny), input ranges, output count, method.
+    pub fn shape(&self) -> (usize, usize, usize) {
+        (self.nx, self.ny, self.n_out)
+    }
+    /// Universe of input 1 (x).
+    pub fn x_range(&self) -> [f64; 2] {
+        self.x_range
+    }
+    /// Universe of input 2 (y).
+    pub fn y_range(&self) -> [f64; 2] {
+        self.y_range
+    }
+    /// Interpolation method.
+    pub fn method(&self) -> Interpolation {
+        self.method
+    }
+    /// Node values, row-major over (y, x, output).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// Per output, the largest |surface − exact inference| on the midpoint grid, in the
+    /// output's units.
+    pub fn max_error(&self) -> &[f64] {
+        &self.max_error
+    }
+
+    #[inline]
+    fn locate(v: f64, lo: f64, inv: f64, n: usize) -> (usize, f64) {
+        // Clipped to the grid; NaN goes to the lower edge instead of indexing out.
+        let u = ((v - lo) * inv).clamp(0.0, (n - 1) as f64);
+        let u = if u.is_nan() { 0.0 } else { u };
+        let i = (u as usize).min(n - 2);
+        (i, u - i as f64)
+    }
+
+    /// Outputs 0 and 1 at (x, y) — for the paper's system (ΔK_P, ΔK_I) at (E, EC). Inputs
+    /// are clipped to the grid. A one-output surface returns its output twice.
+    #[inline]
+    pub fn eval(&self, x: f64, y: f64) -> [f64; 2] {
+        let k1 = if self.n_out > 1 { 1 } else { 0 };
+        match self.method {
+            Interpolation::Bilinear => {
+                let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
+                let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
+                let n = self.n_out;
+                let b = (iy * self.nx + ix) * n;
+                let r = b + self.nx * n;
+                let v = &self.values;
+                let mut out = [0.0; 2];
+                for (slot, k) in out.iter_mut().zip([0, k1]) {
+                    let (a, bb, c, d) = (v[b + k], v[b + n + k], v[r + k], v[r + n + k]);
+                    let top = a + fx * (bb - a);
+                    let bot = c + fx * (d - c);
+                    *slot = top + fy * (bot - top);
+                }
+                out
+            }
+            Interpolation::Bicubic => [self.cubic(0, x, y), self.cubic(k1, x, y)],
+        }
+    }
+
+    /// Output `k` at (x, y); `k` is clamped to the outputs.
+    #[inline]
+    pub fn eval_output(&self, k: usize, x: f64, y: f64) -> f64 {
+        let k = k.min(self.n_out - 1);
+        match self.method {
+            Interpolation::Bilinear => {
+                let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
+                let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
+                let n = self.n_out;
+                let b = (iy * self.nx + ix) * n + k;
+                let r = b + self.nx * n;
+                let v = &self.values;
+                let top = v[b] + fx * (v[b + n] - v[b]);
+                let bot = v[r] + fx * (v[r + n] - v[r]);
+                top + fy * (bot - top)
+            }
+            Interpolation::Bicubic => self.cubic(k, x, y),
+        }
+    }
+
+    /// Every output at (x, y) into `out` (its length is clipped to the outputs).
+    pub fn eval_into(&self, x: f64, y: f64, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate().take(self.n_out) {
+            *o = self.eval_output(k, x, y);
+        }
+    }
+
+    fn cubic(&self, k: usize, x: f64, y: f64) -> f64 {
+        let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
+        let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
+        let wx = keys(fx);
+        let wy = keys(fy);
+        let n = self.n_out;
+        let mut acc = 0.0;
+        for (dj, wyj) in wy.iter().enumerate() {
+            // Rows iy−1 … iy+2, clamped at the edges (constant extension).
+            let j = (iy as isize + dj as isize - 1).clamp(0, self.ny as isize - 1) as usize;
+            let mut row = 0.0;
+            for (di, wxi) in wx.iter().enumerate() {
+                let i = (ix as isize + di as isize - 1).clamp(0, self.nx as isize - 1) as usize;
+                row += wxi * self.values[(j * self.nx + i) * n + k];
+            }
+            acc += wyj * row;
+        }
+        acc
+    }
+}
+
+/// Keys cubic-convolution weights (a = −½) of the four nodes around fraction `t`.
+#[inline]
+fn keys(t: f64) -> [f64; 4] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        -0.5 * t3 + t2 - 0.5 * t,
+        1.5 * t3 - 2.5 * t2 + 1.0,
+        -1.5 * t3 + 2.0 * t2 + 0.5 * t,
+        0.5 * t3 - 0.5 * t2,
+    ]
+}
