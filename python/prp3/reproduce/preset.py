@@ -1,0 +1,130 @@
+"""Presets of the reproduction: every parameter of one run (path, robot, servo loops,
+simulation grid), built in or read from a TOML file.
+
+A TOML preset has the sections ``[path]``, ``[robot]``, ``[servo]``, ``[fuzzy]`` and
+``[simulation]``; each key overrides the built-in paper preset's value. Unknown sections or
+keys, and values out of range, are refused with the offending name.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+
+class PresetError(ValueError):
+    """A preset that cannot be used: unknown name, unknown key, or a value out of range."""
+
+
+#: The built-in paper preset. Numbers trace to the paper (section 2.2, Table 3) through the
+#: objects they build; readings of ambiguous passages follow paper-notes.md.
+PAPER: dict[str, dict[str, Any]] = {
+    "path": {
+        "start": [305.0, 0.0, -450.0],  # mm, section 2.2
+        "end": [-305.0, 0.0, -450.0],  # mm, section 2.2
+        "lift": 25.0,  # mm, S1
+        "lower": 25.0,  # mm, S3
+        "durations": [0.1, 0.2, 0.1],  # s, T1, T2, T3
+        "overlaps": [0.05, 0.05],  # s: printed T = 0.3 s (paper-notes §1)
+        "profile": "quintic",  # the 3-4-5 polynomial, eq. 2
+    },
+    "robot": {},  # prp3.paper.robot() as it is (paper-notes §2)
+    "servo": {},  # prp3.paper.cascade(...) defaults (Table 3)
+    "fuzzy": {},  # fuzzy-PI options on top of [servo]
+    "simulation": {
+        "record_step_s": 1e-4,  # the grid results and metrics are computed on
+        "joints": [1, 2, 3],  # legs simulated (the paper: 1 and 3; 2 equals 1)
+    },
+}
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One complete parameter set of a reproduction run."""
+
+    name: str
+    sections: dict[str, dict[str, Any]] = field(default_factory=lambda: copy.deepcopy(PAPER))
+
+    @property
+    def path(self) -> dict[str, Any]:
+        return self.sections["path"]
+
+    @property
+    def robot(self) -> dict[str, Any]:
+        return self.sections["robot"]
+
+    @property
+    def servo(self) -> dict[str, Any]:
+        return self.sections["servo"]
+
+    @property
+    def fuzzy(self) -> dict[str, Any]:
+        return self.sections["fuzzy"]
+
+    @property
+    def simulation(self) -> dict[str, Any]:
+        return self.sections["simulation"]
+
+    def with_overrides(self, name: str, overrides: dict[str, dict[str, Any]]) -> Preset:
+        """A copy with ``overrides`` (section → key → value) applied."""
+        sections = copy.deepcopy(self.sections)
+        for sec, values in overrides.items():
+            if sec not in sections:
+                raise PresetError(f"unknown preset section [{sec}]: allowed {sorted(sections)}")
+            sections[sec].update(copy.deepcopy(values))
+        return Preset(name, sections)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, **copy.deepcopy(self.sections)}
+
+
+def _adept() -> Preset:
+    return Preset("paper").with_overrides(
+        "adept", {"path": {"start": [152.5, 0.0, -450.0], "end": [-152.5, 0.0, -450.0]}}
+    )
+
+
+BUILTIN = {"paper": lambda: Preset("paper"), "adept": _adept}
+
+#: Keys each section accepts besides those of the objects it builds, checked on load.
+_SIMULATION_KEYS = {"record_step_s", "joints"}
+_PATH_KEYS = set(PAPER["path"])
+
+
+def load(name_or_path: str) -> Preset:
+    """A built-in preset by name (``paper``, ``adept``) or a TOML file."""
+    if name_or_path in BUILTIN:
+        return BUILTIN[name_or_path]()
+    path = Path(name_or_path)
+    if path.suffix != ".toml" or not path.is_file():
+        raise PresetError(
+            f"--preset {name_or_path!r}: not a built-in preset ({', '.join(sorted(BUILTIN))}) "
+            "nor an existing .toml file"
+        )
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise PresetError(f"--preset {path}: not valid TOML ({exc})") from exc
+    base_name = data.pop("base", "paper")
+    if base_name not in BUILTIN:
+        raise PresetError(f"{path}: base = {base_name!r}: allowed {sorted(BUILTIN)}")
+    for sec, values in data.items():
+        if sec not in PAPER:
+            raise PresetError(f"{path}: unknown section [{sec}]: allowed {sorted(PAPER)} and 'base'")
+        if not isinstance(values, dict):
+            raise PresetError(f"{path}: {sec} must be a table [{sec}]")
+    for key in data.get("path", {}):
+        if key not in _PATH_KEYS:
+            raise PresetError(f"{path}: unknown key path.{key}: allowed {sorted(_PATH_KEYS)}")
+    for key in data.get("simulation", {}):
+        if key not in _SIMULATION_KEYS:
+            raise PresetError(f"{path}: unknown key simulation.{key}: allowed {sorted(_SIMULATION_KEYS)}")
+    return BUILTIN[base_name]().with_overrides(path.stem, data)
