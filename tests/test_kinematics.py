@@ -65,14 +65,13 @@ def test_paper_point_and_public_names() -> None:
     assert robot.pose_labels == ("x (mm)", "y (mm)", "z (mm)")
 
 
-@given(
-    st.floats(-350, 350), st.floats(-350, 350), st.floats(-800, 100)
-)
+@given(st.floats(-350, 350), st.floats(-350, 350), st.floats(-800, 100))
 @settings(max_examples=300, deadline=None)
 def test_spatial_round_trip_against_numpy_and_scipy(x: float, y: float, z: float) -> None:
     robot = prp3.paper.robot()
     p = np.array([[x, y, z]])
-    assume(np.all(((R_RAIL - 38.0) * np.c_[np.cos(ANGLES), np.sin(ANGLES)] - p[0, :2]) ** 2 @ [1, 1] < 490.0**2))
+    foot = (R_RAIL - 38.0) * np.c_[np.cos(ANGLES), np.sin(ANGLES)]
+    assume(np.all(((foot - p[0, :2]) ** 2).sum(1) < 490.0**2))
     q = robot.inverse(p)
     np.testing.assert_allclose(q, ik_numpy(p), atol=1e-9)
     back = robot.forward(q)
@@ -176,8 +175,9 @@ def test_transmission_is_named_and_applied_once() -> None:
     d = jt.to_dict()
     assert d["transmission_deg_per_mm"] == 2.0 and "motor_angle" in d
     # The joint values do not depend on the factor.
-    np.testing.assert_array_equal(jt.q, prp3.paper.robot().joint_trajectory(
-        prp3.paper.gate_path().sample(n=11)).q)
+    np.testing.assert_array_equal(
+        jt.q, prp3.paper.robot().joint_trajectory(prp3.paper.gate_path().sample(n=11)).q
+    )
 
 
 def test_singularity_measures_where_the_closed_forms_say() -> None:
@@ -280,9 +280,11 @@ def test_workspace_slice_matches_single_calls() -> None:
     # Reach is independent of z for this robot (vertical rails, no stroke limit), and
     # x is reachable on y = 0 exactly where every leg's horizontal distance is < 500 mm.
     assert (ws.reachable == ws.reachable[:1]).all()
-    ref = ik_numpy(np.c_[ws.u, 0 * ws.u, 0 * ws.u - 450])
+    with np.errstate(invalid="ignore"):
+        ref = ik_numpy(np.c_[ws.u, 0 * ws.u, 0 * ws.u - 450])
     np.testing.assert_array_equal(ws.reachable[0], np.isfinite(ref).all(1))
     assert 0 < ws.reachable[0].sum() < 31
-    planar = prp3.paper.planar_robot().workspace_slice("xy", at=10.0, u_range=(-100, 100),
-                                                        v_range=(-100, 100), n=11)
+    planar = prp3.paper.planar_robot().workspace_slice(
+        "xy", at=10.0, u_range=(-100, 100), v_range=(-100, 100), n=11
+    )
     assert planar.fixed == ("phi (deg)", 10.0)

@@ -51,10 +51,13 @@ __all__ = [
     "WorkspaceSlice",
 ]
 
-_NO_STROKE = ((-math.inf, math.inf),) * 3
+_NO_STROKE = ((-math.inf, math.inf), (-math.inf, math.inf), (-math.inf, math.inf))
 
 
-def _stroke(value: ArrayLike | None) -> tuple[tuple[float, float], ...]:
+_Pairs = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+
+
+def _stroke(value: ArrayLike | None) -> _Pairs:
     if value is None:
         return _NO_STROKE
     a = np.asarray(value, dtype=np.float64)
@@ -62,7 +65,15 @@ def _stroke(value: ArrayLike | None) -> tuple[tuple[float, float], ...]:
         a = np.tile(a, (3, 1))
     if a.shape != (3, 2):
         raise _invalid("stroke", f"an array of shape {a.shape}", "(min, max) mm or three of them")
-    return tuple((float(lo), float(hi)) for lo, hi in a)
+    return _pairs(a)
+
+
+def _pairs(a: np.ndarray) -> _Pairs:
+    return (
+        (float(a[0, 0]), float(a[0, 1])),
+        (float(a[1, 0]), float(a[1, 1])),
+        (float(a[2, 0]), float(a[2, 1])),
+    )
 
 
 def _triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
@@ -72,11 +83,11 @@ def _triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
     return float(a[0]), float(a[1]), float(a[2])
 
 
-def _points(name: str, value: ArrayLike) -> tuple[tuple[float, float], ...]:
+def _points(name: str, value: ArrayLike) -> _Pairs:
     a = np.asarray(value, dtype=np.float64)
     if a.shape != (3, 2):
         raise _invalid(name, f"an array of shape {a.shape}", "three (x, y) points in mm")
-    return tuple((float(x), float(y)) for x, y in a)
+    return _pairs(a)
 
 
 @dataclass(frozen=True)

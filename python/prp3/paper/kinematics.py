@@ -17,7 +17,8 @@ def robot() -> SpatialPRP3:
     q_i = carriage height, mm; joint → motor factor 1 deg/mm (section 4). At
     (305, 0, −450) mm the carriages stand at q ≈ (−125.1, −125.1, 14.8) mm.
     """
-    return SpatialPRP3._wrap(_core.paper_robot())
+    robot: SpatialPRP3 = SpatialPRP3._wrap(_core.paper_robot())
+    return robot
 
 
 def planar_robot() -> PlanarPRP3:
@@ -30,4 +31,5 @@ def planar_robot() -> PlanarPRP3:
     with no parallel singularity). q = 0 at the home pose (0, 0, 0°); serial
     singularities at φ = 60° and −120°; length scale ℓ = 125 mm. Pose (x, y) mm, φ deg.
     """
-    return PlanarPRP3._wrap(_core.paper_planar_robot())
+    robot: PlanarPRP3 = PlanarPRP3._wrap(_core.paper_planar_robot())
+    return robot

@@ -20,7 +20,7 @@ type Arr2<'py> = Bound<'py, PyArray2<f64>>;
 #[derive(Clone)]
 enum Model {
     Spatial(SpatialPrp3),
-    Planar(PlanarPrp3),
+    Planar(Box<PlanarPrp3>),
 }
 
 /// A 3-PRP robot of either kind (see `prp3.kinematics`).
@@ -34,7 +34,7 @@ impl PyRobot {
     fn kin(&self) -> &dyn Kinematics {
         match &self.model {
             Model::Spatial(r) => r,
-            Model::Planar(r) => r,
+            Model::Planar(r) => r.as_ref(),
         }
     }
 }
@@ -122,7 +122,7 @@ impl PyRobot {
             },
         };
         run(py, || PlanarPrp3::new(params)).map(|r| PyRobot {
-            model: Model::Planar(r),
+            model: Model::Planar(Box::new(r)),
         })
     }
 
@@ -347,7 +347,7 @@ fn paper_robot(py: Python<'_>) -> PyResult<PyRobot> {
 #[pyfunction]
 fn paper_planar_robot(py: Python<'_>) -> PyResult<PyRobot> {
     run(py, crate::paper::planar_robot).map(|r| PyRobot {
-        model: Model::Planar(r),
+        model: Model::Planar(Box::new(r)),
     })
 }
 

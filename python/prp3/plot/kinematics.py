@@ -1,0 +1,71 @@
+"""Plots of the kinematics: the paper's Fig. 6 (joint curves of the gate path) and a
+workspace slice (reachable region coloured by the Jacobian's condition number)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import require_matplotlib
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..kinematics import JointTrajectory, WorkspaceSlice
+
+
+def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> Figure:
+    """Joint displacement, velocity and acceleration of the three legs against time (the
+    paper's Fig. 6 shows the displacements). Units mm, mm/s, m/s² (or deg, deg/s, deg/s²
+    of motor with ``motor=True``, through ``jt.transmission_deg_per_mm``)."""
+    plt = require_matplotlib()
+    fig: Figure
+    if axes is None:
+        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 7.0))
+    else:
+        fig = axes[0].figure
+    k = jt.transmission_deg_per_mm if motor else 1.0
+    unit = "deg" if motor else "mm"
+    series = [
+        (k * jt.q, f"displacement ({unit})"),
+        (k * jt.q_dot, f"velocity ({unit}/s)"),
+        (
+            k * jt.q_ddot / (1.0 if motor else 1000.0),
+            f"acceleration ({unit}/s²)" if motor else "acceleration (m/s²)",
+        ),
+    ]
+    for ax, (data, label) in zip(axes, series):
+        for leg in range(3):
+            ax.plot(jt.t, data[:, leg], label=f"joint {leg + 1}", ls="--" if leg == 1 else "-")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].legend()
+    title = "Fig. 6 — curves of the joints of the 3-PRP robot"
+    if motor:
+        title += f" (motor, {jt.transmission_deg_per_mm:g} deg/mm)"
+    axes[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 20.0) -> Figure:
+    """The reachable part of a workspace slice coloured by the Jacobian's condition number
+    (clipped at ``max_condition``); unreachable points are left blank."""
+    plt = require_matplotlib()
+    fig: Figure
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 5.2))
+    else:
+        fig = ax.figure
+    cond = np.where(ws.reachable, np.minimum(ws.condition, max_condition), np.nan)
+    mesh = ax.pcolormesh(ws.u, ws.v, cond, shading="auto", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label=f"condition number of J (clipped at {max_condition:g})")
+    if np.any(ws.reachable) and not np.all(ws.reachable):
+        ax.contour(ws.u, ws.v, ws.reachable.astype(float), levels=[0.5], colors="k", linewidths=0.8)
+    ax.set_xlabel(ws.axes[0])
+    ax.set_ylabel(ws.axes[1])
+    ax.set_title(f"Workspace slice at {ws.fixed[0]} = {ws.fixed[1]:g}")
+    ax.set_aspect("equal" if "deg" not in "".join(ws.axes) else "auto")
+    return fig
