@@ -288,3 +288,23 @@ def test_workspace_slice_matches_single_calls() -> None:
         "xy", at=10.0, u_range=(-100, 100), v_range=(-100, 100), n=11
     )
     assert planar.fixed == ("phi (deg)", 10.0)
+
+
+def test_constraint_jacobians_compose_the_jacobian_and_flag_singularities() -> None:
+    rng = np.random.default_rng(5)
+    for robot, poses in [
+        (prp3.paper.robot(), rng.uniform([-250, -250, -700], [250, 250, 0], (20, 3))),
+        (prp3.paper.planar_robot(), rng.uniform([-80, -80, -60], [80, 80, 30], (20, 3))),
+    ]:
+        jx, jq = robot.constraint_jacobians(poses)
+        np.testing.assert_allclose(jx / jq[:, :, None], robot.jacobian(poses), rtol=1e-13)
+    planar = prp3.paper.planar_robot()
+    s = planar.singularity([[0.0, 0.0, 60.0 - 1e-9], [0.0, 0.0, 0.0]])
+    np.testing.assert_array_equal(s.serial_singular(), [True, False])
+    # There the sliders run off along their rails and the constraint lines' moments blow
+    # up: the preset's parallel measure vanishes too (as serial², see the Rust tests).
+    np.testing.assert_array_equal(s.parallel_singular(), [True, False])
+    # Spatial: J_q's entry is the link's vertical extent q_i − z.
+    robot = prp3.paper.robot()
+    p = np.array([100.0, -50.0, -450.0])
+    np.testing.assert_allclose(robot.constraint_jacobians(p)[1], robot.inverse(p) - p[2], rtol=1e-14)

@@ -155,6 +155,14 @@ class SingularityMeasures:
     serial: FloatArray
     parallel: FloatArray
 
+    def serial_singular(self, tol: float = 1e-6) -> Any:
+        """True where the serial measure is below ``tol`` (J_q singular)."""
+        return np.asarray(self.serial) < tol
+
+    def parallel_singular(self, tol: float = 1e-6) -> Any:
+        """True where |parallel measure| is below ``tol`` (J_x singular)."""
+        return np.abs(self.parallel) < tol
+
     def to_dict(self) -> dict[str, FloatArray]:
         """The fields as a dict."""
         return {"serial": self.serial, "parallel": self.parallel}
@@ -236,40 +244,141 @@ class Robot:
         return a, b, c
 
     def inverse(self, position: ArrayLike) -> FloatArray:
-        """Joint values q (mm) of poses ``position`` ((3,) or (N, 3); see the pose units).
+        """Inverse kinematics in closed form.
 
-        Raises :class:`prp3.UnreachablePoseError` (leg, index, excess) for a pose out of
-        reach, beyond a stroke or a singularity limit.
+        Parameters
+        ----------
+        position : array_like, shape (3,) or (N, 3)
+            Poses: (x, y, z) mm for the spatial robot, (x mm, y mm, φ deg) for the planar.
+
+        Returns
+        -------
+        ndarray, shape like ``position``
+            Joint values q, mm (columns: legs 1, 2, 3).
+
+        Raises
+        ------
+        UnreachablePoseError
+            A pose out of reach, beyond a stroke or a singularity limit: ``leg``, ``index``
+            (row), ``excess`` (mm, or measure units for a singularity limit).
+        InvalidParameterError
+            A NaN or infinite coordinate (``parameter`` = ``"pose[row][column]"``).
         """
         p, single = rows("position", position, 3)
         q = self._core_robot.inverse(p)
         return q[0] if single else q
 
     def forward(self, q: ArrayLike) -> FloatArray:
-        """Poses of joint values ``q`` (mm; (3,) or (N, 3)) in the working assembly mode."""
+        """Forward kinematics: the pose in the working assembly mode.
+
+        Parameters
+        ----------
+        q : array_like, shape (3,) or (N, 3)
+            Joint values, mm.
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            Poses (pose units, see :attr:`pose_labels`).
+        """
         return self.forward_solutions(q).assembled
 
     def forward_solutions(self, q: ArrayLike) -> ForwardSolutions:
-        """Both assembly modes of joint values ``q`` (mm). Raises
-        :class:`prp3.InvalidParameterError` (``q``) when the legs cannot assemble."""
+        """Forward kinematics in closed form, both assembly modes.
+
+        Parameters
+        ----------
+        q : array_like, shape (3,) or (N, 3)
+            Joint values, mm.
+
+        Returns
+        -------
+        ForwardSolutions
+            ``assembled`` (the working mode) and ``other``, shaped like ``q``.
+
+        Raises
+        ------
+        InvalidParameterError
+            When the legs cannot assemble at ``q`` (``parameter`` = ``"q[row]"``).
+        """
         a, single = rows("q", q, 3)
         s, o = self._core_robot.forward_solutions(a)
         return ForwardSolutions(s[0], o[0]) if single else ForwardSolutions(s, o)
 
     def jacobian(self, position: ArrayLike) -> FloatArray:
-        """J = ∂q/∂pose, (N, 3, 3) (or (3, 3) for one pose); q̇ = J·ẋ."""
+        """The Jacobian J = ∂q/∂pose, so that q̇ = J·ẋ.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,) or (N, 3)
+            Poses (pose units).
+
+        Returns
+        -------
+        ndarray, shape (3, 3) or (N, 3, 3)
+            Rows: legs; columns: pose coordinates (mm/mm; mm/deg for φ).
+        """
         p, single = rows("position", position, 3)
         j = self._core_robot.jacobian(p).reshape(-1, 3, 3)
         return j[0] if single else j
 
+    def constraint_jacobians(self, position: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """The two Jacobians of the constraint form J_x·ẋ = J_q·q̇ (J = J_q⁻¹·J_x).
+
+        Parameters
+        ----------
+        position : array_like, shape (3,) or (N, 3)
+            Poses (pose units).
+
+        Returns
+        -------
+        jx : ndarray, shape (3, 3) or (N, 3, 3)
+            J_x; singular at a parallel singularity. Spatial robot: rows
+            ((a_i − p)_x, (a_i − p)_y, q_i − z) in mm; planar: rows
+            (m_i, (S_i − P) × m_i) with the φ column in mm/deg.
+        jq : ndarray, shape (3,) or (N, 3)
+            The diagonal of J_q; zero at a serial singularity (spatial: q_i − z, mm;
+            planar: d_i·m_i).
+        """
+        p, single = rows("position", position, 3)
+        jx, jq = self._core_robot.constraint_jacobians(p)
+        jx = jx.reshape(-1, 3, 3)
+        return (jx[0], jq[0]) if single else (jx, jq)
+
     def condition(self, position: ArrayLike) -> FloatArray:
-        """2-norm condition number of the Jacobian (dimensionless; inf when singular)."""
+        """2-norm condition number of the Jacobian (σ_max/σ_min, inf when singular).
+
+        For the planar robot φ is taken as rad × ``length_scale`` so the number is
+        dimensionless.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,) or (N, 3)
+            Poses (pose units).
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+        """
         p, single = rows("position", position, 3)
         c = self._core_robot.condition(p)
         return c[0] if single else c
 
     def singularity(self, position: ArrayLike) -> SingularityMeasures:
-        """The serial and parallel singularity measures (see :class:`SingularityMeasures`)."""
+        """The serial and parallel singularity measures.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,) or (N, 3)
+            Poses (pose units).
+
+        Returns
+        -------
+        SingularityMeasures
+            ``serial`` in [0, 1] (spatial: smallest link elevation sine; planar: smallest
+            |sin| of a rail-slot angle) and ``parallel`` in [−1, 1] (Hadamard ratio of
+            J_x, > 0 in the working mode); 0 at the singularity.
+        """
         p, single = rows("position", position, 3)
         s, par = self._core_robot.singularity(p)
         return SingularityMeasures(s[0], par[0]) if single else SingularityMeasures(s, par)
@@ -281,9 +390,29 @@ class Robot:
         acceleration: ArrayLike,
         t: ArrayLike | None = None,
     ) -> JointTrajectory:
-        """q, q̇, q̈ (mm, mm/s, mm/s²) from poses and their first and second time
-        derivatives (each (N, 3): pose units, per s, per s²), in closed form. ``t`` (N,) s,
-        when given, is kept and named in errors."""
+        """q, q̇, q̈ from poses and their time derivatives, in closed form.
+
+        Parameters
+        ----------
+        position : array_like, shape (N, 3)
+            Poses (mm; φ in deg).
+        velocity : array_like, shape (N, 3)
+            Their rates (mm/s; φ̇ in deg/s).
+        acceleration : array_like, shape (N, 3)
+            Their second derivatives (mm/s²; φ̈ in deg/s²).
+        t : array_like, shape (N,), optional
+            Sample times, s: kept in the result and named in errors (NaN when omitted).
+
+        Returns
+        -------
+        JointTrajectory
+            ``q`` mm, ``q_dot`` mm/s, ``q_ddot`` mm/s², each (N, 3).
+
+        Raises
+        ------
+        UnreachablePoseError
+            Naming ``leg``, ``index``, ``time`` and ``excess`` of the first bad sample.
+        """
         p, _ = rows("position", position, 3)
         v, _ = rows("velocity", velocity, 3)
         a, _ = rows("acceleration", acceleration, 3)
@@ -294,8 +423,20 @@ class Robot:
         return JointTrajectory(ts, q, qd, qdd, self.transmission_deg_per_mm, repr(self))
 
     def joint_trajectory(self, trajectory: Trajectory) -> JointTrajectory:
-        """The joint trajectories of all legs along a :class:`prp3.Trajectory` (for
-        instance ``GatePath.sample``): q, q̇, q̈ at its times, in closed form."""
+        """The joint trajectories of all legs along a Cartesian trajectory.
+
+        Parameters
+        ----------
+        trajectory : prp3.Trajectory
+            For instance ``GatePath.sample(...)``: ``t`` s, ``position`` mm, ``velocity``
+            mm/s, ``acceleration`` mm/s² (for the planar robot the columns are read as
+            x, y, φ with φ in deg).
+
+        Returns
+        -------
+        JointTrajectory
+            q, q̇, q̈ at the trajectory's times (closed form, no finite differences).
+        """
         return self.joint_rates(
             trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t
         )
@@ -308,9 +449,24 @@ class Robot:
         v_range: tuple[float, float] = (-700.0, 100.0),
         n: int = 201,
     ) -> WorkspaceSlice:
-        """Sample the plane ``plane`` (two of the pose letters, e.g. ``"xz"``, ``"xy"``;
-        ``"xp"`` for x–φ of the planar robot) with the third coordinate held at ``at``, on
-        an ``n`` × ``n`` grid over ``u_range`` × ``v_range`` (pose units)."""
+        """Sample a plane of the workspace: reachability, condition number, measures.
+
+        Parameters
+        ----------
+        plane : str
+            Two pose letters, e.g. ``"xz"`` or ``"xy"`` (``"p"`` is φ of the planar robot).
+        at : float
+            The third pose coordinate, held fixed (mm, or deg for φ).
+        u_range, v_range : tuple of float
+            Grid extent along the plane's first and second axis (pose units).
+        n : int
+            Grid points per axis, in [2, 2001].
+
+        Returns
+        -------
+        WorkspaceSlice
+            Arrays (n, n), rows along ``v``; NaN measures where out of reach.
+        """
         letters = self._letters
         if len(plane) != 2 or plane[0] == plane[1] or any(c not in letters for c in plane):
             raise _invalid("plane", repr(plane), f"two different letters of {letters!r}")

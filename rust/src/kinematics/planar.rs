@@ -214,6 +214,18 @@ impl PlanarPrp3 {
         Ok(out)
     }
 
+    /// The constraint Jacobians of J_x·ẋ = J_q·q̇ at `pose`: J_x rows
+    /// [m_i, (S_i − P) × m_i · π/180] (φ column per degree, mm/deg) and the diagonal of
+    /// J_q (d_i·m_i, dimensionless). J = J_q⁻¹·J_x; J_q singular = serial singularity,
+    /// J_x singular = parallel singularity.
+    pub fn constraint_jacobians(&self, pose: [f64; 3]) -> Result<([[f64; 3]; 3], [f64; 3])> {
+        let legs = self.legs(pose)?;
+        Ok((
+            Self::jx(&legs, std::f64::consts::PI / 180.0),
+            [legs[0].dm, legs[1].dm, legs[2].dm],
+        ))
+    }
+
     /// J_x rows [m_i, ((S_i − P) × m_i) · scale] for a φ column scaled by `scale`.
     fn jx(legs: &[Leg; 3], scale: f64) -> [[f64; 3]; 3] {
         [0, 1, 2].map(|i| {

@@ -177,6 +177,13 @@ impl SpatialPrp3 {
         [0, 1, 2].map(|i| [self.ax[i], self.ay[i]])
     }
 
+    /// The constraint Jacobians of J_x·ẋ = J_q·q̇ at `pose`: J_x (rows (a_i − p)_xy and
+    /// s_i = q_i − z, mm) and the diagonal of J_q (s_i, mm). J = J_q⁻¹·J_x.
+    pub fn constraint_jacobians(&self, pose: [f64; 3]) -> Result<([[f64; 3]; 3], [f64; 3])> {
+        let (dx, dy, s) = self.extents(pose)?;
+        Ok(([0, 1, 2].map(|i| [dx[i], dy[i], s[i]]), s))
+    }
+
     /// w_i² = L² − d_i² of each leg (mm²): d_i is the horizontal distance from rail to
     /// platform joint; w_i the link's vertical extent.
     #[inline(always)]

@@ -61,7 +61,11 @@ pub const PLANAR_SLOT_TILT_DEG: f64 = 30.0;
 /// - slot i through the platform point at radius [`PLANAR_PLATFORM_RADIUS_MM`] and angle
 ///   θ_i, tilted by [`PLANAR_SLOT_TILT_DEG`] from radial (e_i at θ_i + 30°);
 /// - q_i = 0 where rail i meets slot i at the home pose (0, 0, 0°), so home is q = 0;
-/// - serial singularities at φ = 60° and φ = −120° (every slot parallel to its rail);
+/// - serial singularities at φ = 60° and φ = −120° (every slot parallel to its rail; the
+///   sliders run off to infinity and the parallel measure vanishes there too). The
+///   preset's 120° symmetry keeps the sum of the sliders' slot offsets independent of
+///   translation, so its parallel measure has one sign per orientation: no other
+///   parallel singularity (an asymmetric variant has them, see the tests);
 /// - length scale ℓ = 125 mm (the inradius: the legs' lever arm about the centre) for
 ///   the condition number and the parallel measure; working mode = the home pose's
 ///   (det J_x > 0 there).

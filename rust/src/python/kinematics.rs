@@ -236,6 +236,39 @@ impl PyRobot {
         matrix(py, j, 9)
     }
 
+    /// Constraint Jacobians: J_x (N, 9) row-major and the diagonal of J_q (N, 3).
+    fn constraint_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        pose: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Arr2<'py>, Arr2<'py>)> {
+        let pose = rows2(&pose, "pose")?;
+        let model = &self.model;
+        let check = SignalCheck::new();
+        let (jx, jq) = run(py, || {
+            let mut both = vec![0.0; 4 * pose.len()];
+            batch::map_rows(pose, &mut both, 12, &check, "pose", |p, o| {
+                let (jx, jq) = match model {
+                    Model::Spatial(r) => r.constraint_jacobians(p)?,
+                    Model::Planar(r) => r.constraint_jacobians(p)?,
+                };
+                for r in 0..3 {
+                    o[3 * r..3 * r + 3].copy_from_slice(&jx[r]);
+                }
+                o[9..12].copy_from_slice(&jq);
+                Ok(())
+            })?;
+            let mut jx = Vec::with_capacity(3 * pose.len());
+            let mut jq = Vec::with_capacity(pose.len());
+            for row in both.chunks_exact(12) {
+                jx.extend_from_slice(&row[..9]);
+                jq.extend_from_slice(&row[9..]);
+            }
+            Ok((jx, jq))
+        })?;
+        Ok((matrix(py, jx, 9)?, matrix(py, jq, 3)?))
+    }
+
     /// Condition numbers (N,) of the Jacobians.
     fn condition<'py>(
         &self,
