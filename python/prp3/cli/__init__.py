@@ -13,10 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import plan
+from . import joints, plan
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [plan]
+COMMANDS: list[ModuleType] = [plan, joints]
 
 
 class UsageError(Exception):

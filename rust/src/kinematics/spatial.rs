@@ -107,9 +107,9 @@ impl SpatialPrp3 {
     /// Validate `params` and build the robot.
     ///
     /// Refused: non-finite or non-positive lengths, a platform radius not below the rail
-    /// radius, two rails on one line through the centre or all three collinear, and a
-    /// geometry that cannot assemble (link no longer than R − r, so no pose reaches
-    /// all three rails).
+    /// radius, rail angles whose feet are (nearly) collinear (two equal angles included:
+    /// the platform would be free to move), and a geometry that cannot assemble (link no
+    /// longer than R − r, so no pose reaches all three rails).
     pub fn new(params: SpatialParams) -> Result<Self> {
         let p = params;
         positive("rail_radius", p.rail_radius, "mm")?;
