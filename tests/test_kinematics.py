@@ -308,3 +308,16 @@ def test_constraint_jacobians_compose_the_jacobian_and_flag_singularities() -> N
     robot = prp3.paper.robot()
     p = np.array([100.0, -50.0, -450.0])
     np.testing.assert_allclose(robot.constraint_jacobians(p)[1], robot.inverse(p) - p[2], rtol=1e-14)
+
+
+def test_large_batches_name_the_global_row() -> None:
+    robot = prp3.paper.robot()
+    p = np.tile([0.0, 0.0, -450.0], (200_000, 1))
+    p[150_001, 1] = np.inf
+    with pytest.raises(prp3.InvalidParameterError) as info:
+        robot.inverse(p)
+    assert info.value.parameter == "pose[150001][1]"
+    p[150_001, 1] = 900.0
+    with pytest.raises(prp3.UnreachablePoseError) as err:
+        robot.joint_rates(p, 0 * p, 0 * p, t=np.arange(200_000) * 1e-6)
+    assert err.value.index == 150_001 and err.value.time == pytest.approx(0.150001)

@@ -596,3 +596,54 @@ fn planar_unassemblable() -> [f64; 3] {
     let q2 = (-a1 * b0 + a0 * b1) / det;
     [q1, q2, 0.0]
 }
+
+#[test]
+fn chunked_batches_report_global_indices_and_honour_cancel() {
+    use prp3::interrupt::{Flag, Never};
+    use prp3::kinematics::batch;
+    let r = paper();
+    let n = 3 * batch::CHUNK + 17;
+    let mut pose: Vec<f64> = (0..n)
+        .flat_map(|i| [(i % 500) as f64 - 250.0, 0.0, -450.0])
+        .collect();
+    let mut q = vec![0.0; 3 * n];
+    batch::inverse(&r, &pose, &mut q, &Never).unwrap();
+    assert_eq!(
+        r.inverse([pose[3 * 1234], 0.0, -450.0]).unwrap()[2],
+        q[3 * 1234 + 2]
+    );
+    let bad = 2 * batch::CHUNK + 5;
+    pose[3 * bad] = 2000.0;
+    match batch::inverse(&r, &pose, &mut q, &Never).unwrap_err() {
+        Error::Unreachable { index, .. } => assert_eq!(index, bad),
+        other => panic!("{other:?}"),
+    }
+    pose[3 * bad + 1] = f64::NAN;
+    match batch::inverse(&r, &pose, &mut q, &Never).unwrap_err() {
+        Error::InvalidParameter { name, .. } => assert_eq!(name, format!("pose[{bad}][1]")),
+        other => panic!("{other:?}"),
+    }
+    // Rates: the time of the failing sample comes from `t` at the global index.
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let z = vec![0.0; 3 * n];
+    let (mut a, mut b, mut c) = (z.clone(), z.clone(), z.clone());
+    pose[3 * bad + 1] = 0.0;
+    match batch::joint_rates(&r, Some(&t), &pose, &z, &z, &mut a, &mut b, &mut c, &Never)
+        .unwrap_err()
+    {
+        Error::Unreachable { index, time, .. } => {
+            assert_eq!(index, bad);
+            assert_eq!(time, Some(t[bad]));
+        }
+        other => panic!("{other:?}"),
+    }
+    let flag = Flag::new();
+    flag.raise();
+    assert_eq!(
+        batch::inverse(&r, &pose, &mut q, &flag).unwrap_err(),
+        Error::Interrupted
+    );
+    // Ragged buffers are refused, not indexed out of bounds.
+    assert!(batch::inverse(&r, &pose[..7], &mut q[..6], &Never).is_err());
+    assert!(r.inverse_rows(&pose[..6], &mut q[..3]).is_err());
+}
