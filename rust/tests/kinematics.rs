@@ -104,6 +104,19 @@ proptest! {
     }
 
     #[test]
+    fn spatial_forward_answers_only_what_inverse_gives_back(
+        q in prop::array::uniform3(-600.0..600.0f64)
+    ) {
+        let r = paper();
+        if let Ok(p) = r.forward(q) {
+            let back = r.inverse(p).unwrap();
+            for k in 0..3 {
+                prop_assert!((back[k] - q[k]).abs() < 1e-7, "{:?} -> {:?} -> {:?}", q, p, back);
+            }
+        }
+    }
+
+    #[test]
     fn planar_round_trip(x in -120.0..120.0f64, y in -120.0..120.0f64, phi in -100.0..40.0f64) {
         let r = planar();
         let p = [x, y, phi];
@@ -646,4 +659,36 @@ fn chunked_batches_report_global_indices_and_honour_cancel() {
     // Ragged buffers are refused, not indexed out of bounds.
     assert!(batch::inverse(&r, &pose[..7], &mut q[..6], &Never).is_err());
     assert!(r.inverse_rows(&pose[..6], &mut q[..3]).is_err());
+}
+
+#[test]
+fn carriages_below_branch_round_trips_and_mirrors_the_paper_robot() {
+    let mut params = prp3::paper::robot_params();
+    params.branch = prp3::kinematics::Branch::CarriagesBelow;
+    let below = SpatialPrp3::new(params).unwrap();
+    let above = paper();
+    for p in [
+        [305.0, 0.0, -450.0],
+        [-100.0, 80.0, 20.0],
+        [0.0, -300.0, 0.0],
+    ] {
+        let qa = above.inverse(p).unwrap();
+        let qb = below.inverse(p).unwrap();
+        for k in 0..3 {
+            // Mirror about the platform's height: q_above − z = z − q_below.
+            assert!((qa[k] - p[2] - (p[2] - qb[k])).abs() < 1e-12);
+        }
+        let back = below.forward(qb).unwrap();
+        for k in 0..3 {
+            assert!((back[k] - p[k]).abs() < 1e-9, "{back:?} vs {p:?}");
+        }
+        assert!(below.singularity(p).unwrap().parallel > 0.0);
+        // The carriages-above joint values are not a carriages-below configuration here.
+        if let Ok(x) = below.forward(qa) {
+            let q = below.inverse(x).unwrap();
+            for k in 0..3 {
+                assert!((q[k] - qa[k]).abs() < 1e-7);
+            }
+        }
+    }
 }

@@ -312,6 +312,29 @@ impl Kinematics for SpatialPrp3 {
         Ok(ForwardSolutions { assembled, other })
     }
 
+    /// The assembled solution, refused when it does not belong to the robot's branch (a
+    /// carriage on the wrong side of the platform): then no pose of this robot has these
+    /// joint values, and inverse(forward(q)) would not give q back.
+    fn forward(&self, q: [f64; 3]) -> Result<[f64; 3]> {
+        let p = self.forward_solutions(q)?.assembled;
+        for i in 0..3 {
+            if !(self.sigma * (q[i] - p[2]) > 0.0) {
+                return Err(Error::invalid(
+                    "q",
+                    format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+                    format!(
+                        "joint positions of the {} branch: carriage {} would stand {:.6} mm on \
+                         the wrong side of the platform",
+                        self.params.branch.name(),
+                        i + 1,
+                        (q[i] - p[2]).abs()
+                    ),
+                ));
+            }
+        }
+        Ok(p)
+    }
+
     fn jacobian(&self, pose: [f64; 3]) -> Result<[[f64; 3]; 3]> {
         let (dx, dy, s) = self.extents(pose)?;
         Ok([0, 1, 2].map(|i| [dx[i] / s[i], dy[i] / s[i], 1.0]))
