@@ -66,6 +66,7 @@ def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 
         ax.contour(ws.u, ws.v, ws.reachable.astype(float), levels=[0.5], colors="k", linewidths=0.8)
     ax.set_xlabel(ws.axes[0])
     ax.set_ylabel(ws.axes[1])
-    ax.set_title(f"Workspace slice at {ws.fixed[0]} = {ws.fixed[1]:g}")
+    name, _, unit = ws.fixed[0].partition(" (")
+    ax.set_title(f"Workspace slice at {name} = {ws.fixed[1]:g} {unit.rstrip(')')}".rstrip())
     ax.set_aspect("equal" if "deg" not in "".join(ws.axes) else "auto")
     return fig

@@ -121,9 +121,9 @@ pub struct Limits {
     pub stroke: [[f64; 2]; 3],
     /// Smallest allowed [`Singularity::serial`] (0 for none), in [0, 1).
     pub min_serial: f64,
-    /// Smallest allowed [`Singularity::parallel`] (0 for none: any pose of the working
-    /// mode; negative poses of the other mode are then refused only when this is > 0),
-    /// in [0, 1).
+    /// Smallest allowed signed [`Singularity::parallel`], in [0, 1). 0 means no check:
+    /// poses beyond a parallel singularity (the other assembly mode, negative measure)
+    /// are then accepted too; any value > 0 refuses them and keeps that margin.
     pub min_parallel: f64,
 }
 
