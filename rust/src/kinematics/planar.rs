@@ -10,7 +10,13 @@
 //! (S_i − P − R(φ) b_i) · m_i = 0  ⇔  q_i = (P + R(φ) b_i − A_i)·m_i / (d_i·m_i).
 //!
 //! **Units**: x, y, q in mm; φ in degrees (poses, Jacobian columns in mm/deg, rates in
-//! deg/s, deg/s²).
+//! deg/s, deg/s²). Forward kinematics returns φ wrapped to (−180°, 180°].
+//!
+//! Forward kinematics in closed form: for fixed φ the three slot conditions are linear in
+//! P, and they are consistent only where a 3×3 determinant vanishes; its 2×2 minors of
+//! the rotated slot normals are rotation invariant, so it reduces to
+//! α cos φ + β sin φ + γ = 0: at most two assembly modes, distinguished by the sign of
+//! det J_x (the determinant's φ-derivative is −det J_x at each root).
 
 use super::{check_finite, unreachable, ForwardSolutions, Kinematics, Limits, Singularity};
 use super::{condition_number, Transmission};
