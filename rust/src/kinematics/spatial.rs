@@ -107,9 +107,9 @@ impl SpatialPrp3 {
     /// Validate `params` and build the robot.
     ///
     /// Refused: non-finite or non-positive lengths, a platform radius not below the rail
-    /// radius, two rails on one line through the centre or all three collinear, and a
-    /// geometry that cannot assemble (link no longer than R − r, so no pose reaches
-    /// all three rails).
+    /// radius, rail angles whose feet are (nearly) collinear (two equal angles included:
+    /// the platform would be free to move), and a geometry that cannot assemble (link no
+    /// longer than R − r, so no pose reaches all three rails).
     pub fn new(params: SpatialParams) -> Result<Self> {
         let p = params;
         positive("rail_radius", p.rail_radius, "mm")?;
@@ -175,6 +175,13 @@ impl SpatialPrp3 {
     /// The effective rail foot points a_i (mm): rails moved inwards by the platform radius.
     pub fn foot_points(&self) -> [[f64; 2]; 3] {
         [0, 1, 2].map(|i| [self.ax[i], self.ay[i]])
+    }
+
+    /// The constraint Jacobians of J_x·ẋ = J_q·q̇ at `pose`: J_x (rows (a_i − p)_xy and
+    /// s_i = q_i − z, mm) and the diagonal of J_q (s_i, mm). J = J_q⁻¹·J_x.
+    pub fn constraint_jacobians(&self, pose: [f64; 3]) -> Result<([[f64; 3]; 3], [f64; 3])> {
+        let (dx, dy, s) = self.extents(pose)?;
+        Ok(([0, 1, 2].map(|i| [dx[i], dy[i], s[i]]), s))
     }
 
     /// w_i² = L² − d_i² of each leg (mm²): d_i is the horizontal distance from rail to
@@ -303,6 +310,29 @@ impl Kinematics for SpatialPrp3 {
             (plus, minus)
         };
         Ok(ForwardSolutions { assembled, other })
+    }
+
+    /// The assembled solution, refused when it does not belong to the robot's branch (a
+    /// carriage on the wrong side of the platform): then no pose of this robot has these
+    /// joint values, and inverse(forward(q)) would not give q back.
+    fn forward(&self, q: [f64; 3]) -> Result<[f64; 3]> {
+        let p = self.forward_solutions(q)?.assembled;
+        for i in 0..3 {
+            if !(self.sigma * (q[i] - p[2]) > 0.0) {
+                return Err(Error::invalid(
+                    "q",
+                    format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+                    format!(
+                        "joint positions of the {} branch: carriage {} would stand {:.6} mm on \
+                         the wrong side of the platform",
+                        self.params.branch.name(),
+                        i + 1,
+                        (q[i] - p[2]).abs()
+                    ),
+                ));
+            }
+        }
+        Ok(p)
     }
 
     fn jacobian(&self, pose: [f64; 3]) -> Result<[[f64; 3]; 3]> {
