@@ -13,7 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, paper
+from . import errors, fuzzy, paper
 from ._core import __version__
 from .errors import (
     DivergenceError,
@@ -40,5 +40,6 @@ __all__ = [
     "UnstableLoopError",
     "__version__",
     "errors",
+    "fuzzy",
     "paper",
 ]

@@ -79,3 +79,88 @@ class GatePath:
 
 def paper_gate_path() -> GatePath: ...
 def adept_gate_path() -> GatePath: ...
+
+# --- fuzzy ---
+
+_VarT = tuple[str, tuple[float, float], list[tuple[str, str, list[float]]]]
+_RuleT = tuple[list[int], list[int], float, bool]
+
+DEFAULT_SURFACE_SIDE: int
+
+class Fis:
+    def __new__(cls, text: str) -> Fis: ...
+    @staticmethod
+    def build(
+        name: str,
+        kind: str,
+        methods: tuple[str, str, str, str, str],
+        resolution: str,
+        out_of_range: str,
+        inputs: list[_VarT],
+        outputs: list[_VarT],
+        rules: list[_RuleT],
+    ) -> Fis: ...
+    @staticmethod
+    def paper(variant: str) -> Fis: ...
+    @staticmethod
+    def from_fis_text(text: str) -> Fis: ...
+    def to_fis_text(self) -> str: ...
+    def parts(
+        self,
+    ) -> tuple[
+        str,
+        str,
+        tuple[str, str, str, str, str],
+        str,
+        str,
+        list[_VarT],
+        list[_VarT],
+        list[_RuleT],
+    ]: ...
+    @property
+    def n_inputs(self) -> int: ...
+    @property
+    def n_outputs(self) -> int: ...
+    def evaluate(self, inputs: _F) -> _F: ...
+    def membership(self, output: bool, index: int, x: _F) -> _F: ...
+    def with_options(self, resolution: str, out_of_range: str) -> Fis: ...
+    def surface(self, nx: int, ny: int, method: str) -> Surface: ...
+    def __getnewargs__(self) -> tuple[str]: ...
+
+class Surface:
+    def __new__(
+        cls,
+        x_range: tuple[float, float],
+        y_range: tuple[float, float],
+        nx: int,
+        ny: int,
+        n_outputs: int,
+        method: str,
+        values: list[float],
+        max_error: list[float],
+    ) -> Surface: ...
+    def evaluate(self, inputs: _F) -> _F: ...
+    @property
+    def max_error(self) -> list[float]: ...
+    @property
+    def shape(self) -> tuple[int, int, int]: ...
+    @property
+    def x_range(self) -> tuple[float, float]: ...
+    @property
+    def y_range(self) -> tuple[float, float]: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def values(self) -> list[float]: ...
+    def __getnewargs__(
+        self,
+    ) -> tuple[
+        tuple[float, float],
+        tuple[float, float],
+        int,
+        int,
+        int,
+        str,
+        list[float],
+        list[float],
+    ]: ...

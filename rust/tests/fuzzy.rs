@@ -419,11 +419,11 @@ fn table_rules_reject_wrong_shapes_and_names() {
 
 #[test]
 fn paper_surface_default_error() {
-    // The corrected table (the printed one's sharp ΔK_I ridge needs a finer grid; see
-    // `paper_surface_printed_error`).
+    // The corrected table at 301 points (the default 1101 points, needed by the printed
+    // table's steep ΔK_I ridge, is checked in tests/test_fuzzy.py on a release build).
     for v in [Variant::Corrected] {
         let fis = paper::fis(v).unwrap();
-        let n = prp3::fuzzy::DEFAULT_SURFACE_SIDE;
+        let n = 301;
         let s = Surface::from_fis(&fis, n, n, Interpolation::Bilinear, &Never).unwrap();
         for &e in s.max_error() {
             assert!(e <= 0.12, "{v:?}: {e}");

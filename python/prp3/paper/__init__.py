@@ -4,6 +4,7 @@ readings of ambiguous passages follow ``shared/docs/paper-notes.md``."""
 
 from __future__ import annotations
 
+from .fuzzy import fis
 from .planner import adept_gate_path, gate_path
 
-__all__ = ["adept_gate_path", "gate_path"]
+__all__ = ["adept_gate_path", "fis", "gate_path"]

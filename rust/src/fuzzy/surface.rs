@@ -41,8 +41,11 @@ impl Interpolation {
 /// Largest grid side of a surface (the error check evaluates (2n−1)² points).
 pub const MAX_SURFACE_SIDE: usize = 4001;
 /// The default grid side: keeps the paper system's bilinear error ≤ 0.1 % of the output
-/// range (see `rust/tests/fuzzy.rs`, `paper_surface_default_error`).
-pub const DEFAULT_SURFACE_SIDE: usize = 301;
+/// range (0.12). The surface has kinks (min/max switching), so the error falls only as
+/// 1/n: measured 0.031 (ΔK_P) and 0.081 (ΔK_I, table 2 as printed, whose typo makes a
+/// steep ridge near E = −2, EC = −4); the corrected table reaches 0.115 already at 301
+/// (`tests/test_fuzzy.py::test_default_surface_error`, `rust/tests/fuzzy.rs`).
+pub const DEFAULT_SURFACE_SIDE: usize = 1101;
 
 /// Outputs of a two-input system on an `nx × ny` grid.
 #[derive(Debug, Clone, PartialEq)]

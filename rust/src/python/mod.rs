@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 pub mod arrays;
 pub mod errors;
+pub mod fuzzy;
 pub mod planner;
 
 /// The extension module `prp3._core`.
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
+    fuzzy::register(m)?;
     Ok(())
 }

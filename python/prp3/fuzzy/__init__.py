@@ -1,0 +1,437 @@
+"""Fuzzy inference systems (paper section 3): Mamdani and Takagi–Sugeno, evaluated in the
+Rust core over whole arrays, a precomputed lookup :class:`Surface`, and MATLAB ``.fis``
+files.
+
+Numerics: the default resolution ``"exact"`` computes the Mamdani centroid of gaussian
+output sets of one σ in closed form (erf) and every other centroid or bisector by adaptive
+quadrature to 1e-10 of the output universe — no sampling error. ``resolution=101`` is
+MATLAB's discrete defuzzification on 101 points (its default), for comparisons. Inputs
+outside their universe are clipped to it (``out_of_range="saturate"``) unless
+``out_of_range="raw"`` (MATLAB after its warning). When no rule fires an output is the
+middle of its universe, never NaN.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _core
+from .._arrays import FloatArray, _invalid
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Fis", "Set", "Surface", "Variable", "load"]
+
+
+@dataclass(frozen=True)
+class Set:
+    """A named fuzzy set: MATLAB type (``"gaussmf"``, ``"trimf"``, ...) and parameters in
+    MATLAB's order, in the variable's units."""
+
+    name: str
+    type: str
+    params: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """An input or output variable: ``name``, universe ``range`` (lo, hi) in its units,
+    and its ``sets``."""
+
+    name: str
+    range: tuple[float, float]
+    sets: tuple[Set, ...]
+
+
+def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise _invalid(name, type(value).__name__, f"an array of shape (N, {cols})") from exc
+    single = a.ndim <= 1
+    if a.ndim == 0 and cols == 1:
+        a = a.reshape(1, 1)
+    elif single:
+        a = a.reshape(1, -1)
+    if a.ndim != 2 or a.shape[1] != cols:
+        raise _invalid(
+            name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})"
+        )
+    return np.ascontiguousarray(a).reshape(-1), single
+
+
+class Fis:
+    """A validated fuzzy inference system.
+
+    Build one with :meth:`Fis.build` (plain Python parts), :func:`load` (a ``.fis`` file)
+    or :func:`prp3.paper.fis` (the paper's system). Immutable; :meth:`with_options` makes
+    a copy with another resolution or input policy.
+    """
+
+    _core_fis: _core.Fis
+
+    def __init__(self, fis_text: str) -> None:
+        self._core_fis = _core.Fis(fis_text)
+
+    @classmethod
+    def _wrap(cls, core: _core.Fis) -> Fis:
+        obj = cls.__new__(cls)
+        obj._core_fis = core
+        return obj
+
+    @classmethod
+    def build(
+        cls,
+        inputs: list[tuple[str, tuple[float, float], list[tuple[str, str, list[float]]]]],
+        outputs: list[tuple[str, tuple[float, float], list[tuple[str, str, list[float]]]]],
+        rules: list[tuple[list[int], list[int], float, bool]],
+        *,
+        name: str = "fis",
+        kind: str = "mamdani",
+        and_method: str | None = None,
+        or_method: str | None = None,
+        implication: str = "min",
+        aggregation: str = "max",
+        defuzz: str | None = None,
+        resolution: str | int = "exact",
+        out_of_range: str = "saturate",
+    ) -> Fis:
+        """Build a system from plain parts.
+
+        Parameters
+        ----------
+        inputs, outputs : list of (name, (lo, hi), [(set, type, params), ...])
+            Variables with their universe (in their own units) and sets; ``type`` is
+            MATLAB's (``gaussmf [σ c]``, ``gauss2mf [σ1 c1 σ2 c2]``, ``trimf [a b c]``,
+            ``trapmf [a b c d]``, ``gbellmf [a b c]``, ``sigmf [a c]``; Sugeno outputs
+            ``constant [z]`` or ``linear [a1 … an c]``).
+        rules : list of (antecedent, consequent, weight, and)
+            MATLAB numbering: ``antecedent[i]`` is the 1-based set of input i (0 unused,
+            −k NOT set k); ``consequent[j]`` the 1-based set of output j (0 unset);
+            weight in [0, 1]; ``and`` True joins antecedents by AND, False by OR.
+        kind : {"mamdani", "sugeno"}
+        and_method : {"min", "prod"}, default "min" (Mamdani) / "prod" (Sugeno)
+        or_method : {"max", "probor"}, default "max" / "probor"
+        implication : {"min", "prod"}
+        aggregation : {"max", "sum", "probor"}
+        defuzz : {"centroid", "bisector", "mom", "som", "lom"} or {"wtaver", "wtsum"}
+        resolution : "exact" or int
+            Output integration: exact, or MATLAB's discrete sum on that many points.
+        out_of_range : {"saturate", "raw"}
+        """
+        sugeno = kind == "sugeno"
+        methods = (
+            and_method or ("prod" if sugeno else "min"),
+            or_method or ("probor" if sugeno else "max"),
+            implication,
+            aggregation,
+            defuzz or ("wtaver" if sugeno else "centroid"),
+        )
+        return cls._wrap(
+            _core.Fis.build(
+                name,
+                kind,
+                methods,
+                str(resolution),
+                out_of_range,
+                [
+                    (
+                        n,
+                        (float(r[0]), float(r[1])),
+                        [(s, t, [float(p) for p in ps]) for s, t, ps in sets],
+                    )
+                    for n, r, sets in inputs
+                ],
+                [
+                    (
+                        n,
+                        (float(r[0]), float(r[1])),
+                        [(s, t, [float(p) for p in ps]) for s, t, ps in sets],
+                    )
+                    for n, r, sets in outputs
+                ],
+                [
+                    ([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj))
+                    for ant, con, w, conj in rules
+                ],
+            )
+        )
+
+    def _parts(self) -> tuple[Any, ...]:
+        return self._core_fis.parts()
+
+    @property
+    def name(self) -> str:
+        """The system's name."""
+        return str(self._parts()[0])
+
+    @property
+    def kind(self) -> str:
+        """``"mamdani"`` or ``"sugeno"``."""
+        return str(self._parts()[1])
+
+    @property
+    def methods(self) -> dict[str, str]:
+        """AND, OR, implication, aggregation and defuzzification method names."""
+        keys = ("and_method", "or_method", "implication", "aggregation", "defuzz")
+        return dict(zip(keys, self._parts()[2], strict=True))
+
+    @property
+    def resolution(self) -> str | int:
+        """``"exact"`` or the number of output points."""
+        r = self._parts()[3]
+        return "exact" if r == "exact" else int(r)
+
+    @property
+    def out_of_range(self) -> str:
+        """``"saturate"`` or ``"raw"``."""
+        return str(self._parts()[4])
+
+    @staticmethod
+    def _vars(vs: list[Any]) -> tuple[Variable, ...]:
+        return tuple(
+            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets))
+            for n, r, sets in vs
+        )
+
+    @property
+    def inputs(self) -> tuple[Variable, ...]:
+        """The input variables."""
+        return self._vars(self._parts()[5])
+
+    @property
+    def outputs(self) -> tuple[Variable, ...]:
+        """The output variables."""
+        return self._vars(self._parts()[6])
+
+    @property
+    def rules(self) -> list[tuple[list[int], list[int], float, bool]]:
+        """The rules as (antecedent, consequent, weight, and), MATLAB numbering."""
+        return list(self._parts()[7])
+
+    def evaluate(self, inputs: ArrayLike) -> FloatArray:
+        """Crisp outputs at crisp inputs.
+
+        Parameters
+        ----------
+        inputs : array_like, shape (N, n_inputs) or (n_inputs,)
+            One row per evaluation, each input in its universe's units (for the paper's
+            system the columns are E and EC, dimensionless on [−6, 6]).
+
+        Returns
+        -------
+        ndarray, shape (N, n_outputs) (or (n_outputs,) for one row)
+            For the paper's system (ΔK_P, ΔK_I) on [−60, 60].
+        """
+        flat, single = _rows("inputs", inputs, self._core_fis.n_inputs)
+        out = self._core_fis.evaluate(flat)
+        return out[0] if single else out
+
+    def membership(self, variable: str, x: ArrayLike) -> FloatArray:
+        """Memberships of every set of the variable named ``variable`` at ``x`` (its
+        units): shape (n_sets, N)."""
+        xs = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1))
+        for output, vs in ((False, self.inputs), (True, self.outputs)):
+            for i, v in enumerate(vs):
+                if v.name == variable:
+                    return self._core_fis.membership(output, i, xs)
+        names = [v.name for v in self.inputs + self.outputs]
+        raise _invalid("variable", repr(variable), f"one of {names}")
+
+    def with_options(
+        self, *, resolution: str | int | None = None, out_of_range: str | None = None
+    ) -> Fis:
+        """A copy with another ``resolution`` (``"exact"`` or output points) and/or
+        ``out_of_range`` policy (``"saturate"`` or ``"raw"``)."""
+        r = self.resolution if resolution is None else resolution
+        o = self.out_of_range if out_of_range is None else out_of_range
+        return Fis._wrap(self._core_fis.with_options(str(r), o))
+
+    def surface(
+        self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear"
+    ) -> Surface:
+        """Tabulate a two-input system for O(1) lookup.
+
+        Parameters
+        ----------
+        resolution : int or (nx, ny), optional
+            Grid points per input (default ``prp3._core.DEFAULT_SURFACE_SIDE``).
+        method : {"bilinear", "bicubic"}
+
+        Returns
+        -------
+        Surface
+            With ``max_error`` measured against this system's exact inference.
+        """
+        if resolution is None:
+            resolution = int(_core.DEFAULT_SURFACE_SIDE)
+        nx, ny = (resolution, resolution) if isinstance(resolution, int) else resolution
+        return Surface._wrap(self._core_fis.surface(int(nx), int(ny), method))
+
+    def to_fis(self) -> str:
+        """MATLAB ``.fis`` text."""
+        return self._core_fis.to_fis_text()
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the system to ``path`` as MATLAB ``.fis`` text."""
+        Path(path).write_text(self.to_fis(), encoding="utf-8")
+
+    def plot(self, kind: str = "membership", **kwargs: Any) -> Figure:
+        """``kind="membership"`` (paper Fig. 8) or ``"surface"`` (Fig. 9). Needs matplotlib."""
+        from ..plot import fuzzy as _plot
+
+        if kind == "membership":
+            return _plot.membership_figure(self, **kwargs)
+        if kind == "surface":
+            return _plot.surface_figure(self, **kwargs)
+        raise _invalid("kind", repr(kind), "'membership' or 'surface'")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Fis, (self.to_fis(),))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Fis) and self._parts() == other._parts()
+
+    def __hash__(self) -> int:
+        return hash(self.to_fis())
+
+    def __repr__(self) -> str:
+        return (
+            f"Fis(name={self.name!r}, kind={self.kind!r}, inputs={[v.name for v in self.inputs]},"
+            f" outputs={[v.name for v in self.outputs]}, rules={len(self.rules)},"
+            f" resolution={self.resolution!r})"
+        )
+
+
+class Surface:
+    """A two-input system tabulated on a grid, evaluated by interpolation in O(1).
+
+    Inputs are clipped to the grid. ``max_error`` is, per output, the largest
+    |surface − exact inference| over every cell centre and edge midpoint of the grid
+    (where interpolation errs most), in the output's units.
+    """
+
+    _core_surface: _core.Surface
+
+    @classmethod
+    def _wrap(cls, core: _core.Surface) -> Surface:
+        obj = cls.__new__(cls)
+        obj._core_surface = core
+        return obj
+
+    @property
+    def max_error(self) -> FloatArray:
+        """Per output, the measured maximum interpolation error (output units)."""
+        return np.array(self._core_surface.max_error)
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(nx, ny, n_outputs)."""
+        return self._core_surface.shape
+
+    @property
+    def method(self) -> str:
+        """``"bilinear"`` or ``"bicubic"``."""
+        return self._core_surface.method
+
+    @property
+    def x_range(self) -> tuple[float, float]:
+        """Universe of input 1."""
+        return self._core_surface.x_range
+
+    @property
+    def y_range(self) -> tuple[float, float]:
+        """Universe of input 2."""
+        return self._core_surface.y_range
+
+    @property
+    def values(self) -> FloatArray:
+        """Node values, shape (ny, nx, n_outputs)."""
+        nx, ny, no = self.shape
+        return np.array(self._core_surface.values).reshape(ny, nx, no)
+
+    def evaluate(self, inputs: ArrayLike) -> FloatArray:
+        """Interpolated outputs at ``inputs`` of shape (N, 2) (or (2,)): (N, n_outputs)."""
+        flat, single = _rows("inputs", inputs, 2)
+        out = self._core_surface.evaluate(flat)
+        return out[0] if single else out
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain parts (arrays and numbers) that :meth:`from_dict` rebuilds."""
+        nx, ny, no = self.shape
+        return {
+            "x_range": np.array(self.x_range),
+            "y_range": np.array(self.y_range),
+            "method": self.method,
+            "values": self.values,
+            "max_error": self.max_error,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Surface:
+        """Rebuild from :meth:`to_dict` parts."""
+        v = np.asarray(d["values"], dtype=np.float64)
+        if v.ndim != 3:
+            raise _invalid("values", f"an array of shape {v.shape}", "shape (ny, nx, n_outputs)")
+        ny, nx, no = v.shape
+        xr, yr = d["x_range"], d["y_range"]
+        return cls._wrap(
+            _core.Surface(
+                (float(xr[0]), float(xr[1])),
+                (float(yr[0]), float(yr[1])),
+                nx,
+                ny,
+                no,
+                str(d["method"]),
+                [float(x) for x in v.reshape(-1)],
+                [float(e) for e in np.asarray(d["max_error"]).reshape(-1)],
+            )
+        )
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write to ``path`` as a numpy ``.npz`` archive."""
+        with open(path, "wb") as fh:
+            np.savez(fh, **self.to_dict())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Surface:
+        """Read a surface written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as z:
+            return cls.from_dict({k: z[k] for k in z.files} | {"method": str(z["method"])})
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_surface_from_dict, (self.to_dict(),))
+
+    def __repr__(self) -> str:
+        nx, ny, no = self.shape
+        return f"Surface({nx}×{ny}, outputs={no}, method={self.method!r}, max_error={list(self.max_error)})"
+
+
+def _surface_from_dict(d: dict[str, Any]) -> Surface:
+    return Surface.from_dict(d)
+
+
+def load(path: str | os.PathLike[str]) -> Fis:
+    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (by the extension ``.fis`` or a
+    ``[System]`` section). Errors are :class:`prp3.errors.ParseError` with ``line``."""
+    p = Path(path)
+    data = p.read_bytes()
+    if len(data) > 16 << 20:
+        raise _invalid("path", str(p), "a file of at most 16 MiB")
+    text = data.decode("utf-8", errors="replace")
+    ext = p.suffix.lower()
+    head = text.lstrip()[:200].upper()
+    if ext == ".fis" or "[SYSTEM]" in head:
+        return Fis._wrap(_core.Fis.from_fis_text(text))
+    if ext == ".fcl" or "FUNCTION_BLOCK" in head:
+        if hasattr(_core.Fis, "from_fcl_text"):
+            return Fis._wrap(_core.Fis.from_fcl_text(text))
+        raise _invalid("path", str(p), "a .fis file (FCL reading is not implemented)")
+    raise _invalid("path", str(p), "a .fis file (extension or a [System] section)")
