@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 pub mod arrays;
 pub mod errors;
 pub mod fuzzy;
+pub mod kinematics;
 pub mod planner;
 
 /// The extension module `prp3._core`.
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
     fuzzy::register(m)?;
+    kinematics::register(m)?;
     Ok(())
 }
