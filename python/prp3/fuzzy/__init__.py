@@ -285,12 +285,12 @@ class Fis:
 
     def plot(self, kind: str = "membership", **kwargs: Any) -> Figure:
         """``kind="membership"`` (paper Fig. 8) or ``"surface"`` (Fig. 9). Needs matplotlib."""
-        from ..plot import fuzzy as _plot
+        from ..plot.fuzzy import membership_figure, surface_figure
 
         if kind == "membership":
-            return _plot.membership_figure(self, **kwargs)
+            return membership_figure(self, **kwargs)
         if kind == "surface":
-            return _plot.surface_figure(self, **kwargs)
+            return surface_figure(self, **kwargs)
         raise _invalid("kind", repr(kind), "'membership' or 'surface'")
 
     def __reduce__(self) -> tuple[Any, ...]:

@@ -4,14 +4,8 @@ readings of ambiguous passages follow ``shared/docs/paper-notes.md``."""
 
 from __future__ import annotations
 
-<<<<<<< HEAD
 from .fuzzy import fis
-from .planner import adept_gate_path, gate_path
-
-__all__ = ["adept_gate_path", "fis", "gate_path"]
-=======
 from .kinematics import planar_robot, robot
 from .planner import adept_gate_path, gate_path
 
-__all__ = ["adept_gate_path", "gate_path", "planar_robot", "robot"]
->>>>>>> main
+__all__ = ["adept_gate_path", "fis", "gate_path", "planar_robot", "robot"]

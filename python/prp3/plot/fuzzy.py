@@ -3,7 +3,7 @@ surfaces, 3-D)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -44,7 +44,7 @@ def membership_figure(fis: Fis, n: int = 601, axes: Any = None) -> Figure:
     axes[0].legend(ncol=min(7, len(variables[0].sets)), fontsize="small", loc="upper center")
     fig.suptitle("Fig. 8: membership functions")
     fig.tight_layout()
-    return fig
+    return cast("Figure", fig)
 
 
 def surface_figure(fis: Fis, n: int = 61, axes: Any = None) -> Figure:
@@ -69,4 +69,4 @@ def surface_figure(fis: Fis, n: int = 61, axes: Any = None) -> Figure:
         ax.set_zlabel(_UNITS.get(v.name, v.name))
         ax.set_title(v.name)
     fig.suptitle("Fig. 9: output surfaces of fuzzy reasoning")
-    return fig
+    return cast("Figure", fig)

@@ -1,0 +1,71 @@
+//! Criterion: the paper's fuzzy system (both outputs per evaluation). Targets, one core:
+//! exact Mamdani ≥ 1 million evaluations/s; lookup surface ≥ 100 million/s.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use prp3::fuzzy::{Interpolation, Resolution, Surface, Workspace};
+use prp3::interrupt::Never;
+use prp3::paper::fuzzy::{fis, Variant};
+use std::hint::black_box;
+
+fn points(n: usize) -> Vec<[f64; 2]> {
+    // A fixed low-discrepancy spread over [−6, 6]² (no RNG dependency).
+    (0..n)
+        .map(|i| {
+            let a = (i as f64 * 0.754_877_666_246_692_7).fract();
+            let b = (i as f64 * 0.569_840_290_998_053_2).fract();
+            [-6.0 + 12.0 * a, -6.0 + 12.0 * b]
+        })
+        .collect()
+}
+
+fn exact(c: &mut Criterion) {
+    let f = fis(Variant::AsPrinted).expect("paper preset");
+    let xs = points(1000);
+    let mut g = c.benchmark_group("paper_fis");
+    g.throughput(Throughput::Elements(xs.len() as u64));
+    for (name, sys) in [
+        ("exact", f.clone()),
+        ("points_101", f.with_resolution(Resolution::Points(101)).unwrap()),
+        ("points_1001", f.with_resolution(Resolution::Points(1001)).unwrap()),
+    ] {
+        let mut ws = Workspace::new(&sys);
+        let mut out = [0.0; 2];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for x in &xs {
+                    sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
+                    black_box(&out);
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+fn lookup(c: &mut Criterion) {
+    let f = fis(Variant::AsPrinted).expect("paper preset");
+    let xs = points(100_000);
+    let mut g = c.benchmark_group("paper_surface");
+    g.throughput(Throughput::Elements(xs.len() as u64));
+    for (name, n, m) in [
+        ("bilinear_default", prp3::fuzzy::DEFAULT_SURFACE_SIDE, Interpolation::Bilinear),
+        ("bilinear_301", 301, Interpolation::Bilinear),
+        ("bicubic_301", 301, Interpolation::Bicubic),
+    ] {
+        let s = Surface::from_fis(&f, n, n, m, &Never).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for x in &xs {
+                    let [p, i] = s.eval(black_box(x[0]), black_box(x[1]));
+                    acc += p + i;
+                }
+                black_box(acc)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, exact, lookup);
+criterion_main!(benches);
