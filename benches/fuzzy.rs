@@ -25,8 +25,14 @@ fn exact(c: &mut Criterion) {
     g.throughput(Throughput::Elements(xs.len() as u64));
     for (name, sys) in [
         ("exact", f.clone()),
-        ("points_101", f.with_resolution(Resolution::Points(101)).unwrap()),
-        ("points_1001", f.with_resolution(Resolution::Points(1001)).unwrap()),
+        (
+            "points_101",
+            f.with_resolution(Resolution::Points(101)).unwrap(),
+        ),
+        (
+            "points_1001",
+            f.with_resolution(Resolution::Points(1001)).unwrap(),
+        ),
     ] {
         let mut ws = Workspace::new(&sys);
         let mut out = [0.0; 2];
@@ -48,7 +54,11 @@ fn lookup(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper_surface");
     g.throughput(Throughput::Elements(xs.len() as u64));
     for (name, n, m) in [
-        ("bilinear_default", prp3::fuzzy::DEFAULT_SURFACE_SIDE, Interpolation::Bilinear),
+        (
+            "bilinear_default",
+            prp3::fuzzy::DEFAULT_SURFACE_SIDE,
+            Interpolation::Bilinear,
+        ),
         ("bilinear_301", 301, Interpolation::Bilinear),
         ("bicubic_301", 301, Interpolation::Bicubic),
     ] {

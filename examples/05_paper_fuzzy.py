@@ -21,7 +21,8 @@ for (e, ec), (dkp, dki) in zip(grid, fis.evaluate(grid)):
 # The suspected typo of table 2 (row NM, column NS printed "PM"): the corrected variant.
 fixed = prp3.paper.fis("corrected")
 print("typo cell:", prp3.paper.fuzzy.TYPO)
-print("ΔK_I at (E, EC) = (−2, −4): printed", fis.evaluate([-2, -4])[1], "corrected", fixed.evaluate([-2, -4])[1])
+printed, corrected = fis.evaluate([-2, -4])[1], fixed.evaluate([-2, -4])[1]
+print("ΔK_I at (E, EC) = (−2, −4): printed", printed, "corrected", corrected)
 
 # Inputs outside the universe are saturated (a quantiser); raw evaluation is MATLAB's.
 print("E = 20 saturates to E = 6:", fis.evaluate([20, 0]), fis.evaluate([6, 0]))

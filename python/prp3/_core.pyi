@@ -91,6 +91,7 @@ _RuleT = tuple[list[int], list[int], float, bool]
 
 DEFAULT_SURFACE_SIDE: int
 
+@final
 class Fis:
     def __new__(cls, text: str) -> Fis: ...
     @staticmethod
@@ -131,6 +132,7 @@ class Fis:
     def surface(self, nx: int, ny: int, method: str) -> Surface: ...
     def __getnewargs__(self) -> tuple[str]: ...
 
+@final
 class Surface:
     def __new__(
         cls,

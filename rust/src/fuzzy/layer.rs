@@ -22,6 +22,10 @@ pub struct LayerCake {
     pub hi: f64,
     /// The sets' centres, in the variable's order.
     pub centres: Vec<f64>,
+    /// (r, λ, ∫r dλ, ∫r² dλ) at every breakpoint that depends on the sets alone (ends
+    /// reaching the universe's edges, pairs of intervals meeting), sorted by r: the
+    /// evaluation looks them up instead of calling exp and erfc.
+    table: Vec<[f64; 4]>,
 }
 
 const SQRT_PI_2: f64 = 1.253_314_137_315_500_3;
@@ -50,6 +54,17 @@ fn r_of(level: f64) -> f64 {
 }
 
 impl LayerCake {
+    #[inline]
+    fn fg_at(&self, r: f64) -> (f64, f64, f64) {
+        match self.table.binary_search_by(|e| e[0].total_cmp(&r)) {
+            Ok(i) => {
+                let e = self.table[i];
+                (e[1], e[2], e[3])
+            }
+            Err(_) => fg(r),
+        }
+    }
+
     /// The integrator for `var`, when its sets are gaussians of one σ (to 1e-12 relative)
     /// centred inside its universe; `None` otherwise.
     pub fn for_output(var: &Variable) -> Option<LayerCake> {
@@ -69,11 +84,32 @@ impl LayerCake {
                 _ => return None,
             }
         }
-        sigma.map(|sigma| LayerCake {
+        let sigma = sigma?;
+        let mut table = Vec::new();
+        if centres.len() <= 64 {
+            for (i, &a) in centres.iter().enumerate() {
+                table.push((a - lo) / sigma);
+                table.push((hi - a) / sigma);
+                for &b in &centres[i + 1..] {
+                    table.push((a.max(b) - a.min(b)) / (2.0 * sigma));
+                }
+            }
+        }
+        table.sort_by(|a, b| a.total_cmp(b));
+        table.dedup();
+        let table = table
+            .into_iter()
+            .map(|r| {
+                let (l, f, g) = fg(r);
+                [r, l, f, g]
+            })
+            .collect();
+        Some(LayerCake {
             sigma,
             lo,
             hi,
             centres,
+            table,
         })
     }
 
@@ -101,6 +137,7 @@ impl LayerCake {
         // `active` holds the centres of the sets joined so far, sorted ascending.
         let mut k = 0;
         let mut idx = 0;
+        let mut carry: Option<(f64, (f64, f64, f64))> = None;
         while idx < k_total {
             // Join every set at this level (equal levels join together).
             let q = levels[order[idx]].min(1.0);
@@ -130,7 +167,10 @@ impl LayerCake {
             let r_hi = (self.hi - xk) / s;
             // Walk the band in sub-intervals between breakpoints, in increasing r.
             let mut ra = r_top;
-            let (mut lam_a, mut fa, mut ga) = fg(ra);
+            let (mut lam_a, mut fa, mut ga) = match carry {
+                Some((r, v)) if r == r_top => v,
+                _ => self.fg_at(ra),
+            };
             loop {
                 // Next breakpoint above ra.
                 let mut rb = r_bot;
@@ -181,7 +221,8 @@ impl LayerCake {
                         b1 += 2.0 * s * mid;
                     }
                 }
-                let (lam_b, fb, gb) = fg(rb);
+                let (lam_b, fb, gb) = self.fg_at(rb);
+                carry = Some((rb, (lam_b, fb, gb)));
                 // λ decreases as r grows: ∫_{λb}^{λa}.
                 let d0 = lam_a - lam_b;
                 let d1 = fa - fb;

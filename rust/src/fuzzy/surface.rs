@@ -256,15 +256,15 @@ impl Surface {
                 let n = self.n_out;
                 let b = (iy * self.nx + ix) * n;
                 let r = b + self.nx * n;
-                let v = &self.values;
-                let mut out = [0.0; 2];
-                for (slot, k) in out.iter_mut().zip([0, k1]) {
-                    let (a, bb, c, d) = (v[b + k], v[b + n + k], v[r + k], v[r + n + k]);
-                    let top = a + fx * (bb - a);
-                    let bot = c + fx * (d - c);
-                    *slot = top + fy * (bot - top);
-                }
-                out
+                // One bounds check per row: both nodes of a row in one slice.
+                let top = &self.values[b..b + 2 * n];
+                let bot = &self.values[r..r + 2 * n];
+                let lerp = |k: usize| {
+                    let t = top[k] + fx * (top[n + k] - top[k]);
+                    let u = bot[k] + fx * (bot[n + k] - bot[k]);
+                    t + fy * (u - t)
+                };
+                [lerp(0), lerp(k1)]
             }
             Interpolation::Bicubic => [self.cubic(0, x, y), self.cubic(k1, x, y)],
         }
