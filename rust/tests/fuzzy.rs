@@ -467,3 +467,31 @@ fn spec_accessors_and_ops() {
     assert_eq!(f.n_inputs(), 2);
     assert_eq!(f.n_outputs(), 2);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Mutated `.fis` files (deletions, insertions, repeats) never panic: they parse to a
+    /// valid system or give an error.
+    #[test]
+    fn fis_parser_survives_mutations(
+        edits in prop::collection::vec((0usize..4000, 0u8..3, "[ -~\n]{0,8}"), 1..8),
+    ) {
+        let fis = paper::fis(Variant::AsPrinted).unwrap();
+        let mut text = prp3::fuzzy::fisfile::write(&fis).into_bytes();
+        for (pos, op, s) in edits {
+            let p = pos % text.len().max(1);
+            match op {
+                0 => { text.remove(p.min(text.len().saturating_sub(1))); }
+                1 => { for (k, b) in s.bytes().enumerate() { text.insert(p + k.min(0), b); } }
+                _ => { let chunk: Vec<u8> = text[p..(p + 12).min(text.len())].to_vec(); for _ in 0..3 { text.splice(p..p, chunk.iter().cloned()); } }
+            }
+        }
+        let text = String::from_utf8_lossy(&text);
+        if let Ok(f) = prp3::fuzzy::fisfile::read(&text) {
+            let mut out = vec![0.0; f.n_outputs()];
+            let x = vec![0.0; f.n_inputs()];
+            prop_assert!(f.evaluate_into(&x, &mut out).is_ok());
+            prop_assert!(out.iter().all(|v| v.is_finite()));
+        }
+    }
+}
