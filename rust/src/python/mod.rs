@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 pub mod arrays;
 pub mod errors;
+pub mod fuzzy;
 pub mod kinematics;
 pub mod planner;
 
@@ -16,6 +17,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
+    fuzzy::register(m)?;
     kinematics::register(m)?;
     Ok(())
 }
