@@ -4,3 +4,4 @@
 pub mod planner;
 
 pub use planner::{adept_gate_path, gate_path};
+pub mod servo;

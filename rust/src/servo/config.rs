@@ -1,0 +1,423 @@
+//! The plain-data description of one joint's servo loop: plant, the cascade's gains, the
+//! fuzzy PI's factors and readings, time stepping and the options beyond the paper.
+//! [`ServoConfig::validate`] checks every field and names the one at fault.
+//!
+//! Every ambiguous reading of the paper's section 3 is an explicit field here; the paper
+//! preset's choices are in `crate::paper::servo` with their reasons.
+
+use crate::error::{finite, non_negative, positive, Error, Result};
+
+use super::lti::{Discretisation, StateSpace, TransferFunction, MAX_ORDER};
+
+/// The motor, input u (controller output) to angle θ (motor degrees).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantSpec {
+    /// N(s)/D(s), coefficients in descending powers of s.
+    TransferFunction {
+        /// Numerator.
+        num: Vec<f64>,
+        /// Denominator.
+        den: Vec<f64>,
+    },
+    /// x' = A x + B u, θ = C x (row-major A).
+    StateSpace {
+        /// n×n, row-major.
+        a: Vec<f64>,
+        /// n.
+        b: Vec<f64>,
+        /// n.
+        c: Vec<f64>,
+    },
+}
+
+impl PlantSpec {
+    /// The balanced realisation, with the speed output row C·A. The plant must be strictly
+    /// proper with relative degree ≥ 2, so that neither θ nor its rate w = θ' has a direct
+    /// path from u (otherwise the speed loop would be an algebraic loop).
+    pub fn realise(&self) -> Result<StateSpace> {
+        let ss = match self {
+            PlantSpec::TransferFunction { num, den } => {
+                let tf = TransferFunction::new(num.clone(), den.clone())?;
+                if tf.relative_degree() < 2 {
+                    return Err(Error::invalid(
+                        "plant",
+                        format!("relative degree {}", tf.relative_degree()),
+                        "a transfer function u -> angle of relative degree >= 2 (deg den - deg num)",
+                    ));
+                }
+                StateSpace::from_tf(&tf)?
+            }
+            PlantSpec::StateSpace { a, b, c } => {
+                let mut ss = StateSpace::new(a, b, c, 0.0)?;
+                ss.balance();
+                let cb = ss.c.dot(&ss.b);
+                let scale = ss.c.norm() * ss.b.norm();
+                if cb.abs() > 1e-12 * scale {
+                    return Err(Error::invalid(
+                        "plant",
+                        format!("C·B = {cb}"),
+                        "C·B = 0 (relative degree >= 2: the speed must not depend on u directly)",
+                    ));
+                }
+                ss
+            }
+        };
+        if ss.order() > MAX_ORDER {
+            return Err(Error::invalid(
+                "plant",
+                format!("order {}", ss.order()),
+                format!("order <= {MAX_ORDER}"),
+            ));
+        }
+        Ok(ss)
+    }
+}
+
+/// The speed controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Controller {
+    /// Fixed-gain PI, K_P0 and K_I0.
+    Pi,
+    /// Fuzzy gain-scheduled PI (paper eq. 7): K_P = K_P0 + ΔK_P, K_I = K_I0 + ΔK_I.
+    FuzzyPi,
+}
+
+/// How the speed PI's integral term uses a time-varying K_I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum IntegralForm {
+    /// u = K_P e + K_I ∫e dt (textbook form; a change of K_I rescales the stored integral).
+    GainOutside,
+    /// u = K_P e + ∫K_I e dt (the form of Simulink's PID block with external gains; a
+    /// change of K_I does not jump u).
+    GainInside,
+}
+
+/// How the quantisation factors K_e, K_ec map e, ec to the fuzzy universe {−6 … 6}.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InputScaling {
+    /// E = K_e·e, EC = K_ec·ec (the textbook quantisation factor).
+    Multiply,
+    /// E = e/K_e, EC = ec/K_ec.
+    Divide,
+}
+
+/// How the proportionality factors K_up, K_ui scale the fuzzy outputs u ∈ [−60, 60].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum OutputScaling {
+    /// ΔK_P = K_up·u (u on the printed universe [−60, 60]).
+    Raw,
+    /// ΔK_P = K_up·u/60 (u normalised to [−1, 1]).
+    Normalised,
+}
+
+/// How ec, the rate of the speed error, is formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EcSource {
+    /// de/dt exactly from the model's state and the reference's derivatives (no noise
+    /// amplification at tiny steps).
+    Analytic,
+    /// Backward difference of e over one fuzzy update interval (what a drive computes).
+    Difference,
+}
+
+/// The fuzzy PI's factors and readings (paper section 3 and Table 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FuzzyFactors {
+    /// Quantisation factor of e (Table 3: 0.003).
+    pub k_e: f64,
+    /// Quantisation factor of ec (Table 3: 0.0001).
+    pub k_ec: f64,
+    /// Proportionality factor of ΔK_P (Table 3: 23).
+    pub k_up: f64,
+    /// Proportionality factor of ΔK_I (Table 3: 0.8).
+    pub k_ui: f64,
+    /// Multiply or divide by K_e, K_ec.
+    pub input_scaling: InputScaling,
+    /// Raw or normalised fuzzy outputs.
+    pub output_scaling: OutputScaling,
+    /// How ec is formed.
+    pub ec_source: EcSource,
+    /// Half-width of the input universe (6: E, EC ∈ [−6, 6]); inputs are clamped to it.
+    pub input_range: f64,
+    /// Half-width of the output universe (60), used by the normalised reading.
+    pub output_range: f64,
+}
+
+/// The fuzzy PI's gain surface, as data.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SurfaceSpec {
+    /// Identically zero: the fuzzy PI equals the PI bit for bit.
+    Zero,
+    /// A tabulated surface (bilinear lookup).
+    Grid(super::schedule::Grid),
+}
+
+impl SurfaceSpec {
+    /// The schedule this describes.
+    pub fn schedule(&self) -> &dyn super::schedule::GainSchedule {
+        match self {
+            SurfaceSpec::Zero => &super::schedule::Zero,
+            SurfaceSpec::Grid(g) => g,
+        }
+    }
+}
+
+/// Which simulation method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Exact discretisation of the *closed* linear loop (fixed-gain PI, no saturation,
+    /// quantisation or noise): exact on any grid for a piecewise-linear reference (FOH).
+    Exact,
+    /// A sampled-data loop: ZOH plant, controllers updated every step (position and fuzzy
+    /// loops every `position_every` / `fuzzy_every` steps), forward-Euler integrators.
+    Sampled,
+}
+
+/// Anti-windup of the speed integrator when the actuator saturates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AntiWindup {
+    /// Integrate regardless.
+    None,
+    /// Stop integrating while saturated in the direction of the error (conditional
+    /// integration).
+    Clamping,
+    /// Feed back (u_sat − u)·k_b into the integrator.
+    BackCalculation {
+        /// Back-calculation gain k_b (1/s).
+        gain: f64,
+    },
+}
+
+/// Actuator saturation |u| ≤ limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saturation {
+    /// Limit of |u| (controller output units); ∞ disables.
+    pub limit: f64,
+    /// Anti-windup scheme.
+    pub anti_windup: AntiWindup,
+}
+
+/// A load disturbance: a step of `value` (controller output units, added at the plant
+/// input) at `time_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadStep {
+    /// When it starts, s.
+    pub time_s: f64,
+    /// Its size, controller output units.
+    pub value: f64,
+}
+
+/// Options of the metrics (see `super::metrics`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricOptions {
+    /// Band for the adjustment and settling times, as a fraction of the stroke (0.02).
+    pub band: f64,
+    /// Largest lag searched, s (0.1).
+    pub lag_max_s: f64,
+    /// Resolution of the lag, s (1e-5 = 0.01 ms).
+    pub lag_resolution_s: f64,
+}
+
+impl Default for MetricOptions {
+    fn default() -> Self {
+        MetricOptions {
+            band: 0.02,
+            lag_max_s: 0.1,
+            lag_resolution_s: 1e-5,
+        }
+    }
+}
+
+/// One joint's servo loop: everything a run needs besides the reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoConfig {
+    /// The motor, u → θ (paper Table 3).
+    pub plant: PlantSpec,
+    /// Position PI (28 s + 1.8)/s: proportional gain (1/s · speed per angle).
+    pub position_kp: f64,
+    /// Position PI integral gain (1.8).
+    pub position_ki: f64,
+    /// Speed PI K_P0 (40).
+    pub speed_kp: f64,
+    /// Speed PI K_I0 (3).
+    pub speed_ki: f64,
+    /// PI or fuzzy PI.
+    pub controller: Controller,
+    /// Fuzzy factors and readings (used by [`Controller::FuzzyPi`]).
+    pub fuzzy: FuzzyFactors,
+    /// The fuzzy gain surface used by [`super::simulate_joint`].
+    pub surface: SurfaceSpec,
+    /// The integral form under time-varying K_I.
+    pub integral_form: IntegralForm,
+    /// Simulation method.
+    pub method: Method,
+    /// Step of the plant and speed loop, s.
+    pub step_s: f64,
+    /// Position loop update every this many steps (sampled method; ≥ 1).
+    pub position_every: usize,
+    /// Fuzzy update every this many steps (sampled method; ≥ 1).
+    pub fuzzy_every: usize,
+    /// Discretisation of the exact closed loop's reference input (FOH is exact for a
+    /// linearly interpolated reference) or of the sampled plant (ZOH is exact for the
+    /// held controller output; FOH with a held input equals ZOH).
+    pub discretisation: Discretisation,
+    /// Apply each controller output one step late (sampled method): a drive's
+    /// computation delay.
+    pub computation_delay: bool,
+    /// Velocity feedforward gain (0 off, 1 full): w_r += k·q̇_ref.
+    pub velocity_feedforward: f64,
+    /// Acceleration feedforward gain: u += k·q̈_ref (controller output units per deg/s²).
+    pub acceleration_feedforward: f64,
+    /// Actuator saturation (sampled method); `None` for none.
+    pub saturation: Option<Saturation>,
+    /// Load disturbance; `None` for none.
+    pub load: Option<LoadStep>,
+    /// Encoder resolution, degrees per count (0: off). The measured angle is quantised.
+    pub encoder_resolution_deg: f64,
+    /// Standard deviation of white measurement noise on the angle, degrees (0: off).
+    pub angle_noise_deg: f64,
+    /// Standard deviation of white measurement noise on the speed, deg/s (0: off).
+    pub speed_noise_deg_s: f64,
+    /// Seed of the noise (xoshiro256++ seeded by SplitMix64).
+    pub seed: u64,
+    /// Motor degrees per joint unit (the paper: 1, i.e. 1 mm ↔ 1°).
+    pub transmission: f64,
+    /// A run stops with a divergence error when |θ| exceeds this, degrees.
+    pub divergence_bound: f64,
+    /// Run even when the stability check fails.
+    pub allow_unstable: bool,
+    /// Simulated time, s (the paper: 0.3).
+    pub duration_s: f64,
+    /// Recording step for [`super::simulate_joint`]'s metrics, s (a multiple of the step).
+    pub record_step_s: f64,
+    /// Metrics options.
+    pub metrics: MetricOptions,
+}
+
+/// Largest number of steps one run may take (3·10⁸: 6 s at 2·10⁻⁸ s).
+pub const MAX_STEPS: u64 = 300_000_000;
+
+/// Whether `a` is an integer multiple of `b` (to 1e-9 relative).
+pub fn ratio(a: f64, b: f64) -> Option<usize> {
+    let r = a / b;
+    let k = r.round();
+    if k >= 1.0 && (r - k).abs() <= 1e-9 * k && k < 1e15 {
+        Some(k as usize)
+    } else {
+        None
+    }
+}
+
+impl ServoConfig {
+    /// Check every field; the error names the first one out of range.
+    pub fn validate(&self) -> Result<()> {
+        self.plant.realise()?;
+        finite("position_kp", self.position_kp)?;
+        finite("position_ki", self.position_ki)?;
+        finite("speed_kp", self.speed_kp)?;
+        finite("speed_ki", self.speed_ki)?;
+        let f = &self.fuzzy;
+        positive("k_e", f.k_e, "")?;
+        positive("k_ec", f.k_ec, "")?;
+        finite("k_up", f.k_up)?;
+        finite("k_ui", f.k_ui)?;
+        positive("input_range", f.input_range, "")?;
+        positive("output_range", f.output_range, "")?;
+        positive("step", self.step_s, "s")?;
+        positive("duration", self.duration_s, "s")?;
+        if self.position_every == 0 || self.position_every > 1_000_000 {
+            return Err(Error::invalid(
+                "position_every",
+                self.position_every,
+                "an integer in [1, 1000000] (steps per position update)",
+            ));
+        }
+        if self.fuzzy_every == 0 || self.fuzzy_every > 1_000_000 {
+            return Err(Error::invalid(
+                "fuzzy_every",
+                self.fuzzy_every,
+                "an integer in [1, 1000000] (steps per fuzzy update)",
+            ));
+        }
+        let steps = self.duration_s / self.step_s;
+        if steps > MAX_STEPS as f64 {
+            return Err(Error::invalid(
+                "step",
+                self.step_s,
+                format!(
+                    "a step giving at most {MAX_STEPS} steps over duration = {} s",
+                    self.duration_s
+                ),
+            ));
+        }
+        finite("velocity_feedforward", self.velocity_feedforward)?;
+        finite("acceleration_feedforward", self.acceleration_feedforward)?;
+        if let Some(s) = self.saturation {
+            if s.limit.is_nan() || s.limit <= 0.0 {
+                return Err(Error::invalid(
+                    "saturation",
+                    s.limit,
+                    "a limit > 0 (controller output units)",
+                ));
+            }
+            if let AntiWindup::BackCalculation { gain } = s.anti_windup {
+                non_negative("back_calculation_gain", gain, "1/s")?;
+            }
+        }
+        if let Some(l) = self.load {
+            finite("load_time", l.time_s)?;
+            finite("load", l.value)?;
+        }
+        non_negative("encoder_resolution", self.encoder_resolution_deg, "deg")?;
+        non_negative("angle_noise", self.angle_noise_deg, "deg")?;
+        non_negative("speed_noise", self.speed_noise_deg_s, "deg/s")?;
+        positive(
+            "transmission",
+            self.transmission,
+            "motor deg per joint unit",
+        )?;
+        positive("divergence_bound", self.divergence_bound, "deg")?;
+        positive("record_step", self.record_step_s, "s")?;
+        if ratio(self.record_step_s, self.step_s).is_none() {
+            return Err(Error::invalid(
+                "record_step",
+                self.record_step_s,
+                format!("an integer multiple of step = {} s", self.step_s),
+            ));
+        }
+        let m = &self.metrics;
+        positive("band", m.band, "(fraction of the stroke)")?;
+        non_negative("lag_max", m.lag_max_s, "s")?;
+        positive("lag_resolution", m.lag_resolution_s, "s")?;
+        if m.lag_max_s / m.lag_resolution_s > 1e6 {
+            return Err(Error::invalid(
+                "lag_resolution",
+                m.lag_resolution_s,
+                "at most 10^6 lag candidates (lag_max / lag_resolution)",
+            ));
+        }
+        if self.method == Method::Exact {
+            let nonlinear = if self.controller == Controller::FuzzyPi {
+                Some("controller = fuzzy-pi")
+            } else if self.saturation.is_some() {
+                Some("saturation")
+            } else if self.encoder_resolution_deg > 0.0 {
+                Some("encoder quantisation")
+            } else if self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0 {
+                Some("measurement noise")
+            } else if self.computation_delay {
+                Some("computation_delay")
+            } else {
+                None
+            };
+            if let Some(what) = nonlinear {
+                return Err(Error::invalid(
+                    "method",
+                    "\"exact\"",
+                    format!("\"sampled\" with {what} (the exact method needs a linear, continuous loop)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

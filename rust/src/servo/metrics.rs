@@ -1,0 +1,248 @@
+//! The paper's tracking metrics, computed on a run's recorded samples.
+//!
+//! With the recorded times t₀ … t_N (T = t_N − t₀), reference r and output y (motor
+//! degrees), and the tracking error e = y − r (actual minus desired):
+//!
+//! - `mean_error_deg` = (1/T) ∫ e dt, `rms_error_deg` = √((1/T) ∫ e² dt), both by the
+//!   trapezoidal rule on the recorded samples; `max_abs_error_deg` = maxᵢ |eᵢ|.
+//! - `lag_s`: the τ ∈ [0, lag_max] minimising J(τ) = mean over the samples with
+//!   tᵢ − τ ≥ t₀ of (y(tᵢ) − r(tᵢ − τ))², on a grid of `lag_resolution` (0.01 ms): a
+//!   1 ms scan, then every candidate within ±1 ms of its best. `lag_rms_deg` = √J(lag).
+//! - `velocity_peak_delay_s`: time of the peak |w| minus time of the peak |ṙ|.
+//! - The band is `band` × stroke (stroke = max r − min r; 2 % by default).
+//!   `adjustment_time_s` ("starts to track", reading 1): the first time after which |e|
+//!   stays within the band until the end of the run, measured from t₀.
+//!   `settling_time_s` (reading 2): the same, measured from the end of the reference's
+//!   motion (`motion_end_s`, the first sample after the last one with ṙ ≠ 0) and only searched after it.
+//!   Either is NaN when the error has not entered the band for good by the end of the run.
+//! - `onset_delay_s`: first time |y − y₀| exceeds the band minus the first time
+//!   |r − r₀| does (how late the joint starts to move).
+//! - `peak_effort` = max |u|; `peak_speed_deg_s` = max |w|; K_P and K_I ranges.
+
+use super::config::MetricOptions;
+use super::reference::Reference;
+use super::run::Response;
+use crate::error::{Error, Result};
+
+/// The metrics of one run (angles in motor degrees, times in s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Metrics {
+    /// (1/T) ∫ (y − r) dt.
+    pub mean_error_deg: f64,
+    /// √((1/T) ∫ (y − r)² dt).
+    pub rms_error_deg: f64,
+    /// max |y − r| over the samples.
+    pub max_abs_error_deg: f64,
+    /// Final error y − r at the end of the run.
+    pub final_error_deg: f64,
+    /// Least-squares lag, s.
+    pub lag_s: f64,
+    /// RMS of y(t) − r(t − lag) over the overlap.
+    pub lag_rms_deg: f64,
+    /// Time of peak |w| minus time of peak |ṙ|, s.
+    pub velocity_peak_delay_s: f64,
+    /// First time after which |e| stays within the band, from the start, s (NaN: never).
+    pub adjustment_time_s: f64,
+    /// Same, measured from the end of the motion, s (NaN: not settled within the run).
+    pub settling_time_s: f64,
+    /// Last time the reference changes, from the start, s.
+    pub motion_end_s: f64,
+    /// How much later the output leaves the band around its start than the reference, s.
+    pub onset_delay_s: f64,
+    /// Band used, deg.
+    pub band_deg: f64,
+    /// max r − min r, deg.
+    pub stroke_deg: f64,
+    /// max |u|.
+    pub peak_effort: f64,
+    /// max |w|, deg/s.
+    pub peak_speed_deg_s: f64,
+    /// min K_P over the run.
+    pub kp_min: f64,
+    /// max K_P over the run.
+    pub kp_max: f64,
+    /// min K_I over the run.
+    pub ki_min: f64,
+    /// max K_I over the run.
+    pub ki_max: f64,
+    /// T, s.
+    pub duration_s: f64,
+    /// Steps the run took.
+    pub steps: u64,
+}
+
+fn trapz(t: &[f64], f: impl Fn(usize) -> f64) -> f64 {
+    (1..t.len())
+        .map(|i| 0.5 * (t[i] - t[i - 1]) * (f(i) + f(i - 1)))
+        .sum()
+}
+
+fn argmax_abs(v: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, x) in v.iter().enumerate() {
+        if x.abs() > v[best].abs() {
+            best = i;
+        }
+    }
+    best
+}
+
+fn min_max(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        })
+}
+
+/// Compute the metrics of `resp` against `reference` (joint units × `transmission`).
+pub fn compute(
+    resp: &Response,
+    reference: &dyn Reference,
+    transmission: f64,
+    o: &MetricOptions,
+) -> Result<Metrics> {
+    let t = &resp.t;
+    let n = t.len();
+    if n < 2 {
+        return Err(Error::invalid(
+            "recording",
+            format!("{n} samples"),
+            "at least 2 recorded samples for metrics",
+        ));
+    }
+    let e = &resp.error;
+    let y = &resp.output;
+    let r = &resp.reference;
+    let t0 = t[0];
+    let big_t = t[n - 1] - t0;
+    let mean = trapz(t, |i| e[i]) / big_t;
+    let rms = (trapz(t, |i| e[i] * e[i]) / big_t).sqrt();
+    let max_abs = e.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (rmin, rmax) = min_max(r);
+    let stroke = rmax - rmin;
+    let band = o.band * stroke;
+
+    // Lag: the reference on a uniform grid of the lag resolution, then a scan.
+    let delta = o.lag_resolution_s;
+    let nf = (big_t / delta).floor() as usize + 1;
+    crate::error::sample_count("lag grid", nf)?;
+    let rf: Vec<f64> = (0..nf)
+        .map(|j| transmission * reference.eval(t0 + j as f64 * delta)[0])
+        .collect();
+    let pos: Vec<f64> = t.iter().map(|&ti| (ti - t0) / delta).collect();
+    let cost = |j: usize| -> f64 {
+        let (mut s, mut cnt) = (0.0, 0usize);
+        for i in 0..n {
+            let x = pos[i] - j as f64;
+            if x < -1e-9 {
+                continue;
+            }
+            let x = x.max(0.0);
+            let k = (x.floor() as usize).min(nf - 1);
+            let fr = x - k as f64;
+            let rv = if k + 1 < nf {
+                rf[k] + fr * (rf[k + 1] - rf[k])
+            } else {
+                rf[nf - 1]
+            };
+            let d = y[i] - rv;
+            s += d * d;
+            cnt += 1;
+        }
+        if cnt == 0 {
+            f64::INFINITY
+        } else {
+            s / cnt as f64
+        }
+    };
+    let jmax = ((o.lag_max_s / delta).round() as usize).min(nf.saturating_sub(2));
+    let coarse = ((1e-3 / delta).round() as usize).max(1);
+    let mut best = (0usize, cost(0));
+    let mut j = coarse;
+    while j <= jmax {
+        let c = cost(j);
+        if c < best.1 {
+            best = (j, c);
+        }
+        j += coarse;
+    }
+    let lo = best.0.saturating_sub(coarse);
+    let hi = (best.0 + coarse).min(jmax);
+    for j in lo..=hi {
+        let c = cost(j);
+        if c < best.1 {
+            best = (j, c);
+        }
+    }
+    let lag = best.0 as f64 * delta;
+
+    let rdot: Vec<f64> = t
+        .iter()
+        .map(|&ti| transmission * reference.eval(ti)[1])
+        .collect();
+    let vpd = t[argmax_abs(&resp.speed)] - t[argmax_abs(&rdot)];
+
+    let settle_from = |start: usize| -> f64 {
+        // First index after which |e| <= band for good.
+        let mut last_out = None;
+        for i in (start..n).rev() {
+            if e[i].abs() > band {
+                last_out = Some(i);
+                break;
+            }
+        }
+        match last_out {
+            None => t[start],
+            Some(i) if i + 1 < n => t[i + 1],
+            Some(_) => f64::NAN,
+        }
+    };
+    let adjustment = settle_from(0) - t0;
+    // The motion ends after the last recorded sample with a non-zero reference rate.
+    let vmax = rdot.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let end_idx = (0..n)
+        .rev()
+        .find(|&i| rdot[i].abs() > 1e-12 * vmax)
+        .map(|i| i + 1)
+        .unwrap_or(0);
+    let motion_end = t[end_idx.min(n - 1)] - t0;
+    let settling = if end_idx + 1 >= n {
+        f64::NAN
+    } else {
+        settle_from(end_idx) - t[end_idx]
+    };
+    let first_out = |v: &[f64]| -> Option<f64> {
+        let v0 = v[0];
+        v.iter().position(|x| (x - v0).abs() > band).map(|i| t[i])
+    };
+    let onset = match (first_out(y), first_out(r)) {
+        (Some(a), Some(b)) => a - b,
+        _ => f64::NAN,
+    };
+    let (_, umax) = min_max(&resp.u.iter().map(|x| x.abs()).collect::<Vec<_>>());
+    let (kp_min, kp_max) = min_max(&resp.kp);
+    let (ki_min, ki_max) = min_max(&resp.ki);
+    Ok(Metrics {
+        mean_error_deg: mean,
+        rms_error_deg: rms,
+        max_abs_error_deg: max_abs,
+        final_error_deg: e[n - 1],
+        lag_s: lag,
+        lag_rms_deg: best.1.sqrt(),
+        velocity_peak_delay_s: vpd,
+        adjustment_time_s: if band > 0.0 { adjustment } else { f64::NAN },
+        settling_time_s: if band > 0.0 { settling } else { f64::NAN },
+        motion_end_s: motion_end,
+        onset_delay_s: onset,
+        band_deg: band,
+        stroke_deg: stroke,
+        peak_effort: umax,
+        peak_speed_deg_s: resp.speed.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+        kp_min,
+        kp_max,
+        ki_min,
+        ki_max,
+        duration_s: big_t,
+        steps: resp.steps,
+    })
+}

@@ -1,0 +1,173 @@
+//! Joint references: the desired angle q (with q̇, q̈) at any time.
+
+use crate::error::{Error, Result};
+
+/// A joint reference: angle (joint units: mm for a carriage, deg for a revolute joint),
+/// rate and acceleration at time t (s). Implementations must be deterministic.
+pub trait Reference: Sync {
+    /// (q, q̇, q̈) at time `t` s.
+    fn eval(&self, t: f64) -> [f64; 3];
+    /// First time the reference is defined, s.
+    fn start(&self) -> f64;
+    /// Last time the reference is defined, s.
+    fn end(&self) -> f64;
+}
+
+/// A reference from samples (t_i, q_i), interpolated linearly (q̇ is the slope of the
+/// segment, q̈ = 0). Times must be strictly increasing. A uniform grid is found in O(1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled {
+    t: Vec<f64>,
+    q: Vec<f64>,
+    uniform: Option<f64>,
+}
+
+impl Sampled {
+    /// Validate and build: at least 2 samples, finite, `t` strictly increasing.
+    pub fn new(t: Vec<f64>, q: Vec<f64>) -> Result<Self> {
+        if t.len() != q.len() {
+            return Err(Error::invalid(
+                "q_ref",
+                format!("{} samples", q.len()),
+                format!("as many samples as t ({})", t.len()),
+            ));
+        }
+        if t.len() < 2 {
+            return Err(Error::invalid(
+                "t",
+                format!("{} samples", t.len()),
+                "at least 2 samples",
+            ));
+        }
+        crate::error::sample_count("t", t.len())?;
+        for (k, (&ti, &qi)) in t.iter().zip(&q).enumerate() {
+            if !ti.is_finite() {
+                return Err(Error::invalid(format!("t[{k}]"), ti, "a finite time in s"));
+            }
+            if !qi.is_finite() {
+                return Err(Error::invalid(format!("q_ref[{k}]"), qi, "a finite angle"));
+            }
+            if k > 0 && ti <= t[k - 1] {
+                return Err(Error::invalid(
+                    format!("t[{k}]"),
+                    ti,
+                    format!("strictly increasing times (> t[{}] = {})", k - 1, t[k - 1]),
+                ));
+            }
+        }
+        let n = t.len();
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        let uniform = t
+            .iter()
+            .enumerate()
+            .all(|(k, &ti)| (ti - (t[0] + k as f64 * dt)).abs() <= 1e-9 * dt)
+            .then_some(dt);
+        Ok(Sampled { t, q, uniform })
+    }
+    /// The sample times, s.
+    pub fn times(&self) -> &[f64] {
+        &self.t
+    }
+    /// The sampled angles.
+    pub fn values(&self) -> &[f64] {
+        &self.q
+    }
+    /// The spacing when the grid is uniform.
+    pub fn uniform_step(&self) -> Option<f64> {
+        self.uniform
+    }
+    fn segment(&self, t: f64) -> usize {
+        let n = self.t.len();
+        let k = match self.uniform {
+            Some(dt) => ((t - self.t[0]) / dt).floor().max(0.0) as usize,
+            None => self.t.partition_point(|&ti| ti <= t).saturating_sub(1),
+        };
+        k.min(n - 2)
+    }
+}
+
+impl Reference for Sampled {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        let n = self.t.len();
+        if t <= self.t[0] {
+            return [self.q[0], 0.0, 0.0];
+        }
+        if t >= self.t[n - 1] {
+            return [self.q[n - 1], 0.0, 0.0];
+        }
+        let k = self.segment(t);
+        let (t0, t1) = (self.t[k], self.t[k + 1]);
+        let slope = (self.q[k + 1] - self.q[k]) / (t1 - t0);
+        [self.q[k] + slope * (t - t0), slope, 0.0]
+    }
+    fn start(&self) -> f64 {
+        self.t[0]
+    }
+    fn end(&self) -> f64 {
+        self.t[self.t.len() - 1]
+    }
+}
+
+/// A reference given by a closure over [start, end] (for analytic references from the
+/// planner and kinematics, and for tests).
+pub struct FnReference<F: Fn(f64) -> [f64; 3] + Sync> {
+    /// (q, q̇, q̈) at t.
+    pub f: F,
+    /// Start, s.
+    pub start: f64,
+    /// End, s.
+    pub end: f64,
+}
+
+impl<F: Fn(f64) -> [f64; 3] + Sync> Reference for FnReference<F> {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        (self.f)(t.clamp(self.start, self.end))
+    }
+    fn start(&self) -> f64 {
+        self.start
+    }
+    fn end(&self) -> f64 {
+        self.end
+    }
+}
+
+/// The paper's joint-space reference built inside Rust: one axis of the planner's
+/// motion, a 0 → `distance` quintic over [t0, t0 + duration], held before and after.
+/// Used by the sweep and the benches when no kinematics is needed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuinticMove {
+    /// Start of the move, s.
+    pub t0: f64,
+    /// Duration of the move, s.
+    pub duration: f64,
+    /// Initial angle.
+    pub from: f64,
+    /// Final angle.
+    pub to: f64,
+    /// Span of the reference, s.
+    pub horizon: f64,
+}
+
+impl Reference for QuinticMove {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        let s = self.to - self.from;
+        let g = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
+        let inside = t > self.t0 && t < self.t0 + self.duration;
+        let [h, v, a, _] = crate::planner::Profile::Quintic.eval(g);
+        if inside {
+            [
+                self.from + s * h,
+                s * v / self.duration,
+                s * a / (self.duration * self.duration),
+            ]
+        } else {
+            [self.from + s * h, 0.0, 0.0]
+        }
+    }
+    fn start(&self) -> f64 {
+        0.0
+    }
+    fn end(&self) -> f64 {
+        self.horizon
+    }
+}

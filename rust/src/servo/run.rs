@@ -1,0 +1,767 @@
+//! Running the cascade: a prepared [`Servo`] (validated, realised, stability-checked) and
+//! its two steppers, the exact closed-loop discretisation and the sampled-data loop.
+//! Recording is decoupled from stepping: a run stores only the samples it is asked for.
+
+// Index loops over small fixed-size arrays read as the matrix algebra they implement.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+
+use super::config::{
+    ratio, AntiWindup, Controller, EcSource, InputScaling, IntegralForm, Method, OutputScaling,
+    ServoConfig,
+};
+use super::lti::discretise;
+use super::metrics::{compute, Metrics};
+use super::model::{
+    closed_loop, continuous_abscissa, max_stable_step, sampled_radius, Gains, Plant, Sampling,
+};
+use super::noise::Xoshiro256pp;
+use super::reference::Reference;
+use super::schedule::GainSchedule;
+use crate::error::{sample_count, Error, Result};
+use crate::interrupt::Cancel;
+
+/// Which samples a run keeps.
+#[derive(Debug, Clone, Copy)]
+pub enum Record<'a> {
+    /// Every k-th step from the start (k ≥ 1), and the final time.
+    Every(usize),
+    /// These times, s (strictly increasing, inside the run). The exact method steps onto
+    /// each; the sampled method interpolates linearly between the two steps around it.
+    Times(&'a [f64]),
+}
+
+/// What a run recorded, one entry per recorded time. Angles in motor degrees, speeds in
+/// deg/s, u in the controller's output units.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Response {
+    /// Time, s.
+    pub t: Vec<f64>,
+    /// Reference r = transmission · q_ref.
+    pub reference: Vec<f64>,
+    /// Motor angle θ.
+    pub output: Vec<f64>,
+    /// Tracking error θ − r.
+    pub error: Vec<f64>,
+    /// Motor speed w = θ'.
+    pub speed: Vec<f64>,
+    /// Speed reference w_r (position controller output).
+    pub speed_reference: Vec<f64>,
+    /// Speed error e = w_r − w (the fuzzy PI's input).
+    pub speed_error: Vec<f64>,
+    /// Controller output u (after saturation).
+    pub u: Vec<f64>,
+    /// Speed PI gain K_P in use.
+    pub kp: Vec<f64>,
+    /// Speed PI gain K_I in use.
+    pub ki: Vec<f64>,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+const FIELDS: usize = 9;
+type Sample = [f64; FIELDS]; // t, r, θ, w, w_r, e, u, K_P, K_I
+
+impl Response {
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Response {
+            t: v(),
+            reference: v(),
+            output: v(),
+            error: v(),
+            speed: v(),
+            speed_reference: v(),
+            speed_error: v(),
+            u: v(),
+            kp: v(),
+            ki: v(),
+            steps: 0,
+        }
+    }
+    fn push(&mut self, s: &Sample) {
+        self.t.push(s[0]);
+        self.reference.push(s[1]);
+        self.output.push(s[2]);
+        self.error.push(s[2] - s[1]);
+        self.speed.push(s[3]);
+        self.speed_reference.push(s[4]);
+        self.speed_error.push(s[5]);
+        self.u.push(s[6]);
+        self.kp.push(s[7]);
+        self.ki.push(s[8]);
+    }
+    /// The paper's metrics of this response against `reference` (joint units; the
+    /// transmission converts) — see [`super::metrics`].
+    pub fn metrics(
+        &self,
+        reference: &dyn Reference,
+        transmission: f64,
+        options: &super::config::MetricOptions,
+    ) -> Result<Metrics> {
+        compute(self, reference, transmission, options)
+    }
+}
+
+/// What the stability check found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stability {
+    /// Largest real part of the continuous closed loop's poles over the checked gain
+    /// sets, rad/s.
+    pub continuous_abscissa: f64,
+    /// Largest spectral radius of the sampled loop over the checked gain sets (sampled
+    /// method only).
+    pub sampled_radius: Option<f64>,
+    /// Whether the run is stable by this check.
+    pub stable: bool,
+}
+
+/// A validated, realised servo loop ready to run references.
+#[derive(Debug, Clone)]
+pub struct Servo {
+    config: ServoConfig,
+    plant: Plant,
+    gains: Gains,
+}
+
+fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
+    let q = match f.input_scaling {
+        InputScaling::Multiply => x * k,
+        InputScaling::Divide => x / k,
+    };
+    q.clamp(-f.input_range, f.input_range)
+}
+
+fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
+    match f.output_scaling {
+        OutputScaling::Raw => k * u,
+        OutputScaling::Normalised => k * u / f.output_range,
+    }
+}
+
+impl Servo {
+    /// Validate `config` and realise its plant.
+    pub fn new(config: &ServoConfig) -> Result<Self> {
+        config.validate()?;
+        let plant = Plant::new(config.plant.realise()?);
+        let gains = Gains {
+            kpp: config.position_kp,
+            kpi: config.position_ki,
+            kp: config.speed_kp,
+            ki: config.speed_ki,
+            kv: config.velocity_feedforward,
+            ka: config.acceleration_feedforward,
+        };
+        Ok(Servo {
+            config: config.clone(),
+            plant,
+            gains,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ServoConfig {
+        &self.config
+    }
+
+    /// The realised plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The gain sets the check covers: the nominal one and, for the fuzzy PI, the four
+    /// corners of the schedule's output bounds (frozen-gain linearisations; necessary,
+    /// not sufficient, for a time-varying loop).
+    fn gain_sets(&self, schedule: &dyn GainSchedule) -> Vec<Gains> {
+        let mut sets = vec![self.gains];
+        if self.config.controller == Controller::FuzzyPi {
+            let f = &self.config.fuzzy;
+            let [bp, bi] = schedule.output_bounds();
+            for up in bp {
+                for ui in bi {
+                    sets.push(Gains {
+                        kp: self.gains.kp + reading_out(f, up, f.k_up),
+                        ki: self.gains.ki + reading_out(f, ui, f.k_ui),
+                        ..self.gains
+                    });
+                }
+            }
+        }
+        sets
+    }
+
+    fn sampling(&self, h: f64) -> Sampling {
+        Sampling {
+            h,
+            position_every: self.config.position_every,
+            delay: self.config.computation_delay,
+            discretisation: self.config.discretisation,
+        }
+    }
+
+    /// Check the linearised closed loop: the continuous poles (exact method) or the
+    /// sampled loop's spectral radius at the configured step (sampled method).
+    pub fn stability(&self, schedule: &dyn GainSchedule) -> Result<Stability> {
+        let sets = self.gain_sets(schedule);
+        let abscissa = sets
+            .iter()
+            .map(|g| continuous_abscissa(&self.plant, g))
+            .fold(f64::NEG_INFINITY, f64::max);
+        match self.config.method {
+            Method::Exact => Ok(Stability {
+                continuous_abscissa: abscissa,
+                sampled_radius: None,
+                stable: abscissa < 0.0,
+            }),
+            Method::Sampled => {
+                let s = self.sampling(self.config.step_s);
+                let mut radius: f64 = 0.0;
+                for g in &sets {
+                    radius = radius.max(sampled_radius(&self.plant, g, &s)?);
+                }
+                Ok(Stability {
+                    continuous_abscissa: abscissa,
+                    sampled_radius: Some(radius),
+                    stable: radius < 1.0,
+                })
+            }
+        }
+    }
+
+    /// The largest stable step of the sampled loop for this configuration (same rate
+    /// ratios), or `None` when the continuous loop itself is unstable.
+    pub fn max_stable_step(&self, schedule: &dyn GainSchedule) -> Option<f64> {
+        max_stable_step(
+            &self.plant,
+            &self.gain_sets(schedule),
+            &self.sampling(self.config.step_s),
+        )
+    }
+
+    fn check(&self, schedule: &dyn GainSchedule) -> Result<()> {
+        if self.config.allow_unstable {
+            return Ok(());
+        }
+        let st = self.stability(schedule)?;
+        if st.stable {
+            return Ok(());
+        }
+        match self.config.method {
+            Method::Exact => Err(Error::Unstable {
+                max_stable_step: None,
+                detail: format!(
+                    "the continuous closed loop has a pole with real part {:.4e} rad/s >= 0 \
+                     (no step makes it stable; pass allow_unstable to run anyway)",
+                    st.continuous_abscissa
+                ),
+            }),
+            Method::Sampled => {
+                let h = self.max_stable_step(schedule);
+                let what = if self.config.controller == Controller::FuzzyPi {
+                    "for the nominal gains or a corner of the fuzzy gain range"
+                } else {
+                    "for the PI gains"
+                };
+                Err(Error::Unstable {
+                    max_stable_step: h,
+                    detail: format!(
+                        "the sampled loop at step = {:e} s has spectral radius {:.9} >= 1 {what}{} \
+                         (pass allow_unstable to run anyway)",
+                        self.config.step_s,
+                        st.sampled_radius.unwrap_or(f64::NAN),
+                        if h.is_none() {
+                            "; the continuous loop is unstable too, so no step is stable"
+                        } else {
+                            ""
+                        }
+                    ),
+                })
+            }
+        }
+    }
+
+    /// Run `reference` (joint units) from its start for the configured duration,
+    /// scheduling the fuzzy PI's gains with `schedule` (ignored by the PI).
+    pub fn run(
+        &self,
+        reference: &dyn Reference,
+        schedule: &dyn GainSchedule,
+        record: Record<'_>,
+        cancel: &dyn Cancel,
+    ) -> Result<Response> {
+        self.check(schedule)?;
+        let c = &self.config;
+        let t0 = reference.start();
+        let t_end = t0 + c.duration_s;
+        let tol = 1e-9 * c.duration_s.max(c.step_s);
+        if reference.end() < t_end - tol {
+            return Err(Error::invalid(
+                "q_ref",
+                format!("a reference ending at {} s", reference.end()),
+                format!(
+                    "a reference covering the run [{t0}, {t_end}] s (duration = {} s)",
+                    c.duration_s
+                ),
+            ));
+        }
+        let times: Vec<f64> = match record {
+            Record::Every(k) => {
+                if k == 0 {
+                    return Err(Error::invalid("record_every", 0, "an integer >= 1 (steps)"));
+                }
+                let n = ratio(c.duration_s, c.step_s).ok_or_else(|| {
+                    Error::invalid(
+                        "step",
+                        c.step_s,
+                        format!("a step dividing duration = {} s", c.duration_s),
+                    )
+                })?;
+                let count = n / k + 1 + usize::from(n % k != 0);
+                sample_count("recording", count)?;
+                let mut ts: Vec<f64> = (0..=n / k)
+                    .map(|j| t0 + (j * k) as f64 * c.step_s)
+                    .collect();
+                if n % k != 0 {
+                    ts.push(t_end);
+                }
+                ts
+            }
+            Record::Times(ts) => {
+                sample_count("t", ts.len())?;
+                for (i, &ti) in ts.iter().enumerate() {
+                    if !ti.is_finite() || ti < t0 - tol || ti > t_end + tol {
+                        return Err(Error::invalid(
+                            format!("t[{i}]"),
+                            ti,
+                            format!("a time inside the run [{t0}, {t_end}] s"),
+                        ));
+                    }
+                    if i > 0 && ti <= ts[i - 1] {
+                        return Err(Error::invalid(
+                            format!("t[{i}]"),
+                            ti,
+                            "strictly increasing times",
+                        ));
+                    }
+                }
+                ts.to_vec()
+            }
+        };
+        let n = self.plant.order();
+        macro_rules! dispatch {
+            ($($k:literal),*) => {
+                match (c.method, n) {
+                    $( (Method::Exact, $k) => exact::<$k, { $k + 2 }>(self, reference, &times, cancel), )*
+                    $( (Method::Sampled, $k) => sampled::<$k>(self, reference, schedule, &times, cancel), )*
+                    _ => Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
+                }
+            };
+        }
+        dispatch!(1, 2, 3, 4, 5, 6, 7, 8)
+    }
+}
+
+fn diverged(t: f64, theta: f64, bound: f64) -> Error {
+    Error::Diverged {
+        time: t,
+        detail: if theta.is_finite() {
+            format!("|angle| = {theta:e} deg exceeds divergence_bound = {bound} deg")
+        } else {
+            "the state became non-finite".into()
+        },
+    }
+}
+
+/// Φ, Γ₀, Γ₁ of the closed loop over one step.
+type Disc<const M: usize> = (SMatrix<f64, M, M>, SMatrix<f64, M, 4>, SMatrix<f64, M, 4>);
+
+/// The exact method: the closed linear loop X' = A X + B v discretised with the chosen
+/// hold (FOH: exact for a reference linear between grid points), stepping onto every
+/// recorded time in equal substeps no longer than the configured step.
+fn exact<const N: usize, const M: usize>(
+    servo: &Servo,
+    reference: &dyn Reference,
+    times: &[f64],
+    cancel: &dyn Cancel,
+) -> Result<Response> {
+    let c = &servo.config;
+    let g = servo.gains;
+    let p = &servo.plant;
+    let tr = c.transmission;
+    let (acl, bcl) = closed_loop(p, &g);
+    let t0 = reference.start();
+    let mut disc_cache: Vec<(f64, Disc<M>)> = Vec::new();
+    let mut disc = |h: f64| -> Result<Disc<M>> {
+        if let Some(hit) = disc_cache
+            .iter()
+            .find(|(hh, ..)| (hh - h).abs() <= 1e-12 * h)
+        {
+            return Ok(hit.1);
+        }
+        let d = discretise(&acl, &bcl, h, c.discretisation)?;
+        let phi = SMatrix::<f64, M, M>::from_iterator(d.phi.iter().copied());
+        let g0 = SMatrix::<f64, M, 4>::from_iterator(d.gamma0.iter().copied());
+        let g1 = SMatrix::<f64, M, 4>::from_iterator(d.gamma1.iter().copied());
+        if disc_cache.len() >= 8 {
+            disc_cache.remove(0);
+        }
+        disc_cache.push((h, (phi, g0, g1)));
+        Ok((phi, g0, g1))
+    };
+    let mut cth = SVector::<f64, N>::zeros();
+    let mut cw = SVector::<f64, N>::zeros();
+    for j in 0..N {
+        cth[j] = p.ss.c[j];
+        cw[j] = p.c_w[j];
+    }
+    let q0 = reference.eval(t0);
+    let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
+        Error::invalid(
+            "plant",
+            "singular",
+            "a plant with a rest state at the initial angle",
+        )
+    })?;
+    let mut xs = SVector::<f64, M>::zeros();
+    for j in 0..N {
+        xs[j] = x0[j];
+    }
+    // Hold the rest input with the speed integrator (0 for a plant with an integrator).
+    if u0 != 0.0 {
+        if g.ki == 0.0 {
+            return Err(Error::invalid(
+                "speed_ki",
+                0,
+                "K_I != 0 for a plant without an integrator (the rest state needs u != 0)",
+            ));
+        }
+        xs[N + 1] = u0 / g.ki;
+    }
+    let load = |t: f64| match c.load {
+        Some(l) if t >= l.time_s => l.value,
+        _ => 0.0,
+    };
+    let input = |t: f64| -> SVector<f64, 4> {
+        let q = reference.eval(t);
+        SVector::<f64, 4>::new(tr * q[0], tr * q[1], tr * q[2], load(t))
+    };
+    let sample = |t: f64, xs: &SVector<f64, M>, v: &SVector<f64, 4>| -> Sample {
+        let x = xs.fixed_rows::<N>(0);
+        let theta = cth.dot(&x);
+        let w = cw.dot(&x);
+        let wr = g.kpp * (v[0] - theta) + g.kpi * xs[N] + g.kv * v[1];
+        let e = wr - w;
+        let u = g.kp * e + g.ki * xs[N + 1] + g.ka * v[2];
+        [t, v[0], theta, w, wr, e, u, g.kp, g.ki]
+    };
+    let mut out = Response::with_capacity(times.len());
+    let mut t = t0;
+    let mut v = input(t0);
+    let mut steps: u64 = 0;
+    let mut since_check: u64 = 0;
+    for &target in times {
+        let span = target - t;
+        if span > 1e-12 * c.step_s.max(target.abs()) {
+            let m = (span / c.step_s - 1e-9).ceil().max(1.0);
+            let h = span / m;
+            let (phi, g0, g1) = disc(h)?;
+            let m = m as u64;
+            for i in 1..=m {
+                let tn = if i == m { target } else { t + i as f64 * h };
+                let vn = input(tn);
+                xs = phi * xs + g0 * v + g1 * vn;
+                v = vn;
+            }
+            steps += m;
+            since_check += m;
+            t = target;
+        }
+        let s = sample(target, &xs, &v);
+        if !s[2].is_finite() || s[2].abs() > c.divergence_bound {
+            return Err(diverged(target, s[2], c.divergence_bound));
+        }
+        out.push(&s);
+        if since_check >= 1 << 16 {
+            since_check = 0;
+            if cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+        }
+    }
+    out.steps = steps;
+    Ok(out)
+}
+
+/// The sampled-data loop with a ZOH plant of order N.
+fn sampled<const N: usize>(
+    servo: &Servo,
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    times: &[f64],
+    cancel: &dyn Cancel,
+) -> Result<Response> {
+    let c = &servo.config;
+    let g = servo.gains;
+    let p = &servo.plant;
+    let f = c.fuzzy;
+    let fuzzy = c.controller == Controller::FuzzyPi;
+    let tr = c.transmission;
+    let h = c.step_s;
+    let hp = h * c.position_every as f64;
+    let hf = h * c.fuzzy_every as f64;
+    let bmat = DMatrix::from_column_slice(N, 1, p.ss.b.as_slice());
+    let d = discretise(&p.ss.a, &bmat, h, c.discretisation)?;
+    let mut phi = [[0.0; N]; N];
+    let mut gam = [0.0; N];
+    let mut cth = [0.0; N];
+    let mut cw = [0.0; N];
+    let mut cwa = [0.0; N];
+    let cwa_v = p.ss.a.transpose() * &p.c_w;
+    for i in 0..N {
+        for j in 0..N {
+            phi[i][j] = d.phi[(i, j)];
+        }
+        gam[i] = d.gamma0[(i, 0)] + d.gamma1[(i, 0)];
+        cth[i] = p.ss.c[i];
+        cw[i] = p.c_w[i];
+        cwa[i] = cwa_v[i];
+    }
+    let cwb = p.c_w.dot(&p.ss.b);
+    let t0 = reference.start();
+    let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
+        .ceil()
+        .max(0.0) as u64;
+    // Recording plan: (step below, fraction) per time.
+    let wants: Vec<(u64, f64)> = times
+        .iter()
+        .map(|&ti| {
+            let r = (ti - t0) / h;
+            let k = r.round();
+            if (r - k).abs() <= 1e-9 * k.max(1.0) {
+                (k as u64, 0.0)
+            } else {
+                (r.floor() as u64, r - r.floor())
+            }
+        })
+        .collect();
+    let q0 = reference.eval(t0);
+    let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
+        Error::invalid(
+            "plant",
+            "singular",
+            "a plant with a rest state at the initial angle",
+        )
+    })?;
+    let mut x = [0.0; N];
+    for j in 0..N {
+        x[j] = x0[j];
+    }
+    let mut zp = 0.0; // ∫ε
+    let mut zs = 0.0; // ∫e (gain outside) or ∫K_I e (gain inside)
+    if u0 != 0.0 {
+        match c.integral_form {
+            IntegralForm::GainInside => zs = u0,
+            IntegralForm::GainOutside => {
+                if g.ki == 0.0 {
+                    return Err(Error::invalid(
+                        "speed_ki",
+                        0,
+                        "K_I != 0 for a plant without an integrator",
+                    ));
+                }
+                zs = u0 / g.ki;
+            }
+        }
+    }
+    let mut uprev = u0;
+    let mut wr = 0.0;
+    let (mut r, mut rd, mut rdd) = (tr * q0[0], 0.0, 0.0);
+    let (mut kp, mut ki) = (g.kp, g.ki);
+    let mut e_prev_fuzzy = f64::NAN;
+    let mut rng = Xoshiro256pp::new(c.seed);
+    let noisy = c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0;
+    let quant = c.encoder_resolution_deg;
+    let (sat, aw) = match c.saturation {
+        Some(s) => (s.limit, s.anti_windup),
+        None => (f64::INFINITY, AntiWindup::None),
+    };
+    let (load_t, load_v) = match c.load {
+        Some(l) => (l.time_s, l.value),
+        None => (f64::INFINITY, 0.0),
+    };
+    let mut out = Response::with_capacity(times.len());
+    let mut wi = 0usize;
+    let mut next_k = wants.first().map(|w| w.0).unwrap_or(u64::MAX);
+    let mut snap: Sample = [0.0; FIELDS];
+    let mut pos_count = 0usize;
+    let mut fz_count = 0usize;
+    let bound = c.divergence_bound;
+    for k in 0..=n_steps {
+        let t = t0 + k as f64 * h;
+        let mut theta = 0.0;
+        let mut w = 0.0;
+        for j in 0..N {
+            theta += cth[j] * x[j];
+            w += cw[j] * x[j];
+        }
+        if k & 1023 == 0 {
+            if theta.is_nan() || theta.abs() > bound || !x.iter().all(|v| v.is_finite()) {
+                return Err(diverged(t, theta, bound));
+            }
+            if k & 0xffff == 0 && cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+        }
+        let (mut theta_m, mut w_m) = (theta, w);
+        if quant > 0.0 {
+            theta_m = quant * (theta_m / quant).round();
+        }
+        if noisy {
+            theta_m += c.angle_noise_deg * rng.normal();
+            w_m += c.speed_noise_deg_s * rng.normal();
+        }
+        if pos_count == 0 {
+            let q = reference.eval(t);
+            (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
+            let eps = r - theta_m;
+            wr = g.kpp * eps + g.kpi * zp + g.kv * rd;
+            zp += hp * eps;
+            pos_count = c.position_every;
+        }
+        pos_count -= 1;
+        let e = wr - w_m;
+        if fuzzy && fz_count == 0 {
+            let ec = match f.ec_source {
+                EcSource::Analytic => {
+                    // d/dt (w_r − w) of the continuous model at this instant.
+                    let mut wdot = cwb * uprev;
+                    for j in 0..N {
+                        wdot += cwa[j] * x[j];
+                    }
+                    g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+                }
+                EcSource::Difference => {
+                    let ec = if e_prev_fuzzy.is_nan() {
+                        0.0
+                    } else {
+                        (e - e_prev_fuzzy) / hf
+                    };
+                    e_prev_fuzzy = e;
+                    ec
+                }
+            };
+            let (up, ui) = schedule.outputs(reading_in(&f, e, f.k_e), reading_in(&f, ec, f.k_ec));
+            kp = g.kp + reading_out(&f, up, f.k_up);
+            ki = g.ki + reading_out(&f, ui, f.k_ui);
+            fz_count = c.fuzzy_every;
+        }
+        if fuzzy {
+            fz_count -= 1;
+        }
+        let integral = match c.integral_form {
+            IntegralForm::GainOutside => ki * zs,
+            IntegralForm::GainInside => zs,
+        };
+        let u_raw = kp * e + integral + g.ka * rdd;
+        let u = u_raw.clamp(-sat, sat);
+        let de = match c.integral_form {
+            IntegralForm::GainOutside => e,
+            IntegralForm::GainInside => ki * e,
+        };
+        match aw {
+            AntiWindup::None => zs += h * de,
+            AntiWindup::Clamping => {
+                // Conditional integration: hold while saturated and the error pushes
+                // further into the limit.
+                if u == u_raw || (u_raw > u) != (e > 0.0) {
+                    zs += h * de;
+                }
+            }
+            AntiWindup::BackCalculation { gain } => {
+                let back = gain * (u - u_raw);
+                zs += h * match c.integral_form {
+                    IntegralForm::GainOutside if ki != 0.0 => de + back / ki,
+                    IntegralForm::GainOutside => de,
+                    IntegralForm::GainInside => de + back,
+                };
+            }
+        }
+        if k == next_k {
+            let s: Sample = [t, r, theta, w, wr, e, u, kp, ki];
+            while wi < wants.len() && wants[wi].1 > 0.0 && wants[wi].0 + 1 == k {
+                let fr = wants[wi].1;
+                let mut m = [0.0; FIELDS];
+                for (j, mj) in m.iter_mut().enumerate() {
+                    *mj = snap[j] + fr * (s[j] - snap[j]);
+                }
+                m[0] = times[wi];
+                out.push(&m);
+                wi += 1;
+            }
+            while wi < wants.len() && wants[wi].0 == k && wants[wi].1 == 0.0 {
+                let mut m = s;
+                m[0] = times[wi];
+                out.push(&m);
+                wi += 1;
+            }
+            if wi < wants.len() && wants[wi].0 == k {
+                snap = s;
+                next_k = k + 1;
+            } else {
+                next_k = wants.get(wi).map(|w| w.0).unwrap_or(u64::MAX);
+            }
+        }
+        if k == n_steps {
+            break;
+        }
+        let ua = if c.computation_delay { uprev } else { u };
+        uprev = u;
+        let ui = ua + if t >= load_t { load_v } else { 0.0 };
+        let mut xn = [0.0; N];
+        for i in 0..N {
+            let mut acc = gam[i] * ui;
+            for j in 0..N {
+                acc += phi[i][j] * x[j];
+            }
+            xn[i] = acc;
+        }
+        x = xn;
+    }
+    if out.t.len() != times.len() {
+        return Err(Error::invalid(
+            "t",
+            format!("{} recorded of {}", out.t.len(), times.len()),
+            "times inside the run",
+        ));
+    }
+    if let Some(k) = out.output.iter().position(|v| !v.is_finite()) {
+        return Err(diverged(out.t[k], out.output[k], bound));
+    }
+    out.steps = n_steps;
+    Ok(out)
+}
+
+/// Simulate one joint under `config` for `reference` (joint units) and return the
+/// metrics, recording every `config.record_step_s` only (deterministic; allocates only
+/// the recording). The fuzzy PI uses `config.surface`.
+pub fn simulate_joint(
+    config: &ServoConfig,
+    reference: &dyn Reference,
+    cancel: &dyn Cancel,
+) -> Result<Metrics> {
+    simulate_joint_with(config, reference, config.surface.schedule(), cancel)
+}
+
+/// [`simulate_joint`] with an explicit gain schedule (the fuzzy surface).
+pub fn simulate_joint_with(
+    config: &ServoConfig,
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    cancel: &dyn Cancel,
+) -> Result<Metrics> {
+    let servo = Servo::new(config)?;
+    let every = ratio(config.record_step_s, config.step_s).unwrap_or(1);
+    let resp = servo.run(reference, schedule, Record::Every(every), cancel)?;
+    resp.metrics(reference, config.transmission, &config.metrics)
+}
