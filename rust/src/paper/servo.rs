@@ -38,12 +38,24 @@ pub const TRANSMISSION: f64 = 1.0;
 /// Step of the exact closed-loop method for the PI: 10⁻⁵ s (exact on any grid; this one
 /// resolves the 0.01 ms lag and the metrics' integrals).
 pub const PI_STEP_S: f64 = 1e-5;
-/// Step of the sampled loop for the fuzzy PI: 2·10⁻⁸ s. The paper's loop as a sampled
-/// controller (ZOH plant, forward-Euler integrators) is stable only below ≈ 3.1·10⁻⁸ s
-/// (paper-notes §4; prp3's check finds the limit itself); 2·10⁻⁸ s keeps a margin and
-/// emulates the paper's continuous-time simulation (halving it changes no metric by
-/// more than 0.1 %, tested).
-pub const FUZZY_STEP_S: f64 = 2e-8;
+/// Step of the trapezoidal method for the fuzzy PI: 10⁻⁷ s, about 100 samples per period
+/// of the inner loop's oscillation (≈ 6·10⁵ rad/s); halving it changes no metric by
+/// more than 0.1 % (tested).
+pub const FUZZY_STEP_S: f64 = 1e-7;
+/// Default step of the sampled method: 10⁻⁸ s. The paper's loop as a sampled controller
+/// (ZOH plant, forward-Euler integrators) is stable only below ≈ 3.1·10⁻⁸ s at K_P = 40
+/// (paper-notes §4) and ≈ 1.4·10⁻⁸ s at the fuzzy PI's gains at rest (K_P ≈ 90); prp3's
+/// check finds these limits itself.
+pub const SAMPLED_STEP_S: f64 = 1e-8;
+
+/// Step and discretisation a method defaults to when chosen explicitly.
+pub fn method_defaults(method: Method) -> (f64, Discretisation) {
+    match method {
+        Method::Exact => (PI_STEP_S, Discretisation::Foh),
+        Method::Trapezoidal => (FUZZY_STEP_S, Discretisation::Tustin),
+        Method::Sampled => (SAMPLED_STEP_S, Discretisation::Zoh),
+    }
+}
 /// Metrics recorded every 10⁻⁵ s.
 pub const RECORD_STEP_S: f64 = 1e-5;
 
@@ -73,16 +85,19 @@ pub fn fuzzy_factors() -> FuzzyFactors {
 /// The paper's cascade for one joint with the given speed controller.
 ///
 /// PI: the exact closed-loop method at [`PI_STEP_S`] with FOH (exact for the linearly
-/// interpolated joint reference). Fuzzy PI: the sampled loop at [`FUZZY_STEP_S`], every
-/// part updated every step (emulating the continuous simulation), integral form
+/// interpolated joint reference). Fuzzy PI: the continuous loop by the trapezoidal rule
+/// at [`FUZZY_STEP_S`], gains updated every step (the paper simulated the continuous
+/// loop in Simulink), integral form
 /// u = K_P e + K_I ∫e ([`IntegralForm::GainOutside`], eq. 7 applied to the textbook PI).
+/// The fuzzy PI schedules its gains with the printed rule tables (lookup surface).
 /// Nothing beyond the paper is on: no feedforward, saturation, load, quantisation, noise
 /// or computation delay.
 pub fn config(controller: Controller) -> ServoConfig {
-    let (method, step, disc) = match controller {
-        Controller::Pi => (Method::Exact, PI_STEP_S, Discretisation::Foh),
-        Controller::FuzzyPi => (Method::Sampled, FUZZY_STEP_S, Discretisation::Zoh),
+    let method = match controller {
+        Controller::Pi => Method::Exact,
+        Controller::FuzzyPi => Method::Trapezoidal,
     };
+    let (step, disc) = method_defaults(method);
     ServoConfig {
         plant: PlantSpec::TransferFunction {
             num: PLANT_NUM.to_vec(),
@@ -94,7 +109,14 @@ pub fn config(controller: Controller) -> ServoConfig {
         speed_ki: SPEED_KI0,
         controller,
         fuzzy: fuzzy_factors(),
-        surface: SurfaceSpec::Zero,
+        // The printed tables 1 and 2 on the fuzzy engine's lookup surface. The system is
+        // built from constants, so this cannot fail on any input.
+        surface: match controller {
+            Controller::Pi => SurfaceSpec::Zero,
+            Controller::FuzzyPi => {
+                paper_surface(false, false).expect("the paper's fuzzy system is valid")
+            }
+        },
         integral_form: IntegralForm::GainOutside,
         method,
         step_s: step,
@@ -119,4 +141,43 @@ pub fn config(controller: Controller) -> ServoConfig {
         record_step_s: RECORD_STEP_S,
         metrics: MetricOptions::default(),
     }
+}
+
+/// The paper's fuzzy surface (tables 1 and 2; `corrected` reads table 2's suspected typo
+/// as NM): the fuzzy engine's lookup surface on its default grid (bilinear, error ≤ 0.1 %
+/// of the output range), or exact inference at every update when `exact`.
+/// Built once per process and cached (tabulating takes a fraction of a second).
+pub fn paper_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
+    static CACHE: [std::sync::OnceLock<crate::Result<SurfaceSpec>>; 4] = [
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+    ];
+    CACHE[usize::from(corrected) + 2 * usize::from(exact)]
+        .get_or_init(|| build_surface(corrected, exact))
+        .clone()
+}
+
+fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
+    use crate::paper::fuzzy::{fis, Variant};
+    let variant = if corrected {
+        Variant::Corrected
+    } else {
+        Variant::AsPrinted
+    };
+    let system = fis(variant)?;
+    if exact {
+        return Ok(SurfaceSpec::Exact(crate::servo::schedule::Exact::new(
+            system,
+        )?));
+    }
+    let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
+    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::from_fis(
+        &system,
+        n,
+        n,
+        crate::fuzzy::Interpolation::Bilinear,
+        &crate::interrupt::Never,
+    )?))
 }

@@ -150,6 +150,10 @@ pub enum SurfaceSpec {
     Zero,
     /// A tabulated surface (bilinear lookup).
     Grid(super::schedule::Grid),
+    /// The fuzzy engine's lookup surface.
+    Surface(crate::fuzzy::Surface),
+    /// Exact inference of a fuzzy system at every update.
+    Exact(super::schedule::Exact),
 }
 
 impl SurfaceSpec {
@@ -158,6 +162,8 @@ impl SurfaceSpec {
         match self {
             SurfaceSpec::Zero => &super::schedule::Zero,
             SurfaceSpec::Grid(g) => g,
+            SurfaceSpec::Surface(s) => s,
+            SurfaceSpec::Exact(x) => x,
         }
     }
 }
@@ -171,6 +177,10 @@ pub enum Method {
     /// A sampled-data loop: ZOH plant, controllers updated every step (position and fuzzy
     /// loops every `position_every` / `fuzzy_every` steps), forward-Euler integrators.
     Sampled,
+    /// The continuous loop by the trapezoidal rule with the gains held over each step
+    /// (fuzzy gains every `fuzzy_every` steps): A-stable, no artificial damping of the
+    /// lightly damped inner loop; for the gain-scheduled continuous loop.
+    Trapezoidal,
 }
 
 /// Anti-windup of the speed integrator when the actuator saturates.
@@ -396,25 +406,31 @@ impl ServoConfig {
                 "at most 10^6 lag candidates (lag_max / lag_resolution)",
             ));
         }
-        if self.method == Method::Exact {
-            let nonlinear = if self.controller == Controller::FuzzyPi {
-                Some("controller = fuzzy-pi")
-            } else if self.saturation.is_some() {
-                Some("saturation")
-            } else if self.encoder_resolution_deg > 0.0 {
-                Some("encoder quantisation")
-            } else if self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0 {
-                Some("measurement noise")
-            } else if self.computation_delay {
-                Some("computation_delay")
-            } else {
-                None
-            };
+        if self.method != Method::Sampled {
+            let nonlinear =
+                if self.method == Method::Exact && self.controller == Controller::FuzzyPi {
+                    Some("controller = fuzzy-pi")
+                } else if self.saturation.is_some() {
+                    Some("saturation")
+                } else if self.encoder_resolution_deg > 0.0 {
+                    Some("encoder quantisation")
+                } else if self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0 {
+                    Some("measurement noise")
+                } else if self.computation_delay {
+                    Some("computation_delay")
+                } else {
+                    None
+                };
             if let Some(what) = nonlinear {
+                let (name, alt) = if self.method == Method::Exact {
+                    ("\"exact\"", "\"trapezoidal\" or \"sampled\"")
+                } else {
+                    ("\"trapezoidal\"", "\"sampled\"")
+                };
                 return Err(Error::invalid(
                     "method",
-                    "\"exact\"",
-                    format!("\"sampled\" with {what} (the exact method needs a linear, continuous loop)"),
+                    name,
+                    format!("{alt} with {what} (this method simulates the continuous loop)"),
                 ));
             }
         }

@@ -18,6 +18,7 @@ pub mod noise;
 pub mod reference;
 pub mod run;
 pub mod schedule;
+pub mod trapezoid;
 
 pub use config::{
     AntiWindup, Controller, EcSource, FuzzyFactors, InputScaling, IntegralForm, LoadStep, Method,

@@ -60,11 +60,11 @@ pub struct Response {
     pub steps: u64,
 }
 
-const FIELDS: usize = 9;
-type Sample = [f64; FIELDS]; // t, r, θ, w, w_r, e, u, K_P, K_I
+pub(crate) const FIELDS: usize = 9;
+pub(crate) type Sample = [f64; FIELDS]; // t, r, θ, w, w_r, e, u, K_P, K_I
 
 impl Response {
-    fn with_capacity(n: usize) -> Self {
+    pub(crate) fn with_capacity(n: usize) -> Self {
         let v = || Vec::with_capacity(n);
         Response {
             t: v(),
@@ -80,7 +80,7 @@ impl Response {
             steps: 0,
         }
     }
-    fn push(&mut self, s: &Sample) {
+    pub(crate) fn push(&mut self, s: &Sample) {
         self.t.push(s[0]);
         self.reference.push(s[1]);
         self.output.push(s[2]);
@@ -125,7 +125,7 @@ pub struct Servo {
     gains: Gains,
 }
 
-fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
+pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
     let q = match f.input_scaling {
         InputScaling::Multiply => x * k,
         InputScaling::Divide => x / k,
@@ -133,7 +133,7 @@ fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
     q.clamp(-f.input_range, f.input_range)
 }
 
-fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
+pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
     match f.output_scaling {
         OutputScaling::Raw => k * u,
         OutputScaling::Normalised => k * u / f.output_range,
@@ -170,12 +170,17 @@ impl Servo {
         &self.plant
     }
 
-    /// The gain sets the check covers: the nominal one and, for the fuzzy PI, the four
-    /// corners of the schedule's output bounds (frozen-gain linearisations; necessary,
-    /// not sufficient, for a time-varying loop).
-    fn gain_sets(&self, schedule: &dyn GainSchedule) -> Vec<Gains> {
-        let mut sets = vec![self.gains];
-        if self.config.controller == Controller::FuzzyPi {
+    /// The fixed gains (K_P0, K_I0 for the speed PI).
+    pub fn gains(&self) -> Gains {
+        self.gains
+    }
+
+    /// The gain sets a check covers: the gains at rest ([`Self::rest_gains`]) and, with `corners`
+    /// for the fuzzy PI, the four corners of the schedule's output bounds (frozen-gain
+    /// linearisations: necessary, not sufficient, for a time-varying loop).
+    fn gain_sets(&self, schedule: &dyn GainSchedule, corners: bool) -> Vec<Gains> {
+        let mut sets = vec![self.rest_gains(schedule)];
+        if corners && self.config.controller == Controller::FuzzyPi {
             let f = &self.config.fuzzy;
             let [bp, bi] = schedule.output_bounds();
             for up in bp {
@@ -191,6 +196,22 @@ impl Servo {
         sets
     }
 
+    /// The gains at rest (e = ec = 0, where every run starts): K_P0, K_I0 for the PI;
+    /// K_P0 + ΔK_P(0, 0), K_I0 + ΔK_I(0, 0) for the fuzzy PI (the paper's surface is not
+    /// zero at the origin: its ΔK_P(0, 0) = 23 × 2.18 = 50).
+    pub fn rest_gains(&self, schedule: &dyn GainSchedule) -> Gains {
+        if self.config.controller != Controller::FuzzyPi {
+            return self.gains;
+        }
+        let f = &self.config.fuzzy;
+        let (up, ui) = schedule.outputs(0.0, 0.0);
+        Gains {
+            kp: self.gains.kp + reading_out(f, up, f.k_up),
+            ki: self.gains.ki + reading_out(f, ui, f.k_ui),
+            ..self.gains
+        }
+    }
+
     fn sampling(&self, h: f64) -> Sampling {
         Sampling {
             h,
@@ -200,16 +221,30 @@ impl Servo {
         }
     }
 
-    /// Check the linearised closed loop: the continuous poles (exact method) or the
-    /// sampled loop's spectral radius at the configured step (sampled method).
+    /// Check the loop linearised at the gains at rest ([`Self::rest_gains`]; what every
+    /// run checks first): the continuous poles (exact method) or the sampled loop's spectral radius
+    /// at the configured step (sampled method). The fuzzy gains move during a run; the
+    /// run's divergence check catches an excursion that destabilises it.
     pub fn stability(&self, schedule: &dyn GainSchedule) -> Result<Stability> {
-        let sets = self.gain_sets(schedule);
+        self.stability_of(schedule, false)
+    }
+
+    /// As [`Self::stability`], also at the four corners of the fuzzy gain range
+    /// (K_P0 + ΔK_P extremes × K_I0 + ΔK_I extremes): a conservative check.
+    pub fn stability_over_range(&self, schedule: &dyn GainSchedule) -> Result<Stability> {
+        self.stability_of(schedule, true)
+    }
+
+    fn stability_of(&self, schedule: &dyn GainSchedule, corners: bool) -> Result<Stability> {
+        let sets = self.gain_sets(schedule, corners);
         let abscissa = sets
             .iter()
             .map(|g| continuous_abscissa(&self.plant, g))
             .fold(f64::NEG_INFINITY, f64::max);
         match self.config.method {
-            Method::Exact => Ok(Stability {
+            // The trapezoidal rule maps the open left half-plane into the unit disc
+            // (A-stable): the frozen-gain discrete loop is stable iff the continuous one is.
+            Method::Exact | Method::Trapezoidal => Ok(Stability {
                 continuous_abscissa: abscissa,
                 sampled_radius: None,
                 stable: abscissa < 0.0,
@@ -229,12 +264,22 @@ impl Servo {
         }
     }
 
-    /// The largest stable step of the sampled loop for this configuration (same rate
-    /// ratios), or `None` when the continuous loop itself is unstable.
+    /// The largest stable step of the sampled loop at the gains at rest (same rate
+    /// ratios, delay and hold), or `None` when the continuous loop itself is unstable.
     pub fn max_stable_step(&self, schedule: &dyn GainSchedule) -> Option<f64> {
+        self.max_stable_step_of(schedule, false)
+    }
+
+    /// The largest step stable at the gains at rest and at every corner of the fuzzy
+    /// gain range, or `None`.
+    pub fn max_stable_step_over_range(&self, schedule: &dyn GainSchedule) -> Option<f64> {
+        self.max_stable_step_of(schedule, true)
+    }
+
+    fn max_stable_step_of(&self, schedule: &dyn GainSchedule, corners: bool) -> Option<f64> {
         max_stable_step(
             &self.plant,
-            &self.gain_sets(schedule),
+            &self.gain_sets(schedule, corners),
             &self.sampling(self.config.step_s),
         )
     }
@@ -248,7 +293,7 @@ impl Servo {
             return Ok(());
         }
         match self.config.method {
-            Method::Exact => Err(Error::Unstable {
+            Method::Exact | Method::Trapezoidal => Err(Error::Unstable {
                 max_stable_step: None,
                 detail: format!(
                     "the continuous closed loop has a pole with real part {:.4e} rad/s >= 0 \
@@ -258,11 +303,8 @@ impl Servo {
             }),
             Method::Sampled => {
                 let h = self.max_stable_step(schedule);
-                let what = if self.config.controller == Controller::FuzzyPi {
-                    "for the nominal gains or a corner of the fuzzy gain range"
-                } else {
-                    "for the PI gains"
-                };
+                let rg = self.rest_gains(schedule);
+                let what = format!("at the gains at rest K_P = {}, K_I = {}", rg.kp, rg.ki);
                 Err(Error::Unstable {
                     max_stable_step: h,
                     detail: format!(
@@ -354,6 +396,7 @@ impl Servo {
                 match (c.method, n) {
                     $( (Method::Exact, $k) => exact::<$k, { $k + 2 }>(self, reference, &times, cancel), )*
                     $( (Method::Sampled, $k) => sampled::<$k>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }>(self, reference, schedule, &times, cancel), )*
                     _ => Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
             };
@@ -362,11 +405,14 @@ impl Servo {
     }
 }
 
-fn diverged(t: f64, theta: f64, bound: f64) -> Error {
+pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {
     Error::Diverged {
         time: t,
         detail: if theta.is_finite() {
-            format!("|angle| = {theta:e} deg exceeds divergence_bound = {bound} deg")
+            format!(
+                "|angle| = {:e} deg exceeds divergence_bound = {bound} deg",
+                theta.abs()
+            )
         } else {
             "the state became non-finite".into()
         },
@@ -493,6 +539,61 @@ fn exact<const N: usize, const M: usize>(
     Ok(out)
 }
 
+/// The recording plan on a uniform grid of step h from t0: per time, the step at or
+/// below it and the fraction to the next step (0 when it falls on a step).
+pub(crate) fn plan(times: &[f64], t0: f64, h: f64) -> Vec<(u64, f64)> {
+    times
+        .iter()
+        .map(|&ti| {
+            let r = (ti - t0) / h;
+            let k = r.round();
+            if (r - k).abs() <= 1e-9 * k.max(1.0) {
+                (k as u64, 0.0)
+            } else {
+                (r.floor() as u64, r - r.floor())
+            }
+        })
+        .collect()
+}
+
+/// Record the sample of step k where the plan wants it: directly, or interpolated
+/// between the previous step's snapshot and this one.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+pub(crate) fn emit(
+    wants: &[(u64, f64)],
+    times: &[f64],
+    k: u64,
+    s: &Sample,
+    snap: &mut Sample,
+    wi: &mut usize,
+    next_k: &mut u64,
+    out: &mut Response,
+) {
+    while *wi < wants.len() && wants[*wi].1 > 0.0 && wants[*wi].0 + 1 == k {
+        let fr = wants[*wi].1;
+        let mut m = [0.0; FIELDS];
+        for (j, mj) in m.iter_mut().enumerate() {
+            *mj = snap[j] + fr * (s[j] - snap[j]);
+        }
+        m[0] = times[*wi];
+        out.push(&m);
+        *wi += 1;
+    }
+    while *wi < wants.len() && wants[*wi].0 == k && wants[*wi].1 == 0.0 {
+        let mut m = *s;
+        m[0] = times[*wi];
+        out.push(&m);
+        *wi += 1;
+    }
+    if *wi < wants.len() && wants[*wi].0 == k {
+        *snap = *s;
+        *next_k = k + 1;
+    } else {
+        *next_k = wants.get(*wi).map(|w| w.0).unwrap_or(u64::MAX);
+    }
+}
+
 /// The sampled-data loop with a ZOH plant of order N.
 fn sampled<const N: usize>(
     servo: &Servo,
@@ -532,19 +633,7 @@ fn sampled<const N: usize>(
     let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
         .ceil()
         .max(0.0) as u64;
-    // Recording plan: (step below, fraction) per time.
-    let wants: Vec<(u64, f64)> = times
-        .iter()
-        .map(|&ti| {
-            let r = (ti - t0) / h;
-            let k = r.round();
-            if (r - k).abs() <= 1e-9 * k.max(1.0) {
-                (k as u64, 0.0)
-            } else {
-                (r.floor() as u64, r - r.floor())
-            }
-        })
-        .collect();
+    let wants = plan(times, t0, h);
     let q0 = reference.eval(t0);
     let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
         Error::invalid(
@@ -688,29 +777,17 @@ fn sampled<const N: usize>(
             }
         }
         if k == next_k {
-            let s: Sample = [t, r, theta, w, wr, e, u, kp, ki];
-            while wi < wants.len() && wants[wi].1 > 0.0 && wants[wi].0 + 1 == k {
-                let fr = wants[wi].1;
-                let mut m = [0.0; FIELDS];
-                for (j, mj) in m.iter_mut().enumerate() {
-                    *mj = snap[j] + fr * (s[j] - snap[j]);
-                }
-                m[0] = times[wi];
-                out.push(&m);
-                wi += 1;
-            }
-            while wi < wants.len() && wants[wi].0 == k && wants[wi].1 == 0.0 {
-                let mut m = s;
-                m[0] = times[wi];
-                out.push(&m);
-                wi += 1;
-            }
-            if wi < wants.len() && wants[wi].0 == k {
-                snap = s;
-                next_k = k + 1;
-            } else {
-                next_k = wants.get(wi).map(|w| w.0).unwrap_or(u64::MAX);
-            }
+            let smp: Sample = [t, r, theta, w, wr, e, u, kp, ki];
+            emit(
+                &wants,
+                times,
+                k,
+                &smp,
+                &mut snap,
+                &mut wi,
+                &mut next_k,
+                &mut out,
+            );
         }
         if k == n_steps {
             break;

@@ -138,3 +138,79 @@ impl GainSchedule for Grid {
         self.bounds
     }
 }
+
+/// The fuzzy engine's lookup surface as a schedule (outputs 0 and 1 = u_P, u_I).
+impl GainSchedule for crate::fuzzy::Surface {
+    #[inline]
+    fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
+        let [a, b] = self.eval(e, ec);
+        (a, b)
+    }
+    fn output_bounds(&self) -> [[f64; 2]; 2] {
+        let (_, _, n_out) = self.shape();
+        let k1 = usize::from(n_out > 1);
+        let v = self.values();
+        let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+        for (i, x) in v.iter().enumerate() {
+            for (slot, k) in [(0, 0), (1, k1)] {
+                if i % n_out == k {
+                    b[slot][0] = b[slot][0].min(*x);
+                    b[slot][1] = b[slot][1].max(*x);
+                }
+            }
+        }
+        b
+    }
+}
+
+/// Exact inference of a two-input, two-output fuzzy system as a schedule. An inference
+/// failure (none for a validated system on its universe) yields zero outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exact {
+    fis: crate::fuzzy::Fis,
+    bounds: [[f64; 2]; 2],
+}
+
+impl Exact {
+    /// Wrap `fis` (2 inputs, ≥ 2 outputs); the bounds for the stability check are the
+    /// extremes of a 201 × 201 tabulation.
+    pub fn new(fis: crate::fuzzy::Fis) -> Result<Self> {
+        if fis.n_inputs() != 2 || fis.n_outputs() < 2 {
+            return Err(Error::invalid(
+                "fis",
+                format!("{} inputs, {} outputs", fis.n_inputs(), fis.n_outputs()),
+                "2 inputs (E, EC) and 2 outputs (dKp, dKi)",
+            ));
+        }
+        let xr = fis.spec().inputs[0].range;
+        let yr = fis.spec().inputs[1].range;
+        let mut bounds = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+        let mut out = vec![0.0; fis.n_outputs()];
+        for i in 0..=200 {
+            for j in 0..=200 {
+                let x = xr[0] + (xr[1] - xr[0]) * j as f64 / 200.0;
+                let y = yr[0] + (yr[1] - yr[0]) * i as f64 / 200.0;
+                fis.evaluate_into(&[x, y], &mut out)?;
+                for k in 0..2 {
+                    bounds[k][0] = bounds[k][0].min(out[k]);
+                    bounds[k][1] = bounds[k][1].max(out[k]);
+                }
+            }
+        }
+        Ok(Exact { fis, bounds })
+    }
+}
+
+impl GainSchedule for Exact {
+    fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
+        let mut out = [0.0; 4];
+        let n = self.fis.n_outputs().min(4);
+        match self.fis.evaluate_into(&[e, ec], &mut out[..n]) {
+            Ok(()) => (out[0], out[1]),
+            Err(_) => (0.0, 0.0),
+        }
+    }
+    fn output_bounds(&self) -> [[f64; 2]; 2] {
+        self.bounds
+    }
+}

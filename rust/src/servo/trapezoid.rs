@@ -1,0 +1,274 @@
+//! The gain-scheduled continuous loop by the trapezoidal rule (Tustin), for the fuzzy PI.
+//!
+//! Why: the paper's inner speed loop is a lightly damped oscillator (ζ ≈ 0.005 at
+//! ≈ 6·10⁵ rad/s). An explicit scheme adds negative damping of order ωh/2, so the sampled
+//! loop needs h ≲ 3·10⁻⁹ s once the fuzzy gains move (K_P ≈ 60…110). The trapezoidal
+//! rule is A-stable and adds no artificial damping to an oscillator, so a step of
+//! 10⁻⁷ s (60 samples per inner period) is stable and accurate.
+//!
+//! How: with the gains held over a step, the closed loop is X' = A(K) X + f(t) with
+//! X = [x, ∫ε, z] and A(K) = A_f + p qᵀ, a fixed matrix plus a rank-one term
+//! (gain outside the integral: p = B, q = K_P c_e + K_I e_z; gain inside: p = K_P B + K_I e_z,
+//! q = c_e, where e = c_e·X + s is the speed error). One step solves
+//! (I − h/2 A) X⁺ = (I + h/2 A) X + h/2 (f + f⁺) by Sherman–Morrison on the fixed
+//! M = I − h/2 A_f, whose inverse is computed once: about 100 multiply-adds a step.
+//! The gains come from (e, ec) at the start of each step (ec exact from the model).
+
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+
+use super::config::{Controller, EcSource, IntegralForm};
+use super::reference::Reference;
+use super::run::{diverged, reading_in, reading_out, Response, Sample, Servo, FIELDS};
+use super::schedule::GainSchedule;
+use crate::error::{Error, Result};
+use crate::interrupt::Cancel;
+
+/// Run the trapezoidal method for a plant of order N (M = N + 2 loop states).
+pub(crate) fn trapezoidal<const N: usize, const M: usize>(
+    servo: &Servo,
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    times: &[f64],
+    cancel: &dyn Cancel,
+) -> Result<Response> {
+    let c = servo.config();
+    let g = servo.gains();
+    let p = servo.plant();
+    let f = c.fuzzy;
+    let fuzzy = c.controller == Controller::FuzzyPi;
+    let inside = c.integral_form == IntegralForm::GainInside;
+    let tr = c.transmission;
+    let h = c.step_s;
+    let (izp, iz) = (N, N + 1);
+    // c_e: e = c_e·X + s, s = K_pp r + k_v ṙ.
+    let mut ce = SVector::<f64, M>::zeros();
+    let mut bx = SVector::<f64, M>::zeros();
+    let mut cth = SVector::<f64, M>::zeros();
+    let mut cw = SVector::<f64, M>::zeros();
+    let mut cwa = SVector::<f64, M>::zeros();
+    let cwa_v = p.ss.a.transpose() * &p.c_w;
+    for j in 0..N {
+        ce[j] = -(g.kpp * p.ss.c[j] + p.c_w[j]);
+        bx[j] = p.ss.b[j];
+        cth[j] = p.ss.c[j];
+        cw[j] = p.c_w[j];
+        cwa[j] = cwa_v[j];
+    }
+    ce[izp] = g.kpi;
+    let cwb = p.c_w.dot(&p.ss.b);
+    let mut ez = SVector::<f64, M>::zeros();
+    ez[iz] = 1.0;
+    let mut ezp = SVector::<f64, M>::zeros();
+    ezp[izp] = 1.0;
+    // The fixed part A_f.
+    let mut af = SMatrix::<f64, M, M>::zeros();
+    for i in 0..N {
+        for j in 0..N {
+            af[(i, j)] = p.ss.a[(i, j)];
+        }
+    }
+    for j in 0..N {
+        af[(izp, j)] = -p.ss.c[j];
+    }
+    if inside {
+        // u contains z directly: B e_zᵀ.
+        for i in 0..N {
+            af[(i, iz)] += p.ss.b[i];
+        }
+    } else {
+        // z' = e: e_z c_eᵀ.
+        for j in 0..M {
+            af[(iz, j)] += ce[j];
+        }
+    }
+    // Work in balanced coordinates X = D X̃ (D from the closed loop at the gains at
+    // rest): the loop mixes states of very different scales, and with M = I − A h/2 and
+    // ‖A‖h ≫ 1 the per-step rounding would otherwise accumulate over 10⁶ steps.
+    let rest = servo.rest_gains(schedule);
+    let mut a_rest = af;
+    {
+        let (pr, qr) = if inside {
+            (bx * rest.kp + ez * rest.ki, ce)
+        } else {
+            let mut qv = ce * rest.kp;
+            qv[iz] += rest.ki;
+            (bx, qv)
+        };
+        a_rest += pr * qr.transpose();
+    }
+    let mut a_dyn = DMatrix::from_iterator(M, M, a_rest.iter().copied());
+    let d = super::lti::balance_in_place(&mut a_dyn);
+    for i in 0..M {
+        for j in 0..M {
+            af[(i, j)] *= d[j] / d[i];
+        }
+        // Columns (states) scale by 1/d, rows (outputs) by d.
+        bx[i] /= d[i];
+        ez[i] /= d[i];
+        ezp[i] /= d[i];
+        ce[i] *= d[i];
+        cth[i] *= d[i];
+        cw[i] *= d[i];
+        cwa[i] *= d[i];
+    }
+    let hh = h / 2.0;
+    let eye = SMatrix::<f64, M, M>::identity();
+    let mm = eye - af * hh;
+    let dm = DMatrix::from_iterator(M, M, mm.iter().copied());
+    let minv_d = dm
+        .lu()
+        .try_inverse()
+        .ok_or_else(|| Error::invalid("step", h, "a step for which I − A·h/2 is invertible"))?;
+    let minv = SMatrix::<f64, M, M>::from_iterator(minv_d.iter().copied());
+    let nmat = minv * (eye + af * hh);
+    let wb = minv * bx;
+    let wz = minv * ez;
+    let wzp = minv * ezp;
+
+    let t0 = reference.start();
+    let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
+        .ceil()
+        .max(0.0) as u64;
+    let wants = super::run::plan(times, t0, h);
+    let q0 = reference.eval(t0);
+    let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
+        Error::invalid(
+            "plant",
+            "singular",
+            "a plant with a rest state at the initial angle",
+        )
+    })?;
+    let mut xs = SVector::<f64, M>::zeros();
+    for j in 0..N {
+        xs[j] = x0[j];
+    }
+    let (kp0, ki0) = (g.kp, g.ki);
+    if u0 != 0.0 {
+        if inside {
+            xs[iz] = u0;
+        } else if ki0 != 0.0 {
+            xs[iz] = u0 / ki0;
+        } else {
+            return Err(Error::invalid(
+                "speed_ki",
+                0,
+                "K_I != 0 for a plant without an integrator",
+            ));
+        }
+    }
+    for i in 0..M {
+        xs[i] /= d[i];
+    }
+    let load = |t: f64| match c.load {
+        Some(l) if t >= l.time_s => l.value,
+        _ => 0.0,
+    };
+    let bound = c.divergence_bound;
+    let mut out = Response::with_capacity(times.len());
+    let mut wi = 0usize;
+    let mut next_k = wants.first().map(|w| w.0).unwrap_or(u64::MAX);
+    let mut snap: Sample = [0.0; FIELDS];
+    let mut q = reference.eval(t0);
+    let mut uprev = u0;
+    let mut e_prev = f64::NAN;
+    let (mut kp, mut ki) = (kp0, ki0);
+    let mut fz_count = 0usize;
+    let hf = h * c.fuzzy_every as f64;
+    for k in 0..=n_steps {
+        let t = t0 + k as f64 * h;
+        let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
+        let theta = cth.dot(&xs);
+        let w = cw.dot(&xs);
+        if k & 1023 == 0 {
+            if theta.is_nan() || theta.abs() > bound || !xs.iter().all(|v| v.is_finite()) {
+                return Err(diverged(t, theta, bound));
+            }
+            if k & 0xffff == 0 && cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+        }
+        let s_in = g.kpp * r + g.kv * rd;
+        let e = ce.dot(&xs) + s_in;
+        if fuzzy && fz_count == 0 {
+            let ec = match f.ec_source {
+                EcSource::Analytic => {
+                    let mut wdot = cwb * uprev;
+                    for j in 0..N {
+                        wdot += cwa[j] * xs[j];
+                    }
+                    g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+                }
+                EcSource::Difference => {
+                    let ec = if e_prev.is_nan() {
+                        0.0
+                    } else {
+                        (e - e_prev) / hf
+                    };
+                    e_prev = e;
+                    ec
+                }
+            };
+            let (up, ui) = schedule.outputs(reading_in(&f, e, f.k_e), reading_in(&f, ec, f.k_ec));
+            kp = kp0 + reading_out(&f, up, f.k_up);
+            ki = ki0 + reading_out(&f, ui, f.k_ui);
+            fz_count = c.fuzzy_every;
+        }
+        if fuzzy {
+            fz_count -= 1;
+        }
+        let z = d[iz] * xs[iz];
+        let u = kp * e + if inside { z } else { ki * z } + g.ka * rdd;
+        uprev = u;
+        if k == next_k {
+            let smp: Sample = [t, r, theta, w, e + w, e, u, kp, ki];
+            super::run::emit(
+                &wants,
+                times,
+                k,
+                &smp,
+                &mut snap,
+                &mut wi,
+                &mut next_k,
+                &mut out,
+            );
+        }
+        if k == n_steps {
+            break;
+        }
+        let tn = t + h;
+        let qn = reference.eval(tn);
+        let (rn, rdn, rddn) = (tr * qn[0], tr * qn[1], tr * qn[2]);
+        let s_n = g.kpp * rn + g.kv * rdn;
+        // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
+        let alpha = kp * (s_in + s_n) + g.ka * (rdd + rddn) + load(t) + load(tn);
+        let beta = if inside {
+            ki * (s_in + s_n)
+        } else {
+            s_in + s_n
+        };
+        let gamma = r + rn;
+        // Rank-one term p qᵀ and M⁻¹p.
+        let (q_dot_x, mp, qv): (f64, SVector<f64, M>, SVector<f64, M>) = if inside {
+            (ce.dot(&xs), wb * kp + wz * ki, ce)
+        } else {
+            let mut qv = ce * kp;
+            qv[iz] += ki * d[iz];
+            (qv.dot(&xs), wb, qv)
+        };
+        let y = nmat * xs + mp * (hh * q_dot_x) + (wb * alpha + wz * beta + wzp * gamma) * hh;
+        let denom = 1.0 - hh * qv.dot(&mp);
+        xs = y + mp * (hh * qv.dot(&y) / denom);
+        q = qn;
+    }
+    if out.t.len() != times.len() {
+        return Err(Error::invalid(
+            "t",
+            format!("{} recorded of {}", out.t.len(), times.len()),
+            "times inside the run",
+        ));
+    }
+    out.steps = n_steps;
+    Ok(out)
+}
