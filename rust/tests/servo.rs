@@ -1,9 +1,16 @@
-//! Servo: the cascade against closed forms and its own invariants (the scipy and
-//! python-control references are in tests/test_servo.py).
+//! Servo: discretisation against closed forms, the methods against each other, the
+//! paper-notes' analysis (stability limit, lag), invariants and bad input. The scipy and
+//! python-control references are in tests/test_servo.py.
 
-use prp3::interrupt::Never;
+use nalgebra::{Complex, DMatrix};
+use prp3::interrupt::{Flag, Never};
 use prp3::paper::servo as preset;
-use prp3::servo::{simulate_joint, Controller, Method, QuinticMove, Record, Servo, Zero};
+use prp3::servo::lti::{discretise, StateSpace, TransferFunction};
+use prp3::servo::{
+    simulate_joint, AntiWindup, Controller, Discretisation, InputScaling, Method, OutputScaling,
+    PlantSpec, QuinticMove, Record, Reference, Sampled, Saturation, Servo, ServoConfig, Zero,
+};
+use prp3::Error;
 
 fn quintic(horizon: f64) -> QuinticMove {
     QuinticMove {
@@ -15,194 +22,347 @@ fn quintic(horizon: f64) -> QuinticMove {
     }
 }
 
-#[test]
-fn pi_preset_runs_and_lags_about_33_ms() {
-    let cfg = preset::config(Controller::Pi);
-    let m = simulate_joint(&cfg, &quintic(0.3), &Never).unwrap();
-    eprintln!("{m:#?}");
-    assert!((m.lag_s - 0.033).abs() < 0.004, "lag {}", m.lag_s);
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
 }
 
 #[test]
-fn sampled_pi_stability_limit_is_about_3_1e_8() {
+fn zoh_foh_tustin_match_closed_forms_for_a_scalar_system() {
+    let (a, b, h) = (-3.0f64, 2.0, 0.1);
+    let am = DMatrix::from_element(1, 1, a);
+    let bm = DMatrix::from_element(1, 1, b);
+    let e = (a * h).exp();
+    let z = discretise(&am, &bm, h, Discretisation::Zoh).unwrap();
+    assert!(rel(z.phi[(0, 0)], e) < 1e-14);
+    assert!(rel(z.gamma0[(0, 0)], (e - 1.0) * b / a) < 1e-13);
+    assert_eq!(z.gamma1[(0, 0)], 0.0);
+    // FOH: M1 = (1/h)∫₀ʰ e^{a(h−s)} s ds · b = b (e − 1 − a h)/(a² h).
+    let f = discretise(&am, &bm, h, Discretisation::Foh).unwrap();
+    let m1 = b * (e - 1.0 - a * h) / (a * a * h);
+    assert!(rel(f.gamma1[(0, 0)], m1) < 1e-12);
+    assert!(rel(f.gamma0[(0, 0)], (e - 1.0) * b / a - m1) < 1e-12);
+    let t = discretise(&am, &bm, h, Discretisation::Tustin).unwrap();
+    assert!(rel(t.phi[(0, 0)], (1.0 + a * h / 2.0) / (1.0 - a * h / 2.0)) < 1e-15);
+    assert!(rel(t.gamma0[(0, 0)], b * h / 2.0 / (1.0 - a * h / 2.0)) < 1e-15);
+}
+
+#[test]
+fn balanced_realisation_of_the_paper_motor_has_its_frequency_response() {
+    let tf = TransferFunction::new(preset::PLANT_NUM.to_vec(), preset::PLANT_DEN.to_vec()).unwrap();
+    let ss = StateSpace::from_tf(&tf).unwrap();
+    for w in [0.1, 1.0, 30.0, 500.0, 5e3, 6e5, 1e7] {
+        let s = Complex::new(0.0, w);
+        let a = tf.eval(s);
+        let b = ss.eval(s).unwrap();
+        assert!((a - b).norm() <= 1e-11 * a.norm(), "w = {w}: {a} vs {b}");
+    }
+    // Balancing brought the companion matrix's 2.6e6 entries down.
+    let max = ss.a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(max < 2e4, "max |A| = {max}");
+}
+
+#[test]
+fn exact_pi_lags_about_33_ms_and_settles_in_about_55_ms() {
+    // paper-notes §4: on a 0 → 100 quintic over [0.05, 0.25] s the least-squares lag is
+    // ≈ 33 ms and the ±2 % settling time after the move ≈ 0.055 s.
+    let mut cfg = preset::config(Controller::Pi);
+    cfg.duration_s = 0.45;
+    let m = simulate_joint(&cfg, &quintic(0.45), &Never).unwrap();
+    assert!((m.lag_s - 0.033).abs() < 0.002, "lag {}", m.lag_s);
+    assert!(
+        (m.settling_time_s - 0.055).abs() < 0.005,
+        "settling {}",
+        m.settling_time_s
+    );
+    assert!((m.motion_end_s - 0.25).abs() < 1e-4);
+    assert_eq!(m.steps, 45_000);
+}
+
+#[test]
+fn sampled_pi_is_stable_only_below_3_1e_8_s() {
+    // paper-notes §4: ZOH plant + forward-Euler PI, K_P = 40: h < 3.1e-8 s; with a
+    // one-sample computation delay ≈ 1.0e-8 s.
     let mut cfg = preset::config(Controller::Pi);
     cfg.method = Method::Sampled;
-    cfg.discretisation = prp3::servo::Discretisation::Zoh;
+    cfg.discretisation = Discretisation::Zoh;
     cfg.step_s = 1e-6;
     let servo = Servo::new(&cfg).unwrap();
     let h = servo.max_stable_step(&Zero).unwrap();
-    eprintln!("max stable step {h:e}");
-    assert!((h - 3.1e-8).abs() < 0.2e-8, "{h}");
-    let err = servo
-        .run(&quintic(0.3), &Zero, Record::Every(1), &Never)
-        .unwrap_err();
-    eprintln!("{err}");
-}
-
-#[test]
-fn fuzzy_with_zero_surface_equals_sampled_pi_bit_for_bit() {
-    let mut fz = preset::config(Controller::FuzzyPi);
-    fz.duration_s = 0.01;
-    let mut pi = fz.clone();
-    pi.controller = Controller::Pi;
-    let r = quintic(0.01);
-    let a = Servo::new(&fz)
-        .unwrap()
-        .run(&r, &Zero, Record::Every(1000), &Never)
-        .unwrap();
-    let b = Servo::new(&pi)
-        .unwrap()
-        .run(&r, &Zero, Record::Every(1000), &Never)
-        .unwrap();
-    assert_eq!(a, b);
-}
-
-#[test]
-fn fuzzy_preset_full_run() {
-    let cfg = preset::config(Controller::FuzzyPi);
-    let t = std::time::Instant::now();
-    let m = simulate_joint(&cfg, &quintic(0.3), &Never).unwrap();
-    eprintln!("{:?} {m:#?}", t.elapsed());
-}
-
-#[test]
-fn probe_trapezoid() {
-    let r = quintic(0.3);
-    let mut pi = preset::config(Controller::Pi);
-    let exact = simulate_joint(&pi, &r, &Never).unwrap();
-    pi.method = Method::Trapezoidal;
-    for h in [1e-6, 1e-7, 1e-8] {
-        pi.step_s = h;
-        let tz = simulate_joint(&pi, &r, &Never).unwrap();
-        eprintln!(
-            "h {h:e} dmean {:e} dfinal {:e}",
-            tz.mean_error_deg - exact.mean_error_deg,
-            tz.final_error_deg - exact.final_error_deg
-        );
+    assert!((h - 3.1e-8).abs() < 0.1e-8, "{h}");
+    match servo.run(&quintic(0.3), &Zero, Record::Every(1), &Never) {
+        Err(Error::Unstable {
+            max_stable_step: Some(hm),
+            ..
+        }) => assert!((hm - h).abs() < 1e-12),
+        other => panic!("expected Unstable, got {other:?}"),
     }
-    let mut sm = preset::config(Controller::Pi);
-    sm.method = Method::Sampled;
-    sm.step_s = 1e-8;
-    sm.discretisation = prp3::servo::Discretisation::Zoh;
-    let tz = simulate_joint(&sm, &r, &Never).unwrap();
-    eprintln!(
-        "sampled 1e-8 dmean {:e} dfinal {:e}",
-        tz.mean_error_deg - exact.mean_error_deg,
-        tz.final_error_deg - exact.final_error_deg
-    );
-    let fz = preset::config(Controller::FuzzyPi);
-    for h in [2e-7, 1e-7, 5e-8] {
-        let mut c = fz.clone();
-        c.step_s = h;
-        let t = std::time::Instant::now();
-        let m = simulate_joint(&c, &r, &Never);
-        eprintln!(
-            "h {h:e} {:?} {:?}",
-            t.elapsed(),
-            m.map(|m| (
-                m.mean_error_deg,
-                m.rms_error_deg,
-                m.lag_s,
-                m.kp_min,
-                m.kp_max,
-                m.ki_min,
-                m.ki_max
-            ))
-        );
+    cfg.computation_delay = true;
+    let hd = Servo::new(&cfg).unwrap().max_stable_step(&Zero).unwrap();
+    assert!((hd - 1.0e-8).abs() < 0.15e-8, "{hd}");
+}
+
+#[test]
+fn a_forced_unstable_run_stops_with_the_time_it_diverged() {
+    let mut cfg = preset::config(Controller::Pi);
+    cfg.method = Method::Sampled;
+    cfg.step_s = 5e-8;
+    cfg.allow_unstable = true;
+    match simulate_joint(&cfg, &quintic(0.3), &Never) {
+        Err(Error::Diverged { time, .. }) => assert!(time > 0.0 && time < 0.3, "{time}"),
+        other => panic!("expected Diverged, got {other:?}"),
     }
 }
 
 #[test]
-fn probe_diff() {
-    let r = quintic(0.3);
-    let pi = preset::config(Controller::Pi);
-    let a = Servo::new(&pi)
+fn the_three_methods_agree_on_the_pi_loop() {
+    let r = quintic(0.1);
+    let mut cfg = preset::config(Controller::Pi);
+    cfg.duration_s = 0.1;
+    let times: Vec<f64> = (0..=100).map(|i| i as f64 * 1e-3).collect();
+    let exact = Servo::new(&cfg)
         .unwrap()
-        .run(&r, &Zero, Record::Every(1000), &Never)
+        .run(&r, &Zero, Record::Times(&times), &Never)
         .unwrap();
-    for h in [1e-7, 1.01e-7] {
-        let mut c = pi.clone();
-        c.method = Method::Trapezoidal;
+    for (method, h, tol) in [
+        (Method::Trapezoidal, 1e-7, 1e-6),
+        (Method::Sampled, 1e-8, 1e-4),
+    ] {
+        let mut c = cfg.clone();
+        c.method = method;
         c.step_s = h;
-        let times = a.t.clone();
-        let b = Servo::new(&c)
+        c.discretisation = if method == Method::Sampled {
+            Discretisation::Zoh
+        } else {
+            Discretisation::Tustin
+        };
+        let o = Servo::new(&c)
             .unwrap()
             .run(&r, &Zero, Record::Times(&times), &Never)
             .unwrap();
-        for i in (0..a.t.len()).step_by(3) {
-            eprintln!("h {h:e} t {:.3} d {:e}", a.t[i], b.output[i] - a.output[i]);
-        }
+        let d = exact
+            .output
+            .iter()
+            .zip(&o.output)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(d <= tol * 100.0, "{method:?}: max |Δθ| = {d}");
     }
 }
 
 #[test]
-fn probe_dense_tustin() {
-    use nalgebra::{DMatrix, DVector};
+fn halving_the_step_changes_no_metric_by_more_than_0_1_percent() {
     let r = quintic(0.3);
-    let pi = preset::config(Controller::Pi);
-    let servo = Servo::new(&pi).unwrap();
-    let (acl, bcl) = prp3::servo::model::closed_loop(servo.plant(), &servo.gains());
-    let m = acl.nrows();
-    for h in [1e-6f64, 2e-7, 1e-7, 5e-8] {
-        let n = (0.3 / h).round() as usize;
-        let eye = DMatrix::<f64>::identity(m, m);
-        let lhs = (&eye - &acl * (h / 2.0)).lu();
-        let rhs_m = &eye + &acl * (h / 2.0);
-        let mut x = DVector::<f64>::zeros(m);
-        // rest at 0: plant with integrator, θ0 = 0 → x = 0
-        let v = |t: f64| {
-            let q = r_eval(&r, t);
-            DVector::from_vec(vec![q, 0.0, 0.0, 0.0])
-        };
-        let mut vk = v(0.0);
-        for k in 0..n {
-            let vn = v((k + 1) as f64 * h);
-            let rhs = &rhs_m * &x + &bcl * ((&vk + &vn) * (h / 2.0));
-            x = lhs.solve(&rhs).unwrap();
-            vk = vn;
+    for controller in [Controller::Pi, Controller::FuzzyPi] {
+        let mut a = preset::config(controller);
+        let mut b = a.clone();
+        b.step_s = a.step_s / 2.0;
+        a.record_step_s = 1e-5;
+        b.record_step_s = 1e-5;
+        let ma = simulate_joint(&a, &r, &Never).unwrap();
+        let mb = simulate_joint(&b, &r, &Never).unwrap();
+        for (name, x, y) in [
+            ("mean", ma.mean_error_deg, mb.mean_error_deg),
+            ("rms", ma.rms_error_deg, mb.rms_error_deg),
+            ("max", ma.max_abs_error_deg, mb.max_abs_error_deg),
+            ("lag", ma.lag_s, mb.lag_s),
+            ("peak speed", ma.peak_speed_deg_s, mb.peak_speed_deg_s),
+        ] {
+            assert!(rel(x, y) <= 1e-3, "{controller:?} {name}: {x} vs {y}");
         }
-        let theta: f64 = (0..m - 2).map(|j| servo.plant().ss.c[j] * x[j]).sum();
-        eprintln!("dense tustin h {h:e} theta(0.3) {theta:.12}");
     }
-    let a = servo.run(&r, &Zero, Record::Every(30000), &Never).unwrap();
-    eprintln!("exact theta(0.3) {:.12}", a.output[1]);
-}
-
-fn r_eval(r: &QuinticMove, t: f64) -> f64 {
-    use prp3::servo::Reference;
-    r.eval(t)[0]
 }
 
 #[test]
-fn probe_readings() {
-    use prp3::servo::{EcSource as E, InputScaling as I, OutputScaling as O};
-    let cfg = preset::config(Controller::FuzzyPi);
-    for (inp, out, ec) in [
-        (I::Multiply, O::Raw, E::Analytic),
-        (I::Multiply, O::Normalised, E::Analytic),
-        (I::Divide, O::Raw, E::Analytic),
-        (I::Divide, O::Normalised, E::Analytic),
-        (I::Multiply, O::Raw, E::Difference),
-        (I::Divide, O::Normalised, E::Difference),
-    ] {
-        let mut c = cfg.clone();
-        c.fuzzy.input_scaling = inp;
-        c.fuzzy.output_scaling = out;
-        c.fuzzy.ec_source = ec;
-        let t = std::time::Instant::now();
-        let m = simulate_joint(&c, &quintic(0.3), &Never);
-        eprintln!(
-            "{inp:?} {out:?} {ec:?} {:?}: {:?}",
-            t.elapsed(),
-            m.map(|m| (
-                m.mean_error_deg,
-                m.rms_error_deg,
-                m.lag_s,
-                m.kp_min,
-                m.kp_max,
-                m.ki_min,
-                m.ki_max
-            ))
-        );
+fn fuzzy_with_a_zero_surface_is_the_pi_bit_for_bit() {
+    let r = quintic(0.02);
+    for method in [Method::Sampled, Method::Trapezoidal] {
+        let mut fz = preset::config(Controller::FuzzyPi);
+        fz.method = method;
+        (fz.step_s, fz.discretisation) = preset::method_defaults(method);
+        fz.duration_s = 0.02;
+        let mut pi = fz.clone();
+        pi.controller = Controller::Pi;
+        let a = Servo::new(&fz)
+            .unwrap()
+            .run(&r, &Zero, Record::Every(100), &Never)
+            .unwrap();
+        let b = Servo::new(&pi)
+            .unwrap()
+            .run(&r, &Zero, Record::Every(100), &Never)
+            .unwrap();
+        assert_eq!(a, b, "{method:?}");
     }
+}
+
+#[test]
+fn the_literal_reading_of_section_3_diverges_near_0_071_s() {
+    // E = K_e·e with raw outputs: ΔK_P(0, 0) = 23 × 2.18 = 50, the inner oscillation
+    // drives EC to its limits, K_P swings and turns negative; the divergence time is the
+    // same at two steps, so it belongs to the model, not to the integration.
+    let mut times = vec![];
+    for h in [2e-7, 1e-7] {
+        let mut c = preset::config(Controller::FuzzyPi);
+        c.fuzzy.input_scaling = InputScaling::Multiply;
+        c.fuzzy.output_scaling = OutputScaling::Raw;
+        c.step_s = h;
+        match simulate_joint(&c, &quintic(0.3), &Never) {
+            Err(Error::Diverged { time, .. }) => times.push(time),
+            other => panic!("expected Diverged, got {other:?}"),
+        }
+    }
+    assert!((times[0] - times[1]).abs() < 1e-3, "{times:?}");
+    assert!((times[0] - 0.071).abs() < 2e-3, "{times:?}");
+}
+
+#[test]
+fn fuzzy_preset_gains_move_and_stay_positive() {
+    let cfg = preset::config(Controller::FuzzyPi);
+    let m = simulate_joint(&cfg, &quintic(0.3), &Never).unwrap();
+    assert!(m.kp_min > 0.0 && m.kp_max > m.kp_min, "{m:?}");
+    assert!(m.ki_max > m.ki_min);
+}
+
+#[test]
+fn the_paper_joint_references_run_under_both_controllers() {
+    for leg in [1, 3] {
+        let r = preset::joint_reference(leg).unwrap();
+        let q0 = r.eval(0.0)[0];
+        for controller in [Controller::Pi, Controller::FuzzyPi] {
+            let cfg = preset::config(controller);
+            let m = simulate_joint(&cfg, &r, &Never).unwrap();
+            assert!(m.stroke_deg > 150.0, "leg {leg}: stroke {}", m.stroke_deg);
+            assert!(m.max_abs_error_deg < m.stroke_deg, "leg {leg}");
+            assert!(q0.is_finite());
+        }
+    }
+}
+
+#[test]
+fn a_plant_without_an_integrator_starts_at_rest() {
+    let mut cfg = preset::config(Controller::Pi);
+    cfg.plant = PlantSpec::TransferFunction {
+        num: vec![100.0],
+        den: vec![1e-4, 0.03, 1.0],
+    };
+    cfg.speed_kp = 0.05;
+    cfg.speed_ki = 5.0;
+    cfg.position_kp = 5.0;
+    cfg.position_ki = 1.0;
+    cfg.duration_s = 0.05;
+    let hold = QuinticMove {
+        t0: 1.0,
+        duration: 1.0,
+        from: 7.0,
+        to: 7.0,
+        horizon: 0.05,
+    };
+    let r = Servo::new(&cfg)
+        .unwrap()
+        .run(&hold, &Zero, Record::Every(100), &Never)
+        .unwrap();
+    for y in &r.output {
+        assert!((y - 7.0).abs() < 1e-9, "{y}");
+    }
+}
+
+#[test]
+fn noise_is_seeded_and_saturation_holds() {
+    let mut cfg = preset::config(Controller::Pi);
+    cfg.method = Method::Sampled;
+    (cfg.step_s, cfg.discretisation) = preset::method_defaults(Method::Sampled);
+    cfg.duration_s = 0.01;
+    cfg.angle_noise_deg = 1e-3;
+    cfg.speed_noise_deg_s = 1e-2;
+    cfg.seed = 7;
+    let r = quintic(0.01);
+    let run = |c: &ServoConfig| {
+        Servo::new(c)
+            .unwrap()
+            .run(&r, &Zero, Record::Every(1000), &Never)
+            .unwrap()
+    };
+    let a = run(&cfg);
+    assert_eq!(a, run(&cfg));
+    let mut other = cfg.clone();
+    other.seed = 8;
+    assert_ne!(a.output, run(&other).output);
+    let mut sat = cfg.clone();
+    sat.saturation = Some(Saturation {
+        limit: 0.05,
+        anti_windup: AntiWindup::Clamping,
+    });
+    let s = run(&sat);
+    assert!(s.u.iter().all(|u| u.abs() <= 0.05));
+}
+
+#[test]
+fn cancel_interrupts_a_run() {
+    let flag = Flag::new();
+    flag.raise();
+    let cfg = preset::config(Controller::FuzzyPi);
+    assert_eq!(
+        simulate_joint(&cfg, &quintic(0.3), &flag).unwrap_err(),
+        Error::Interrupted
+    );
+}
+
+fn invalid_name(e: Error) -> String {
+    match e {
+        Error::InvalidParameter { name, .. } => name,
+        other => panic!("expected InvalidParameter, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_input_names_the_parameter() {
+    let base = preset::config(Controller::Pi);
+    let bad = |f: &dyn Fn(&mut ServoConfig)| {
+        let mut c = base.clone();
+        f(&mut c);
+        invalid_name(Servo::new(&c).unwrap_err())
+    };
+    let tf = |num: Vec<f64>, den: Vec<f64>| {
+        move |c: &mut ServoConfig| {
+            c.plant = PlantSpec::TransferFunction {
+                num: num.clone(),
+                den: den.clone(),
+            }
+        }
+    };
+    assert_eq!(bad(&tf(vec![1.0, 0.0, 0.0], vec![1.0, 1.0])), "num");
+    assert_eq!(bad(&tf(vec![1.0], vec![0.0, 1.0, 1.0])), "den[0]");
+    assert_eq!(bad(&tf(vec![f64::NAN], vec![1.0, 1.0, 1.0])), "num[0]");
+    assert_eq!(bad(&tf(vec![1.0, 1.0], vec![1.0, 1.0])), "plant");
+    assert_eq!(bad(&|c| c.step_s = 0.0), "step");
+    assert_eq!(bad(&|c| c.step_s = -1e-5), "step");
+    assert_eq!(bad(&|c| c.duration_s = f64::INFINITY), "duration");
+    assert_eq!(bad(&|c| c.record_step_s = 1.5e-5), "record_step");
+    assert_eq!(bad(&|c| c.fuzzy_every = 0), "fuzzy_every");
+    assert_eq!(bad(&|c| c.speed_kp = f64::NAN), "speed_kp");
+    assert_eq!(bad(&|c| c.step_s = 1e-12), "step");
+    assert_eq!(bad(&|c| c.controller = Controller::FuzzyPi), "method");
+    assert_eq!(
+        bad(&|c| c.saturation = Some(Saturation {
+            limit: 1.0,
+            anti_windup: AntiWindup::None
+        })),
+        "method"
+    );
+    // A reference shorter than the run.
+    let s = Servo::new(&base).unwrap();
+    let short = Sampled::new(vec![0.0, 0.1], vec![0.0, 1.0]).unwrap();
+    assert_eq!(
+        invalid_name(s.run(&short, &Zero, Record::Every(1), &Never).unwrap_err()),
+        "q_ref"
+    );
+    assert_eq!(
+        invalid_name(Sampled::new(vec![0.0, 0.0], vec![0.0, 1.0]).unwrap_err()),
+        "t[1]"
+    );
+    assert_eq!(
+        invalid_name(
+            s.run(&quintic(0.3), &Zero, Record::Times(&[0.0, 0.5]), &Never)
+                .unwrap_err()
+        ),
+        "t[1]"
+    );
 }

@@ -62,12 +62,16 @@ pub const RECORD_STEP_S: f64 = 1e-5;
 /// The fuzzy factors and prp3's readings of section 3:
 /// - E = K_e·e, EC = K_ec·ec ([`InputScaling::Multiply`]): the textbook meaning of a
 ///   quantisation factor (K_e = n/x_max maps the physical range onto {−n … n}).
-/// - ΔK_P = K_up·u with u on [−60, 60] ([`OutputScaling::Raw`]): the textbook
-///   proportionality factor. (Note K_up·60 = 1380 ≫ K_P0; the normalised reading is the
-///   option.)
+/// - ΔK_P = K_up·u/60, ΔK_I = K_ui·u/60 with u on [−60, 60] ([`OutputScaling::Normalised`]).
+///   The textbook reading ΔK_P = K_up·u ([`OutputScaling::Raw`]) gives
+///   ΔK_P(0, 0) = 23 × 2.18 = 50 at rest and lets K_P reach 40 − 23·50 < 0; prp3 finds that
+///   this reading, and both readings with E = e/K_e, make the continuous loop diverge
+///   within the motion (a 0 → 100 quintic over [0.05, 0.25] s: raw at ≈ 0.071 s, divide
+///   at ≈ 0.050 and 0.064 s; tested at two steps). The paper shows a working loop, so
+///   the preset takes the one reading under which it runs.
 /// - ec = de/dt from the model ([`EcSource::Analytic`]): the paper defines ec(t) as the
-///   error's rate; a backward difference at a 2·10⁻⁸ s step would amplify rounding noise
-///   of e by 5·10⁷ (the option [`EcSource::Difference`] does that over `fuzzy_every`).
+///   error's rate; a backward difference ([`EcSource::Difference`]) amplifies rounding
+///   of e by 1/h.
 pub fn fuzzy_factors() -> FuzzyFactors {
     FuzzyFactors {
         k_e: K_E,
@@ -75,7 +79,7 @@ pub fn fuzzy_factors() -> FuzzyFactors {
         k_up: K_UP,
         k_ui: K_UI,
         input_scaling: InputScaling::Multiply,
-        output_scaling: OutputScaling::Raw,
+        output_scaling: OutputScaling::Normalised,
         ec_source: EcSource::Analytic,
         input_range: INPUT_RANGE,
         output_range: OUTPUT_RANGE,
@@ -180,4 +184,17 @@ fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
         crate::fuzzy::Interpolation::Bilinear,
         &crate::interrupt::Never,
     )?))
+}
+
+/// Leg `leg`'s joint reference (mm) along the paper's gate path through the paper's
+/// robot, in closed form (legs 1 and 2 are equal on this path; the paper simulates 1 and 3).
+pub fn joint_reference(
+    leg: usize,
+) -> crate::Result<crate::servo::LegPath<crate::kinematics::SpatialPrp3>> {
+    let r = crate::kinematics::LegReference::new(
+        crate::paper::gate_path()?,
+        crate::paper::kinematics::robot()?,
+        leg,
+    )?;
+    crate::servo::LegPath::new(r)
 }

@@ -157,8 +157,9 @@ pub fn build_config(
         PlantSpec::TransferFunction { num, den } => (num.clone(), den.clone()),
         PlantSpec::StateSpace { .. } => (vec![], vec![]),
     };
-    let (mut sa, mut sb, mut sc): (Option<Vec<f64>>, Option<Vec<f64>>, Option<Vec<f64>>) =
-        (None, None, None);
+    let mut sa: Option<Vec<f64>> = None;
+    let mut sb: Option<Vec<f64>> = None;
+    let mut sc: Option<Vec<f64>> = None;
     let mut sat_limit: Option<f64> = None;
     let mut aw_name = "none".to_string();
     let mut kb = 1.0;

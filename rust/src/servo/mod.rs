@@ -26,6 +26,6 @@ pub use config::{
 };
 pub use lti::{Discretisation, StateSpace, TransferFunction};
 pub use metrics::Metrics;
-pub use reference::{FnReference, QuinticMove, Reference, Sampled};
+pub use reference::{FnReference, LegPath, QuinticMove, Reference, Sampled};
 pub use run::{simulate_joint, simulate_joint_with, Record, Response, Servo, Stability};
 pub use schedule::{GainSchedule, Grid, Zero};

@@ -171,3 +171,42 @@ impl Reference for QuinticMove {
         self.horizon
     }
 }
+
+/// One leg's joint reference along a planned path through a robot's kinematics, in
+/// closed form at any time (no sampling). Reachability is checked when it is built (at
+/// 1 ms and at the end); a pose found unreachable later yields NaN, which stops the run
+/// with a divergence error at that time.
+pub struct LegPath<K: crate::kinematics::Kinematics + Sync> {
+    leg: crate::kinematics::LegReference<K>,
+}
+
+impl<K: crate::kinematics::Kinematics + Sync> LegPath<K> {
+    /// Wrap `leg`, checking it is reachable along the whole path.
+    pub fn new(leg: crate::kinematics::LegReference<K>) -> Result<Self> {
+        let d = leg.duration();
+        let n = ((d / 1e-3).ceil() as usize).clamp(1, 1_000_000);
+        for i in 0..=n {
+            leg.joint(d * i as f64 / n as f64)?;
+        }
+        Ok(LegPath { leg })
+    }
+    /// The leg's reference.
+    pub fn leg(&self) -> &crate::kinematics::LegReference<K> {
+        &self.leg
+    }
+}
+
+impl<K: crate::kinematics::Kinematics + Sync> Reference for LegPath<K> {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        match self.leg.joint(t.clamp(0.0, self.leg.duration())) {
+            Ok(j) => [j.q, j.q_dot, j.q_ddot],
+            Err(_) => [f64::NAN; 3],
+        }
+    }
+    fn start(&self) -> f64 {
+        0.0
+    }
+    fn end(&self) -> f64 {
+        self.leg.duration()
+    }
+}
