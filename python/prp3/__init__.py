@@ -13,7 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, paper
+from . import errors, paper, servo
 from ._core import __version__
 from .errors import (
     DivergenceError,
@@ -33,8 +33,12 @@ from .kinematics import (
     WorkspaceSlice,
 )
 from .planner import GatePath, PointToPoint, ProfileSample, Quintic, Septic, Trajectory
+from .servo import Cascade, ServoResponse
 
 __all__ = [
+    "Cascade",
+    "ServoResponse",
+    "servo",
     "DivergenceError",
     "ForwardSolutions",
     "GatePath",

@@ -532,6 +532,42 @@ impl PyCascade {
         })?;
         metrics_dict(py, &m)
     }
+    /// Simulate leg `leg` (1, 2 or 3) of the paper's robot along the paper's gate path
+    /// (the reference in closed form inside Rust), recording every `record_step` s.
+    fn simulate_leg<'py>(
+        &self,
+        py: Python<'py>,
+        leg: usize,
+        record_step: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let base = self.config.clone();
+        let check = SignalCheck::new();
+        let resp = run(py, || {
+            let reference = preset::joint_reference(leg)?;
+            let mut cfg = base;
+            crate::error::positive("record_step", record_step, "s")?;
+            let h = cfg.step_s;
+            let k = (record_step / h - 1e-9).ceil().max(1.0);
+            if cfg.method == Method::Exact {
+                cfg.step_s = record_step / k;
+            }
+            cfg.record_step_s = cfg.step_s;
+            let servo = Servo::new(&cfg)?;
+            let t0 = crate::servo::Reference::start(&reference);
+            let n = (cfg.duration_s / record_step).round() as usize;
+            crate::error::sample_count("recording", n + 1)?;
+            let times: Vec<f64> = (0..=n)
+                .map(|i| (t0 + i as f64 * record_step).min(t0 + cfg.duration_s))
+                .collect();
+            servo.run(
+                &reference,
+                cfg.surface.schedule(),
+                Record::Times(&times),
+                &check,
+            )
+        })?;
+        response_dict(py, resp)
+    }
     fn __repr__(&self) -> String {
         format!(
             "Cascade(controller={:?}, method={:?}, step={:e} s)",

@@ -1,0 +1,88 @@
+"""The paper's servo loop (section 4, Table 3) and prp3's readings of section 3."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..servo import Cascade
+
+#: Option names ``cascade`` accepts, with units and the preset's values.
+OPTIONS_DOC = """
+plant_num, plant_den : sequence of float
+    Motor u → angle, descending powers of s (Table 3: [13.1345, 5.909] and
+    [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0]). Or plant_a, plant_b, plant_c (state space).
+position_kp, position_ki : float
+    Position PI (28 s + 1.8)/s: 28 (1/s), 1.8 (1/s²).
+speed_kp, speed_ki : float
+    Speed PI K_P0 = 40, K_I0 = 3 (plant input units per deg/s, per deg).
+k_e, k_ec, k_up, k_ui : float
+    Quantisation factors 0.003, 0.0001; proportionality factors 23, 0.8.
+input_scaling : {"multiply", "divide"}
+    E = K_e·e (preset) or E = e/K_e; inputs clamped to [−6, 6].
+output_scaling : {"normalised", "raw"}
+    ΔK_P = K_up·u/60 (preset) or K_up·u, u on [−60, 60]. Under "raw" (and under
+    "divide") the paper's loop diverges within the motion (see prp3.paper.servo docs).
+ec : {"analytic", "difference"}
+    ec = de/dt from the model (preset) or a backward difference over a fuzzy update.
+surface : {"paper", "paper-corrected", "paper-exact", "paper-corrected-exact", "zero"}
+    Rule tables as printed / with table 2's typo corrected, on the fuzzy engine's lookup
+    surface or by exact inference; "zero" makes the fuzzy PI the PI.
+integral_form : {"outside", "inside"}
+    u = K_P e + K_I ∫e (preset) or u = K_P e + ∫K_I e.
+method : {"exact", "trapezoidal", "sampled"}
+    PI preset "exact" (step 1e-5 s); fuzzy preset "trapezoidal" (1e-7 s); "sampled"
+    defaults to 1e-8 s.
+step : float
+    Integration step, s.
+position_every, fuzzy_every : int
+    Update the position loop / fuzzy gains every this many steps (1).
+discretisation : {"zoh", "foh", "tustin"}
+computation_delay : bool
+    Sampled method: apply u one step late.
+velocity_feedforward, acceleration_feedforward : float
+    w_r += k_v·q̇_ref; u += k_a·q̈_ref (0: off).
+saturation : float or None
+    |u| limit (sampled method); anti_windup "none", "clamping" or "back-calculation"
+    (back_calculation_gain, 1/s).
+load, load_time : float
+    Step load at the plant input (plant input units) at load_time s.
+encoder_resolution : float
+    deg per count (0: off). angle_noise (deg), speed_noise (deg/s), seed (int).
+transmission : float
+    Motor deg per joint unit (1).
+divergence_bound : float
+    |θ| bound, deg (1e6). allow_unstable : bool (False).
+duration, record_step : float
+    s (0.3, 1e-5): used by ``simulate_leg`` and ``metrics_only``.
+band, lag_max, lag_resolution : float
+    Metric options: 0.02 (fraction of stroke), 0.1 s, 1e-5 s.
+"""
+
+
+def cascade(controller: str = "pi", **options: Any) -> Cascade:
+    """The paper's cascade for one joint (section 4, Table 3): position PI
+    (28s + 1.8)/s → speed reference → speed controller → motor G(s).
+
+    Parameters
+    ----------
+    controller : {"pi", "fuzzy-pi"}
+        The speed controller: PI with K_P0 = 40, K_I0 = 3, or the fuzzy PI of section 3
+        (eq. 7, tables 1 and 2, K_e = 0.003, K_ec = 0.0001, K_up = 23, K_ui = 0.8).
+    **options
+        Any option below overrides the preset (units in brackets).
+
+    Notes
+    -----
+    Readings of section 3 taken by the preset (each an option): E = K_e·e and
+    EC = K_ec·ec clamped to [−6, 6]; ΔK = K_u·u/60 (normalised outputs); ec = de/dt
+    exactly; u = K_P e + K_I ∫e; the printed tables on a 301 × 301 lookup surface. The
+    textbook output reading ΔK = K_u·u makes ΔK_P(0, 0) = 50 at rest and the loop diverge
+    near 0.071 s on a 0 → 100 quintic; both readings with E = e/K_e diverge too. The
+    paper's curves come from a continuous simulation: the PI preset discretises the
+    closed loop exactly, the fuzzy preset integrates the continuous loop by the
+    trapezoidal rule; a sampled controller would need steps below ≈ 3.1·10⁻⁸ s.
+    """
+    return Cascade(controller, **options)
+
+
+cascade.__doc__ = (cascade.__doc__ or "") + "\n    Options\n    -------" + OPTIONS_DOC.replace("\n", "\n    ")

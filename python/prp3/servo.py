@@ -1,0 +1,310 @@
+"""Servo-loop simulation (paper section 4): a joint reference drives a cascade of a
+position PI (28s + 1.8)/s, a speed PI (K_P0 = 40, K_I0 = 3) or fuzzy PI, and the motor
+G(s) of Table 3.
+
+:class:`Cascade` holds one configuration; :meth:`Cascade.simulate` runs a user
+reference sampled on times ``t`` and returns a :class:`ServoResponse` on those same
+times. Build the paper's cascade with :func:`prp3.paper.cascade`.
+
+Units: the motor angle θ in degrees (the paper's 1:1 transmission maps 1 mm of carriage
+to 1°), speeds in deg/s, times in s; the controller output u in the plant's input units.
+
+Methods (``method=``)
+---------------------
+``"exact"``
+    The fixed-gain PI loop is linear: its *closed* loop is discretised exactly (matrix
+    exponential, first-order hold on the reference, so exact for a reference linear
+    between its samples) on any grid. The PI preset, at 10⁻⁵ s.
+``"trapezoidal"``
+    The continuous loop by the trapezoidal rule with the gains held over each step
+    (fuzzy gains from e and ec at the step's start). A-stable, it adds no artificial
+    damping to the lightly damped inner speed loop (≈ 6·10⁵ rad/s, ζ ≈ 0.005). The fuzzy
+    preset, at 10⁻⁷ s.
+``"sampled"``
+    A sampled-data drive: ZOH plant, forward-Euler integrators, position and fuzzy
+    updates every ``position_every`` / ``fuzzy_every`` steps, optional computation delay,
+    saturation with anti-windup, encoder quantisation and seeded noise. The paper's loop
+    is stable this way only below ≈ 3.1·10⁻⁸ s (K_P = 40): every run first checks the
+    linearised loop and raises :class:`~prp3.errors.UnstableLoopError` naming the
+    largest stable step (``allow_unstable=True`` runs anyway; a run whose state leaves
+    ``divergence_bound`` raises :class:`~prp3.errors.DivergenceError` with the time).
+
+Metrics (:meth:`ServoResponse.metrics`)
+---------------------------------------
+With the recorded times t₀ … t_N (T = t_N − t₀) and the tracking error
+e = output − reference (actual minus desired, deg):
+
+``mean_error_deg``
+    (1/T) ∫ e dt (trapezoidal rule on the samples).
+``rms_error_deg``
+    √((1/T) ∫ e² dt).
+``max_abs_error_deg``
+    max |e| over the samples.
+``lag_s``
+    The τ ∈ [0, ``lag_max``] minimising the mean of (output(t) − reference(t − τ))² over
+    the samples with t − τ ≥ t₀, resolved to ``lag_resolution`` (0.01 ms).
+``velocity_peak_delay_s``
+    Time of the peak |speed| minus time of the peak |reference rate|.
+``adjustment_time_s``
+    Reading 1 of the paper's "adjustment time": the first time (from t₀) after which
+    |e| stays within ``band`` × stroke (2 %) to the end of the run; NaN if never.
+``settling_time_s``
+    Reading 2: the same, searched after and measured from the end of the reference's
+    motion (``motion_end_s``); NaN if not settled within the run. The paper's PI value
+    0.06 s is close to this reading (≈ 0.055 s on a 0 → 100 quintic).
+``onset_delay_s``
+    How much later the output than the reference first leaves the band around its start.
+``peak_effort``, ``peak_speed_deg_s``, ``kp_min`` … ``ki_max``
+    max |u|, max |speed|, and the ranges of the speed PI's gains.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _core
+from ._arrays import FloatArray, vector
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Cascade", "ServoResponse", "discretise", "realise"]
+
+_FIELDS = (
+    "t",
+    "reference",
+    "output",
+    "error",
+    "speed",
+    "speed_reference",
+    "speed_error",
+    "u",
+    "kp",
+    "ki",
+)
+
+
+@dataclass(frozen=True)
+class ServoResponse:
+    """One simulated joint, sampled on ``t``.
+
+    Attributes
+    ----------
+    t : ndarray
+        Times, s.
+    reference, output, error : ndarray
+        Reference r, motor angle θ and tracking error θ − r, deg.
+    speed, speed_reference, speed_error : ndarray
+        Motor speed w, speed reference w_r (position controller output) and speed error
+        e = w_r − w (the fuzzy PI's input), deg/s.
+    u : ndarray
+        Controller output (plant input units).
+    kp, ki : ndarray
+        Speed PI gains in use (constant for the PI).
+    meta : dict
+        ``controller``, ``method``, ``step`` (s), ``steps`` and the metric options.
+    """
+
+    t: FloatArray
+    reference: FloatArray
+    output: FloatArray
+    error: FloatArray
+    speed: FloatArray
+    speed_reference: FloatArray
+    speed_error: FloatArray
+    u: FloatArray
+    kp: FloatArray
+    ki: FloatArray
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def metrics(
+        self,
+        band: float | None = None,
+        lag_max: float | None = None,
+        lag_resolution: float | None = None,
+    ) -> dict[str, float]:
+        """The paper's tracking metrics (defined in :mod:`prp3.servo`), computed in Rust.
+
+        Parameters
+        ----------
+        band : float, optional
+            Band of the adjustment and settling times as a fraction of the stroke
+            (default the cascade's, 0.02).
+        lag_max : float, optional
+            Largest lag searched, s (default 0.1).
+        lag_resolution : float, optional
+            Resolution of the lag, s (default 1e-5).
+        """
+        o = self.meta.get("metric_options", {})
+        return dict(
+            _core.servo_metrics(
+                self.t,
+                self.reference,
+                self.output,
+                self.speed,
+                self.u,
+                self.kp,
+                self.ki,
+                float(o.get("band", 0.02) if band is None else band),
+                float(o.get("lag_max", 0.1) if lag_max is None else lag_max),
+                float(o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
+            )
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The arrays and ``meta`` as a dict."""
+        d: dict[str, Any] = {k: getattr(self, k) for k in _FIELDS}
+        d["meta"] = dict(self.meta)
+        return d
+
+    def plot(self, kind: str = "tracking", ax: Any = None) -> Figure:
+        """Plot: ``"tracking"`` (reference and output against t, paper Figs. 12–13),
+        ``"error"`` (tracking error, Fig. 14), ``"speed"`` or ``"gains"`` (K_P, K_I).
+        Needs matplotlib."""
+        from .plot import servo as _plot
+
+        return _plot.response_figure(self, kind=kind, ax=ax)
+
+
+def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
+    meta = dict(meta, steps=int(d["steps"]))
+    arrays: dict[str, FloatArray] = {k: np.asarray(d[k], dtype=np.float64) for k in _FIELDS}
+    return ServoResponse(**arrays, meta=meta)
+
+
+class Cascade:
+    """A configured cascade for one joint: position PI → speed (fuzzy) PI → motor.
+
+    Build it with :func:`prp3.paper.cascade`, which starts from the paper's preset and
+    takes every option as a keyword (names, units and defaults in its docstring).
+    """
+
+    _core_cascade: _core.Cascade
+    _options: dict[str, Any]
+
+    def __init__(self, controller: str = "pi", **options: Any) -> None:
+        self._options = dict(options)
+        self._core_cascade = _core.Cascade(str(controller), **options)
+
+    @property
+    def controller(self) -> str:
+        """``"pi"`` or ``"fuzzy-pi"``."""
+        return self._core_cascade.controller
+
+    @property
+    def method(self) -> str:
+        """``"exact"``, ``"trapezoidal"`` or ``"sampled"``."""
+        return self._core_cascade.method
+
+    @property
+    def step(self) -> float:
+        """Integration step, s."""
+        return self._core_cascade.step
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The keyword options given (the rest are the preset's)."""
+        return dict(self._options)
+
+    def _meta(self) -> dict[str, Any]:
+        o = self._options
+        return {
+            "controller": self.controller,
+            "method": self.method,
+            "step": self.step,
+            "options": dict(o),
+            "metric_options": {
+                "band": o.get("band", 0.02),
+                "lag_max": o.get("lag_max", 0.1),
+                "lag_resolution": o.get("lag_resolution", 1e-5),
+            },
+        }
+
+    def simulate(self, t: ArrayLike, q_ref: ArrayLike) -> ServoResponse:
+        """Simulate the joint reference ``q_ref`` (joint units: mm under the paper's 1:1
+        transmission ↔ deg) sampled at the strictly increasing times ``t`` (s),
+        interpolated linearly between them. The loop starts at rest at ``q_ref[0]`` and
+        runs from ``t[0]`` to ``t[-1]``; the result is sampled on ``t``.
+
+        Raises
+        ------
+        InvalidParameterError
+            Bad times or values (names the entry), or an option out of range.
+        UnstableLoopError
+            The linearised loop is unstable at this step (``max_stable_step`` attribute).
+        DivergenceError
+            The state left ``divergence_bound`` (``time`` attribute, s).
+        """
+        ts, _ = vector("t", t)
+        qs, _ = vector("q_ref", q_ref)
+        return _response(self._core_cascade.simulate(ts, qs), self._meta())
+
+    def simulate_leg(self, leg: int = 3, record_step: float = 1e-4) -> ServoResponse:
+        """Simulate leg ``leg`` (1, 2 or 3) of the paper's robot along the paper's gate
+        path for the cascade's duration (0.3 s); the reference comes from the planner and
+        the kinematics in closed form inside Rust. Recorded every ``record_step`` s."""
+        d = self._core_cascade.simulate_leg(int(leg), float(record_step))
+        return _response(d, dict(self._meta(), leg=int(leg)))
+
+    def metrics_only(self, t: ArrayLike, q_ref: ArrayLike) -> dict[str, float]:
+        """The metrics of :meth:`simulate` without returning the arrays (records every
+        ``record_step``, default 10⁻⁵ s)."""
+        ts, _ = vector("t", t)
+        qs, _ = vector("q_ref", q_ref)
+        return dict(self._core_cascade.simulate_metrics(ts, qs))
+
+    def stability(self) -> dict[str, Any]:
+        """The check every run makes first, at the gains at rest: ``abscissa`` (largest
+        real part of the continuous closed loop's poles, rad/s), ``radius`` (spectral
+        radius of the sampled loop, or None), ``stable``."""
+        a, r, s = self._core_cascade.stability()
+        return {"abscissa": a, "radius": r, "stable": s}
+
+    def max_stable_step(self) -> float | None:
+        """The largest step (s) at which this cascade as a *sampled* loop is stable at
+        its gains at rest, or None when the continuous loop is unstable."""
+        return self._core_cascade.max_stable_step()
+
+    def plant(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The balanced realisation (A, B, C) of the motor and its speed row C·A."""
+        return self._core_cascade.plant()
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (self.controller, self._options))
+
+    def __repr__(self) -> str:
+        opts = "".join(f", {k}={v!r}" for k, v in self._options.items())
+        return f"Cascade({self.controller!r}{opts})"
+
+
+def _rebuild(controller: str, options: dict[str, Any]) -> Cascade:
+    return Cascade(controller, **options)
+
+
+def discretise(
+    a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh"
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Discretise x' = A x + B u over ``dt`` s: returns (Φ, Γ₀, Γ₁) with
+    x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}. ``method`` is ``"zoh"`` (Γ₁ = 0), ``"foh"``
+    (input linear over the step) or ``"tustin"``. Exponentials are taken of the balanced
+    matrix."""
+    am = np.atleast_2d(np.asarray(a, dtype=np.float64))
+    bm = np.asarray(b, dtype=np.float64)
+    if bm.ndim == 1:
+        bm = bm.reshape(-1, 1)
+    return _core.discretise(am.tolist(), bm.tolist(), float(dt), str(method))
+
+
+def realise(num: ArrayLike, den: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """The balanced controllable-canonical realisation (A, B, C, D) of num/den
+    (coefficients in descending powers of s)."""
+    n = [float(x) for x in np.asarray(num, dtype=np.float64).reshape(-1)]
+    d = [float(x) for x in np.asarray(den, dtype=np.float64).reshape(-1)]
+    return _core.realise(n, d)

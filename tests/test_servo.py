@@ -1,0 +1,276 @@
+"""Servo simulation against independent references: the closed loop built here from the
+paper's transfer functions by polynomial algebra and simulated by scipy, metrics
+recomputed here with numpy, and scipy's cont2discrete."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+from scipy import signal
+from scipy.linalg import matrix_balance
+
+import prp3
+from prp3.errors import DivergenceError, InvalidParameterError, UnstableLoopError
+
+NUM = [13.1345, 5.909]
+DEN = [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0]
+
+
+def quintic(t: np.ndarray, t0: float = 0.05, dur: float = 0.2, s: float = 100.0) -> np.ndarray:
+    g = np.clip((t - t0) / dur, 0.0, 1.0)
+    return s * g**3 * (10 - 15 * g + 6 * g**2)
+
+
+def closed_loop_tf() -> tuple[np.ndarray, np.ndarray]:
+    """θ/r of the cascade: T = G·C_s·C_p / (1 + G·C_s·(C_p + s)) with G = N/D,
+    C_s = (40s + 3)/s, C_p = (28s + 1.8)/s, the speed w = sθ."""
+    n, d = np.array(NUM), np.array(DEN)
+    cs, cp = np.array([40.0, 3.0]), np.array([28.0, 1.8])
+    num = np.polymul(np.polymul(n, cs), cp)
+    s2 = np.array([1.0, 0.0, 0.0])
+    den = np.polyadd(np.polymul(d, s2), np.polymul(np.polymul(n, cs), np.polyadd(cp, s2)))
+    return num, den
+
+
+def reference_response(t: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """scipy lsim (FOH input) of the balanced companion realisation of T(s)."""
+    num, den = closed_loop_tf()
+    a, b, c, d = signal.tf2ss(num, den)
+    _, (sc, _) = matrix_balance(a, separate=True)
+    a = a * (1.0 / sc)[:, None] * sc[None, :]
+    b = b / sc[:, None]
+    c = c * sc[None, :]
+    _, y, _ = signal.lsim((a, b, c, d), r, t, interp=True)
+    return np.asarray(y)
+
+
+def np_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray) -> dict[str, float]:
+    e = y - r
+    T = t[-1] - t[0]
+    out = {
+        "mean_error_deg": np.trapezoid(e, t) / T,
+        "rms_error_deg": np.sqrt(np.trapezoid(e * e, t) / T),
+        "max_abs_error_deg": np.max(np.abs(e)),
+    }
+    taus = np.round(np.arange(0, 10001) * 1e-5, 10)
+    best, cost = 0.0, np.inf
+    for tau in taus[::100]:
+        m = t - t[0] >= tau - 1e-12
+        c = np.mean((y[m] - np.interp(t[m] - tau, t, r)) ** 2)
+        if c < cost:
+            best, cost = tau, c
+    for tau in taus[(taus >= best - 1e-3 - 1e-12) & (taus <= best + 1e-3 + 1e-12)]:
+        m = t - t[0] >= tau - 1e-12
+        c = np.mean((y[m] - np.interp(t[m] - tau, t, r)) ** 2)
+        if c < cost:
+            best, cost = tau, c
+    out["lag_s"] = best
+    band = 0.02 * (r.max() - r.min())
+    outside = np.nonzero(np.abs(e) > band)[0]
+    out["adjustment_time_s"] = (
+        np.nan
+        if outside.size and outside[-1] == len(t) - 1
+        else (t[outside[-1] + 1] - t[0] if outside.size else 0.0)
+    )
+    return out
+
+
+@pytest.fixture(scope="module")
+def pi_run() -> tuple[np.ndarray, np.ndarray, prp3.ServoResponse]:
+    t = np.linspace(0.0, 0.45, 45001)
+    r = quintic(t)
+    return t, r, prp3.paper.cascade("pi").simulate(t, r)
+
+
+def test_pi_cascade_matches_scipy_on_the_closed_loop(pi_run) -> None:
+    t, r, res = pi_run
+    y = reference_response(t, r)
+    stroke = 100.0
+    assert np.array_equal(res.t, t)
+    assert np.max(np.abs(res.output - y)) <= 1e-6 * stroke
+    np.testing.assert_allclose(res.error, res.output - res.reference, rtol=0, atol=1e-12)
+
+
+def test_pi_metrics_match_numpy_metrics_of_the_scipy_response(pi_run) -> None:
+    t, r, res = pi_run
+    mine = res.metrics()
+    ref = np_metrics(t, reference_response(t, r), r)
+    for k in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg"):
+        assert abs(mine[k] - ref[k]) <= 1e-6 * 100.0, (k, mine[k], ref[k])
+    assert mine["lag_s"] == pytest.approx(ref["lag_s"], abs=1e-9)
+    assert mine["adjustment_time_s"] == pytest.approx(ref["adjustment_time_s"], abs=1e-9)
+    # The paper-notes' first analysis: lag ≈ 33 ms, settling after the move ≈ 0.055 s.
+    assert 0.031 <= mine["lag_s"] <= 0.035
+    assert mine["settling_time_s"] == pytest.approx(0.055, abs=0.005)
+
+
+def test_speed_error_is_accurate_relative_to_the_speed(pi_run) -> None:
+    # e = w_r − w cancels two speeds near 800 deg/s: check it against the scipy response
+    # with a tolerance scaled by |w| (paper-notes §4).
+    t, r, res = pi_run
+    y = reference_response(t, r)
+    w_ref = np.gradient(y, t)
+    scale = np.max(np.abs(res.speed))
+    inner = slice(100, -100)
+    assert np.max(np.abs(res.speed[inner] - w_ref[inner])) <= 1e-3 * scale
+    assert np.max(np.abs(res.speed_error)) < 1e-4 * scale
+
+
+def test_halving_the_step_changes_no_metric_by_more_than_0_1_percent() -> None:
+    t = np.linspace(0.0, 0.3, 3001)
+    r = quintic(t)
+    for controller, step in (("pi", 1e-5), ("fuzzy-pi", 1e-7)):
+        a = prp3.paper.cascade(controller, step=step).simulate(t, r).metrics()
+        b = prp3.paper.cascade(controller, step=step / 2).simulate(t, r).metrics()
+        for k in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg", "lag_s"):
+            assert abs(a[k] - b[k]) <= 1e-3 * abs(b[k]), (controller, k, a[k], b[k])
+
+
+@pytest.mark.parametrize("method", ["zoh", "foh", "tustin"])
+def test_discretisation_matches_scipy_cont2discrete(method: str) -> None:
+    a, b, c, d = prp3.servo.realise(NUM, DEN)
+    dt = 1e-5
+    phi, g0, g1 = prp3.servo.discretise(a, b, dt, method)
+    sc_method = {"zoh": "zoh", "foh": "foh", "tustin": "bilinear"}[method]
+    ad, bd, cd, dd, _ = signal.cont2discrete(
+        (a, b.reshape(-1, 1), c.reshape(1, -1), [[d]]), dt, method=sc_method
+    )
+    # Convert prp3's (Φ, Γ₀, Γ₁) to scipy's state convention.
+    if method == "zoh":
+        bd_mine, dd_mine = g0, np.zeros((1, 1))
+    elif method == "foh":
+        bd_mine, dd_mine = g0 + phi @ g1, c.reshape(1, -1) @ g1
+    else:
+        bd_mine = 2 * g0
+        dd_mine = c.reshape(1, -1) @ bd_mine / 2
+    np.testing.assert_allclose(phi, ad, rtol=1e-9, atol=1e-12 * np.abs(ad).max())
+    np.testing.assert_allclose(bd_mine, bd, rtol=1e-8, atol=1e-12 * np.abs(bd).max())
+    np.testing.assert_allclose(dd_mine, dd, rtol=1e-8, atol=1e-15)
+
+
+def test_realisation_has_the_motor_frequency_response() -> None:
+    a, b, c, d = prp3.servo.realise(NUM, DEN)
+    w = np.logspace(-1, 7, 17)
+    _, h = signal.freqs(NUM, DEN, worN=w)
+    mine = np.array([c @ np.linalg.solve(1j * wi * np.eye(4) - a, b) + d for wi in w])
+    np.testing.assert_allclose(mine, h, rtol=1e-9)
+
+
+def test_fuzzy_with_zero_surface_equals_pi_bit_for_bit() -> None:
+    t = np.linspace(0.0, 0.05, 501)
+    r = quintic(t, t0=0.01, dur=0.04, s=10.0)
+    fz = prp3.paper.cascade("fuzzy-pi", surface="zero").simulate(t, r)
+    pi = prp3.paper.cascade("pi", method="trapezoidal").simulate(t, r)
+    for k in ("output", "speed", "speed_error", "u", "kp", "ki"):
+        assert np.array_equal(getattr(fz, k), getattr(pi, k)), k
+
+
+def test_fuzzy_pi_schedules_its_gains() -> None:
+    t = np.linspace(0.0, 0.3, 3001)
+    res = prp3.paper.cascade("fuzzy-pi").simulate(t, quintic(t))
+    m = res.metrics()
+    assert m["kp_max"] > m["kp_min"] > 0
+    assert res.kp.shape == t.shape and not np.all(res.kp == res.kp[0])
+
+
+def test_literal_reading_diverges_with_the_time() -> None:
+    t = np.linspace(0.0, 0.3, 3001)
+    with pytest.raises(DivergenceError) as info:
+        prp3.paper.cascade("fuzzy-pi", output_scaling="raw").simulate(t, quintic(t))
+    assert 0.069 < info.value.time < 0.073
+
+
+def test_sampled_loop_is_checked_before_it_runs() -> None:
+    t = np.linspace(0.0, 0.01, 101)
+    with pytest.raises(UnstableLoopError) as info:
+        prp3.paper.cascade("pi", method="sampled", step=1e-6).simulate(t, quintic(t))
+    assert info.value.max_stable_step == pytest.approx(3.1e-8, rel=0.03)
+    assert prp3.paper.cascade("pi").max_stable_step() == pytest.approx(3.1e-8, rel=0.03)
+    with pytest.raises(DivergenceError) as div:
+        prp3.paper.cascade("pi", method="sampled", step=5e-8, allow_unstable=True).simulate(
+            np.linspace(0.0, 0.3, 301), quintic(np.linspace(0.0, 0.3, 301))
+        )
+    assert 0.0 < div.value.time < 0.3
+
+
+def test_paper_legs_run_with_the_reference_inside_rust() -> None:
+    for leg in (1, 3):
+        pi = prp3.paper.cascade("pi").simulate_leg(leg)
+        fz = prp3.paper.cascade("fuzzy-pi").simulate_leg(leg)
+        assert pi.t[-1] == pytest.approx(0.3)
+        np.testing.assert_allclose(pi.reference, fz.reference, atol=1e-12)
+        stroke = np.ptp(pi.reference)
+        assert stroke > 150
+        assert abs(pi.metrics()["mean_error_deg"]) < stroke
+
+
+def test_options_beyond_the_paper() -> None:
+    t = np.linspace(0.0, 0.01, 101)
+    r = quintic(t, t0=0.0, dur=0.01, s=1.0)
+    kw = dict(method="sampled", angle_noise=1e-3, seed=3)
+    a = prp3.paper.cascade("pi", **kw).simulate(t, r)
+    b = prp3.paper.cascade("pi", **kw).simulate(t, r)
+    assert np.array_equal(a.output, b.output)
+    c = prp3.paper.cascade("pi", **dict(kw, seed=4)).simulate(t, r)
+    assert not np.array_equal(a.output, c.output)
+    s = prp3.paper.cascade("pi", method="sampled", saturation=0.01, anti_windup="clamping")
+    assert np.all(np.abs(s.simulate(t, r).u) <= 0.01)
+    ff = prp3.paper.cascade("pi", velocity_feedforward=1.0).simulate(t, r).metrics()
+    nf = prp3.paper.cascade("pi").simulate(t, r).metrics()
+    assert ff["rms_error_deg"] < nf["rms_error_deg"]
+
+
+def test_results_and_cascades_pickle() -> None:
+    t = np.linspace(0.0, 0.02, 21)
+    c = prp3.paper.cascade("fuzzy-pi", surface="paper-corrected", k_up=10.0)
+    c2 = pickle.loads(pickle.dumps(c))
+    assert repr(c2) == repr(c)
+    res = prp3.paper.cascade("pi").simulate(t, quintic(t))
+    res2 = pickle.loads(pickle.dumps(res))
+    assert np.array_equal(res2.output, res.output)
+    assert set(res.to_dict()) >= {"t", "reference", "output", "error", "meta"}
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"plant_num": [1.0, 0.0, 0.0], "plant_den": [1.0, 1.0]}, "num"),
+        ({"plant_num": [1.0], "plant_den": [0.0, 1.0, 1.0]}, "den[0]"),
+        ({"plant_num": [float("nan")], "plant_den": [1.0, 1.0, 1.0]}, "num[0]"),
+        ({"step": 0.0}, "step"),
+        ({"step": -1e-5}, "step"),
+        ({"fuzzy_every": 0}, "fuzzy_every"),
+        ({"speed_kp": float("inf")}, "speed_kp"),
+        ({"anti_windup": "sometimes"}, "anti_windup"),
+        ({"no_such_option": 1}, "no_such_option"),
+        ({"method": "euler"}, "method"),
+        ({"saturation": 1.0}, "method"),
+    ],
+)
+def test_bad_options_name_the_parameter(kwargs: dict, name: str) -> None:
+    with pytest.raises(InvalidParameterError) as info:
+        prp3.paper.cascade("pi", **kwargs)
+    assert info.value.parameter == name
+
+
+def test_bad_references_name_the_parameter() -> None:
+    c = prp3.paper.cascade("pi")
+    with pytest.raises(InvalidParameterError) as info:
+        c.simulate([0.0, 0.1, 0.1], [0.0, 1.0, 2.0])
+    assert info.value.parameter == "t[2]"
+    with pytest.raises(InvalidParameterError) as info:
+        c.simulate([0.0, 0.1], [0.0, float("nan")])
+    assert info.value.parameter == "q_ref[1]"
+    with pytest.raises(InvalidParameterError) as info:
+        c.simulate([0.0, 0.1], [0.0])
+    assert info.value.parameter == "q_ref"
+    with pytest.raises(InvalidParameterError):
+        prp3.paper.cascade("servo")
+    with pytest.raises(InvalidParameterError) as info:
+        c.simulate_leg(3, record_step=1e-9)
+    assert info.value.parameter == "recording"
+    with pytest.raises(InvalidParameterError) as info:
+        c.simulate_leg(4)
+    assert info.value.parameter == "leg"
