@@ -13,6 +13,7 @@ pub mod interrupt;
 pub mod kinematics;
 pub mod paper;
 pub mod planner;
+pub mod servo;
 
 #[cfg(feature = "python")]
 pub mod python;

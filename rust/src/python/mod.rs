@@ -10,6 +10,7 @@ pub mod errors;
 pub mod fuzzy;
 pub mod kinematics;
 pub mod planner;
+pub mod servo;
 
 /// The extension module `prp3._core`.
 #[pymodule]
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     planner::register(m)?;
     fuzzy::register(m)?;
     kinematics::register(m)?;
+    servo::register(m)?;
     Ok(())
 }

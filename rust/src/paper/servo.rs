@@ -1,0 +1,200 @@
+//! The paper's servo loop (section 4, Table 3) and the readings prp3 takes of section 3
+//! (paper-notes §3–§4). Each number names its source or its reason.
+
+use crate::servo::{
+    Controller, Discretisation, EcSource, FuzzyFactors, InputScaling, IntegralForm, Method,
+    MetricOptions, OutputScaling, PlantSpec, ServoConfig, SurfaceSpec,
+};
+
+/// Motor numerator, u → angle: "13.1345 s + 5.909" (Table 3).
+pub const PLANT_NUM: [f64; 2] = [13.1345, 5.909];
+/// Motor denominator: "1.421·10⁻⁹ s⁴ + 8.1821·10⁻⁶ s³ + 3.7·10⁻³ s² + 1.3·10⁻³ s" (Table 3).
+pub const PLANT_DEN: [f64; 5] = [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0];
+/// Position controller (28 s + 1.8)/s: K_pp = 28, K_pi = 1.8 (Table 3).
+pub const POSITION_KP: f64 = 28.0;
+/// See [`POSITION_KP`].
+pub const POSITION_KI: f64 = 1.8;
+/// Speed PI initial gains K_P0 = 40, K_I0 = 3 (Table 3, eq. 7).
+pub const SPEED_KP0: f64 = 40.0;
+/// See [`SPEED_KP0`].
+pub const SPEED_KI0: f64 = 3.0;
+/// Quantisation factors K_e = 0.003, K_ec = 0.0001 (Table 3).
+pub const K_E: f64 = 0.003;
+/// See [`K_E`].
+pub const K_EC: f64 = 0.0001;
+/// Proportionality factors K_up = 23, K_ui = 0.8 (Table 3).
+pub const K_UP: f64 = 23.0;
+/// See [`K_UP`].
+pub const K_UI: f64 = 0.8;
+/// Input universe {−6 … 6} and output universe {−60 … 60} (section 3).
+pub const INPUT_RANGE: f64 = 6.0;
+/// See [`INPUT_RANGE`].
+pub const OUTPUT_RANGE: f64 = 60.0;
+/// "The simulation time t: 0.3 s" (Table 3).
+pub const DURATION_S: f64 = 0.3;
+/// Joint-to-motor ratio 1 (section 4: "the ratio ... is set as 1").
+pub const TRANSMISSION: f64 = 1.0;
+
+/// Step of the exact closed-loop method for the PI: 10⁻⁵ s (exact on any grid; this one
+/// resolves the 0.01 ms lag and the metrics' integrals).
+pub const PI_STEP_S: f64 = 1e-5;
+/// Step of the trapezoidal method for the fuzzy PI: 10⁻⁷ s, about 100 samples per period
+/// of the inner loop's oscillation (≈ 6·10⁵ rad/s); halving it changes no metric by
+/// more than 0.1 % (tested).
+pub const FUZZY_STEP_S: f64 = 1e-7;
+/// Default step of the sampled method: 10⁻⁸ s. The paper's loop as a sampled controller
+/// (ZOH plant, forward-Euler integrators) is stable only below ≈ 3.1·10⁻⁸ s at K_P = 40
+/// (paper-notes §4) and ≈ 1.4·10⁻⁸ s at the fuzzy PI's gains at rest (K_P ≈ 90); prp3's
+/// check finds these limits itself.
+pub const SAMPLED_STEP_S: f64 = 1e-8;
+
+/// Step and discretisation a method defaults to when chosen explicitly.
+pub fn method_defaults(method: Method) -> (f64, Discretisation) {
+    match method {
+        Method::Exact => (PI_STEP_S, Discretisation::Foh),
+        Method::Trapezoidal => (FUZZY_STEP_S, Discretisation::Tustin),
+        Method::Sampled => (SAMPLED_STEP_S, Discretisation::Zoh),
+    }
+}
+/// Metrics recorded every 10⁻⁵ s.
+pub const RECORD_STEP_S: f64 = 1e-5;
+
+/// The fuzzy factors and prp3's readings of section 3:
+/// - E = K_e·e, EC = K_ec·ec ([`InputScaling::Multiply`]): the textbook meaning of a
+///   quantisation factor (K_e = n/x_max maps the physical range onto {−n … n}).
+/// - ΔK_P = K_up·u/60, ΔK_I = K_ui·u/60 with u on [−60, 60] ([`OutputScaling::Normalised`]).
+///   The textbook reading ΔK_P = K_up·u ([`OutputScaling::Raw`]) gives
+///   ΔK_P(0, 0) = 23 × 2.18 = 50 at rest and lets K_P reach 40 − 23·50 < 0; prp3 finds that
+///   this reading, and both readings with E = e/K_e, make the continuous loop diverge
+///   within the motion (a 0 → 100 quintic over [0.05, 0.25] s: raw at ≈ 0.071 s, divide
+///   at ≈ 0.050 and 0.064 s; tested at two steps). The paper shows a working loop, so
+///   the preset takes the one reading under which it runs.
+/// - ec = de/dt from the model ([`EcSource::Analytic`]): the paper defines ec(t) as the
+///   error's rate; a backward difference ([`EcSource::Difference`]) amplifies rounding
+///   of e by 1/h.
+pub fn fuzzy_factors() -> FuzzyFactors {
+    FuzzyFactors {
+        k_e: K_E,
+        k_ec: K_EC,
+        k_up: K_UP,
+        k_ui: K_UI,
+        input_scaling: InputScaling::Multiply,
+        output_scaling: OutputScaling::Normalised,
+        ec_source: EcSource::Analytic,
+        input_range: INPUT_RANGE,
+        output_range: OUTPUT_RANGE,
+    }
+}
+
+/// The paper's cascade for one joint with the given speed controller.
+///
+/// PI: the exact closed-loop method at [`PI_STEP_S`] with FOH (exact for the linearly
+/// interpolated joint reference). Fuzzy PI: the continuous loop by the trapezoidal rule
+/// at [`FUZZY_STEP_S`], gains updated every step (the paper simulated the continuous
+/// loop in Simulink), integral form
+/// u = K_P e + K_I ∫e ([`IntegralForm::GainOutside`], eq. 7 applied to the textbook PI).
+/// The fuzzy PI schedules its gains with the printed rule tables (lookup surface).
+/// Nothing beyond the paper is on: no feedforward, saturation, load, quantisation, noise
+/// or computation delay.
+pub fn config(controller: Controller) -> ServoConfig {
+    let method = match controller {
+        Controller::Pi => Method::Exact,
+        Controller::FuzzyPi => Method::Trapezoidal,
+    };
+    let (step, disc) = method_defaults(method);
+    ServoConfig {
+        plant: PlantSpec::TransferFunction {
+            num: PLANT_NUM.to_vec(),
+            den: PLANT_DEN.to_vec(),
+        },
+        position_kp: POSITION_KP,
+        position_ki: POSITION_KI,
+        speed_kp: SPEED_KP0,
+        speed_ki: SPEED_KI0,
+        controller,
+        fuzzy: fuzzy_factors(),
+        // The printed tables 1 and 2 on the fuzzy engine's lookup surface. The system is
+        // built from constants, so this cannot fail on any input.
+        surface: match controller {
+            Controller::Pi => SurfaceSpec::Zero,
+            Controller::FuzzyPi => {
+                paper_surface(false, false).expect("the paper's fuzzy system is valid")
+            }
+        },
+        integral_form: IntegralForm::GainOutside,
+        method,
+        step_s: step,
+        position_every: 1,
+        fuzzy_every: 1,
+        discretisation: disc,
+        computation_delay: false,
+        velocity_feedforward: 0.0,
+        acceleration_feedforward: 0.0,
+        saturation: None,
+        load: None,
+        encoder_resolution_deg: 0.0,
+        angle_noise_deg: 0.0,
+        speed_noise_deg_s: 0.0,
+        seed: 0,
+        transmission: TRANSMISSION,
+        // Far beyond any joint stroke (≈ 263 mm ↔ 263°) yet finite: a diverging run stops
+        // long before overflow.
+        divergence_bound: 1e6,
+        allow_unstable: false,
+        duration_s: DURATION_S,
+        record_step_s: RECORD_STEP_S,
+        metrics: MetricOptions::default(),
+    }
+}
+
+/// The paper's fuzzy surface (tables 1 and 2; `corrected` reads table 2's suspected typo
+/// as NM): the fuzzy engine's lookup surface on its default grid (bilinear, error ≤ 0.1 %
+/// of the output range), or exact inference at every update when `exact`.
+/// Built once per process and cached (tabulating takes a fraction of a second).
+pub fn paper_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
+    static CACHE: [std::sync::OnceLock<crate::Result<SurfaceSpec>>; 4] = [
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+    ];
+    CACHE[usize::from(corrected) + 2 * usize::from(exact)]
+        .get_or_init(|| build_surface(corrected, exact))
+        .clone()
+}
+
+fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
+    use crate::paper::fuzzy::{fis, Variant};
+    let variant = if corrected {
+        Variant::Corrected
+    } else {
+        Variant::AsPrinted
+    };
+    let system = fis(variant)?;
+    if exact {
+        return Ok(SurfaceSpec::Exact(crate::servo::schedule::Exact::new(
+            system,
+        )?));
+    }
+    let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
+    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::from_fis(
+        &system,
+        n,
+        n,
+        crate::fuzzy::Interpolation::Bilinear,
+        &crate::interrupt::Never,
+    )?))
+}
+
+/// Leg `leg`'s joint reference (mm) along the paper's gate path through the paper's
+/// robot, in closed form (legs 1 and 2 are equal on this path; the paper simulates 1 and 3).
+pub fn joint_reference(
+    leg: usize,
+) -> crate::Result<crate::servo::LegPath<crate::kinematics::SpatialPrp3>> {
+    let r = crate::kinematics::LegReference::new(
+        crate::paper::gate_path()?,
+        crate::paper::kinematics::robot()?,
+        leg,
+    )?;
+    crate::servo::LegPath::new(r)
+}
