@@ -11,6 +11,7 @@ pub mod error;
 pub mod interrupt;
 pub mod paper;
 pub mod planner;
+pub mod sweep;
 
 #[cfg(feature = "python")]
 pub mod python;

@@ -1,0 +1,44 @@
+//! Criterion: sweep throughput (samples per second) on 1 and 2 threads, for the gate-path
+//! study (the sweep machinery's own overhead plus a cheap planner evaluation).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use prp3::interrupt::Never;
+use prp3::sweep::gate::GateStudy;
+use prp3::sweep::{run, Distribution, Mode, Perturbation, Plan};
+use std::hint::black_box;
+
+fn gate_sweep(c: &mut Criterion) {
+    let study = GateStudy::new(&["quintic".into(), "septic".into()], &[]).expect("study");
+    let plan = Plan::new(
+        &study,
+        1,
+        vec![
+            Perturbation {
+                parameter: "path.t2".into(),
+                distribution: Distribution::Uniform {
+                    low: 0.9,
+                    high: 1.1,
+                },
+                mode: Mode::Factor,
+            },
+            Perturbation {
+                parameter: "path.lift".into(),
+                distribution: Distribution::Normal { mean: 0.0, sd: 1.0 },
+                mode: Mode::Offset,
+            },
+        ],
+    )
+    .expect("plan");
+    let samples: Vec<u64> = (0..2000).collect();
+    let mut group = c.benchmark_group("gate_sweep_2000");
+    group.throughput(Throughput::Elements(samples.len() as u64));
+    for threads in [1usize, 2] {
+        group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, &t| {
+            b.iter(|| black_box(run(&study, &plan, &samples, t, &Never, &mut |_| true)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, gate_sweep);
+criterion_main!(benches);

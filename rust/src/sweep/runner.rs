@@ -1,0 +1,221 @@
+//! Parallel evaluation of a set of samples with cancellation and progress.
+//!
+//! The calling thread does no sample work: it waits for the rayon pool, and every 50 ms
+//! polls the [`Cancel`] (for Python's `SignalCheck` only that thread may look at Ctrl-C)
+//! and reports progress. Workers check the same `Cancel` between samples, and the
+//! scenario may check it inside a long simulation, so a cancel stops within one poll plus
+//! the time a simulation needs to notice.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use rayon::prelude::*;
+
+use super::plan::Plan;
+use super::Scenario;
+use crate::error::{Error, Result};
+use crate::interrupt::Cancel;
+
+/// Largest number of samples one call may evaluate (a row costs well under 1 kB).
+pub const MAX_SWEEP_SAMPLES: usize = 10_000_000;
+
+/// One failed controller run of one sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// Sample index.
+    pub sample: u64,
+    /// Controller position in [`Scenario::controllers`].
+    pub controller: usize,
+    /// `"invalid-parameter"`, `"unreachable"`, `"unstable"`, `"diverged"` or `"error"`.
+    pub kind: &'static str,
+    /// The error's message.
+    pub message: String,
+}
+
+/// The results of the samples that completed, ordered by sample index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Sample indices, strictly increasing.
+    pub samples: Vec<u64>,
+    /// Drawn values, row-major (samples × perturbations).
+    pub drawn: Vec<f64>,
+    /// Metrics, row-major (samples × controllers × metrics); NaN where the run failed.
+    pub metrics: Vec<f64>,
+    /// Every failed run, by sample then controller.
+    pub failures: Vec<Failure>,
+    /// True when the call was cancelled before every requested sample completed.
+    pub interrupted: bool,
+}
+
+fn kind(err: &Error) -> &'static str {
+    match err {
+        Error::InvalidParameter { .. } => "invalid-parameter",
+        Error::Unreachable { .. } => "unreachable",
+        Error::Unstable { .. } => "unstable",
+        Error::Diverged { .. } => "diverged",
+        _ => "error",
+    }
+}
+
+struct Row {
+    drawn: Vec<f64>,
+    metrics: Vec<f64>,
+    failures: Vec<Failure>,
+}
+
+/// Evaluate one sample on every controller; `None` if cancelled part-way.
+fn sample(scenario: &dyn Scenario, plan: &Plan, index: u64, cancel: &dyn Cancel) -> Option<Row> {
+    let draw = plan.draw(index);
+    let n_metrics = scenario.metrics().len();
+    let mut metrics = Vec::with_capacity(scenario.controllers().len() * n_metrics);
+    let mut failures = Vec::new();
+    for c in 0..scenario.controllers().len() {
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            scenario.evaluate(&draw.values, draw.noise_seed, c, cancel)
+        }));
+        let err = match outcome {
+            Ok(Ok(m)) if m.len() == n_metrics => {
+                metrics.extend_from_slice(&m);
+                continue;
+            }
+            Ok(Ok(m)) => Error::Io(format!(
+                "internal error: the scenario returned {} metrics, expected {n_metrics}",
+                m.len()
+            )),
+            Ok(Err(Error::Interrupted)) => return None,
+            Ok(Err(e)) => e,
+            Err(panic) => Error::Io(format!(
+                "internal error (please report): {}",
+                panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into())
+            )),
+        };
+        if cancel.cancelled() {
+            return None;
+        }
+        metrics.extend(std::iter::repeat(f64::NAN).take(n_metrics));
+        failures.push(Failure {
+            sample: index,
+            controller: c,
+            kind: kind(&err),
+            message: err.to_string(),
+        });
+    }
+    Some(Row {
+        drawn: draw.drawn,
+        metrics,
+        failures,
+    })
+}
+
+/// Evaluate `samples` (strictly increasing indices) on `threads` threads (0: one per
+/// core). `progress(done)` is called on the calling thread about every 50 ms and at the
+/// end; returning `false` stops the sweep like a cancel. A cancel returns `Ok` with
+/// `interrupted` set and every sample completed so far.
+pub fn run(
+    scenario: &dyn Scenario,
+    plan: &Plan,
+    samples: &[u64],
+    threads: usize,
+    cancel: &dyn Cancel,
+    progress: &mut dyn FnMut(usize) -> bool,
+) -> Result<Table> {
+    if samples.len() > MAX_SWEEP_SAMPLES {
+        return Err(Error::invalid(
+            "samples",
+            samples.len(),
+            format!("at most {MAX_SWEEP_SAMPLES} samples per call"),
+        ));
+    }
+    if let Some(w) = samples.windows(2).find(|w| w[1] <= w[0]) {
+        return Err(Error::invalid(
+            "samples",
+            format!("{} after {}", w[1], w[0]),
+            "strictly increasing sample indices",
+        ));
+    }
+    if threads > 1024 {
+        return Err(Error::invalid("threads", threads, "0 (all cores) to 1024"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|k| format!("prp3-sweep-{k}"))
+        .build()
+        .map_err(|e| Error::Io(format!("cannot start the sweep's threads: {e}")))?;
+
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    // Workers see a stop through this Cancel: the caller's cancel or our own flag.
+    struct Either<'a>(&'a dyn Cancel, &'a AtomicBool);
+    impl Cancel for Either<'_> {
+        fn cancelled(&self) -> bool {
+            self.1.load(Ordering::Relaxed) || self.0.cancelled()
+        }
+    }
+    let worker_cancel = Either(cancel, &stop);
+
+    let rows: Vec<Option<Row>> = std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel::<()>();
+        let (pool, samples, worker_cancel, done) = (&pool, samples, &worker_cancel, &done);
+        let handle = s.spawn(move || {
+            let out = pool.install(|| {
+                samples
+                    .par_iter()
+                    .with_max_len(1)
+                    .map(|&i| {
+                        if worker_cancel.cancelled() {
+                            return None;
+                        }
+                        let r = sample(scenario, plan, i, worker_cancel);
+                        if r.is_some() {
+                            done.fetch_add(1, Ordering::Relaxed);
+                        }
+                        r
+                    })
+                    .collect::<Vec<_>>()
+            });
+            let _ = tx.send(());
+            out
+        });
+        loop {
+            match rx.recv_timeout(Duration::from_millis(50)) {
+                Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if cancel.cancelled() || !progress(done.load(Ordering::Relaxed)) {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+        }
+        handle.join()
+    })
+    .map_err(|_| Error::Io("internal error: a sweep thread panicked".into()))?;
+
+    let n_drawn = plan.perturbations().len();
+    let n_out = scenario.controllers().len() * scenario.metrics().len();
+    let mut table = Table {
+        samples: Vec::with_capacity(rows.len()),
+        drawn: Vec::with_capacity(rows.len() * n_drawn),
+        metrics: Vec::with_capacity(rows.len() * n_out),
+        failures: Vec::new(),
+        interrupted: false,
+    };
+    for (&i, row) in samples.iter().zip(rows) {
+        match row {
+            Some(r) => {
+                table.samples.push(i);
+                table.drawn.extend_from_slice(&r.drawn);
+                table.metrics.extend_from_slice(&r.metrics);
+                table.failures.extend(r.failures);
+            }
+            None => table.interrupted = true,
+        }
+    }
+    progress(table.samples.len());
+    Ok(table)
+}
