@@ -83,3 +83,24 @@ class GatePath:
 
 def paper_gate_path() -> GatePath: ...
 def adept_gate_path() -> GatePath: ...
+
+# --- sweep ---
+_Study = tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]
+_Perturbation = tuple[str, str, list[float], list[float], str]
+
+SWEEP_STUDIES: list[str]
+MAX_SWEEP_SAMPLES: int
+
+def sweep_describe(
+    study: _Study,
+) -> tuple[list[tuple[str, str, float, str]], list[str], list[str]]: ...
+def sweep_run(
+    study: _Study,
+    perturbations: list[_Perturbation],
+    seed: int,
+    samples: list[int],
+    threads: int = 0,
+    progress: object | None = None,
+) -> tuple[
+    NDArray[np.uint64], _F, _F, list[tuple[int, int, str, str]], bool
+]: ...

@@ -13,10 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import plan
+from . import plan, sweep
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [plan]
+COMMANDS: list[ModuleType] = [plan, sweep]
 
 
 class UsageError(Exception):

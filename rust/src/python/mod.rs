@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 pub mod arrays;
 pub mod errors;
 pub mod planner;
+pub mod sweep;
 
 /// The extension module `prp3._core`.
 #[pymodule]
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

@@ -53,6 +53,91 @@ fn spread(name: &str, what: &str, v: f64) -> Result<f64> {
 }
 
 impl Distribution {
+    /// Build from a family name and its numbers, as Python and the CLI pass them:
+    /// `uniform(low, high)`, `normal(mean, sd)`, `truncnormal(mean, sd, low, high)`,
+    /// `lognormal(mu, sigma)`, `choice(v1, v2, …)` with optional `weights`. Validated.
+    pub fn from_parts(name: &str, family: &str, args: &[f64], weights: &[f64]) -> Result<Self> {
+        let want = |n: usize, what: &str| -> Result<()> {
+            if args.len() == n {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    format!("{name}.{family}"),
+                    format!("{} numbers", args.len()),
+                    format!("{n} numbers ({what})"),
+                ))
+            }
+        };
+        let d = match family {
+            "uniform" => {
+                want(2, "low, high")?;
+                Distribution::Uniform {
+                    low: args[0],
+                    high: args[1],
+                }
+            }
+            "normal" => {
+                want(2, "mean, sd")?;
+                Distribution::Normal {
+                    mean: args[0],
+                    sd: args[1],
+                }
+            }
+            "truncnormal" => {
+                want(4, "mean, sd, low, high")?;
+                Distribution::TruncatedNormal {
+                    mean: args[0],
+                    sd: args[1],
+                    low: args[2],
+                    high: args[3],
+                }
+            }
+            "lognormal" => {
+                want(2, "mu, sigma of the logarithm")?;
+                Distribution::LogNormal {
+                    mu: args[0],
+                    sigma: args[1],
+                }
+            }
+            "choice" => Distribution::Choice {
+                values: args.to_vec(),
+                weights: weights.to_vec(),
+            },
+            _ => {
+                return Err(Error::invalid(
+                    format!("{name}.distribution"),
+                    format!("{family:?}"),
+                    "'uniform', 'normal', 'truncnormal', 'lognormal' or 'choice'",
+                ))
+            }
+        };
+        if family != "choice" && !weights.is_empty() {
+            return Err(Error::invalid(
+                format!("{name}.weights"),
+                format!("{} weights", weights.len()),
+                "weights only for 'choice'",
+            ));
+        }
+        d.validate(name)?;
+        Ok(d)
+    }
+
+    /// The numbers [`Distribution::from_parts`] takes (and the weights of a choice).
+    pub fn parts(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            Distribution::Uniform { low, high } => (vec![*low, *high], vec![]),
+            Distribution::Normal { mean, sd } => (vec![*mean, *sd], vec![]),
+            Distribution::TruncatedNormal {
+                mean,
+                sd,
+                low,
+                high,
+            } => (vec![*mean, *sd, *low, *high], vec![]),
+            Distribution::LogNormal { mu, sigma } => (vec![*mu, *sigma], vec![]),
+            Distribution::Choice { values, weights } => (values.clone(), weights.clone()),
+        }
+    }
+
     /// The family's name as the CLI and Python spell it.
     pub fn family(&self) -> &'static str {
         match self {

@@ -17,10 +17,12 @@ pub mod gate;
 pub mod plan;
 pub mod runner;
 pub mod stream;
+pub mod study;
 
 pub use distribution::Distribution;
 pub use plan::{Draw, Mode, Perturbation, Plan};
 pub use runner::{run, Failure, Table, MAX_SWEEP_SAMPLES};
+pub use study::{build, StudySpec};
 
 use crate::interrupt::Cancel;
 use crate::Result;

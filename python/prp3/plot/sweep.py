@@ -1,0 +1,97 @@
+"""Plots of a sweep: each metric's distribution per controller, and the paired
+differences of the contender against the baseline. (The paper tests one nominal case and
+has no such figure; titles say "robustness sweep".)"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import require_matplotlib
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..sweep.result import SweepResult
+
+
+def _grid(n: int, axes: Any) -> tuple[Figure, list[Any]]:
+    plt = require_matplotlib()
+    if axes is None:
+        cols = min(3, n)
+        rows = -(-n // cols)
+        fig, grid = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+        flat = list(grid.reshape(-1))
+        for extra in flat[n:]:
+            extra.set_visible(False)
+        return fig, flat[:n]
+    flat = list(np.atleast_1d(axes).reshape(-1))
+    if len(flat) < n:
+        raise ValueError(f"invalid axes = {len(flat)} axes: allowed at least {n}")
+    return flat[0].figure, flat[:n]
+
+
+def _label(name: str) -> str:
+    """A metric name with its unit suffix turned into ``(unit)``."""
+    for suffix, unit in (
+        ("_mm_s2", "mm/s²"),
+        ("_mm_s", "mm/s"),
+        ("_deg", "deg"),
+        ("_mm", "mm"),
+        ("_s", "s"),
+    ):
+        if name.endswith(suffix):
+            return f"{name[: -len(suffix)].replace('_', ' ')} ({unit})"
+    return name.replace("_", " ")
+
+
+def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) -> Figure:
+    """Histogram of every metric, one colour per controller (failed runs left out)."""
+    fig, flat = _grid(len(result.metric_names), axes)
+    for ax, name in zip(flat, result.metric_names):
+        for ctl in result.controllers:
+            x = result.metric(ctl, name)
+            x = x[np.isfinite(x)]
+            if x.size:
+                ax.hist(x, bins=bins, alpha=0.5, label=ctl)
+        ax.set_xlabel(_label(name))
+        ax.set_ylabel("samples")
+    if flat:
+        flat[0].legend()
+    fig.suptitle(
+        f"Robustness sweep: metric distributions ({len(result.samples)} samples, "
+        f"seed {result.seed})"
+    )
+    fig.tight_layout()
+    return fig
+
+
+def paired_figure(
+    result: SweepResult,
+    baseline: str | None = None,
+    contender: str | None = None,
+    axes: Any = None,
+    bins: int = 30,
+) -> Figure:
+    """Histogram of the paired differences contender − baseline of every metric, with the
+    median and the 5–95 % band marked."""
+    summary = result.summary(baseline, contender)
+    fig, flat = _grid(len(result.metric_names), axes)
+    for ax, name in zip(flat, result.metric_names):
+        d = result.metric(summary.contender, name) - result.metric(summary.baseline, name)
+        d = d[np.isfinite(d)]
+        s = summary.paired[name]
+        if d.size:
+            ax.hist(d, bins=bins, color="tab:purple", alpha=0.7)
+            ax.axvline(s.median, color="k", lw=1.2, label="median")
+            ax.axvspan(s.p5, s.p95, color="k", alpha=0.1, label="5–95 %")
+        ax.axvline(0.0, color="tab:red", lw=0.8, ls="--")
+        ax.set_xlabel(f"Δ {_label(name)}")
+        ax.set_ylabel("samples")
+        ax.set_title(f"win rate {s.win_rate:.0%}", fontsize=9)
+    if flat:
+        flat[0].legend(fontsize=8)
+    fig.suptitle(f"Robustness sweep: {summary.contender} − {summary.baseline}, paired")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,146 @@
+"""Checkpoints: a folder holding a header (what the sweep is) and one file per completed
+chunk, each written atomically (temporary file, then rename) and carrying a SHA-256 of its
+content. Resuming reads every chunk back bit-exact (floats stored as hex) and skips those
+samples; a chunk or header that fails its checksum, or that belongs to another sweep
+(other seed, study, perturbations or prp3 version), is refused with a clear message."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._core import __version__
+from ..errors import Prp3Error
+
+__all__ = ["Checkpoint", "CheckpointError"]
+
+FORMAT = "prp3-sweep-checkpoint/1"
+
+#: One evaluated chunk: samples (u64), drawn (n, p), metrics (n, c·m), failures
+#: [(sample, controller index, kind, message)].
+Chunk = tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, int, str, str]]]
+
+
+class CheckpointError(Prp3Error, ValueError):
+    """A checkpoint that is corrupt or belongs to another sweep; ``path`` names it."""
+
+    path: str
+
+
+def _error(path: Path, why: str) -> CheckpointError:
+    err = CheckpointError(
+        f"refusing checkpoint {path}: {why}. Delete it or choose another folder to start over."
+    )
+    err.path = str(path)
+    return err
+
+
+def _digest(payload: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+def _write_atomic(path: Path, payload: dict[str, Any]) -> None:
+    doc = dict(payload, sha256=_digest(payload))
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w") as fh:
+        json.dump(doc, fh)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _read_verified(path: Path) -> dict[str, Any]:
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise _error(path, f"unreadable ({exc})") from None
+    if not isinstance(doc, dict) or "sha256" not in doc:
+        raise _error(path, "not a prp3 checkpoint file")
+    digest = doc.pop("sha256")
+    if _digest(doc) != digest:
+        raise _error(path, "checksum mismatch (the file is corrupt)")
+    return doc
+
+
+class Checkpoint:
+    """The checkpoint folder of one sweep, identified by its ``fingerprint``."""
+
+    def __init__(self, folder: str | Path, fingerprint: str, describe: dict[str, Any]) -> None:
+        self.folder = Path(folder)
+        self.fingerprint = fingerprint
+        header = self.folder / "sweep.json"
+        if header.exists():
+            doc = _read_verified(header)
+            if doc.get("format") != FORMAT:
+                raise _error(header, f"format {doc.get('format')!r}, expected {FORMAT!r}")
+            if doc.get("fingerprint") != fingerprint:
+                raise _error(header, _difference(doc.get("sweep", {}), describe))
+        else:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            _write_atomic(
+                header, {"format": FORMAT, "fingerprint": fingerprint, "sweep": describe}
+            )
+
+    def chunks(self) -> Iterator[Chunk]:
+        """Every stored chunk, verified."""
+        for path in sorted(self.folder.glob("chunk-*.json")):
+            doc = _read_verified(path)
+            if doc.get("fingerprint") != self.fingerprint:
+                raise _error(path, "the chunk belongs to another sweep")
+            try:
+                n, p, q = doc["n"], doc["p"], doc["q"]
+                samples = np.array(doc["samples"], dtype=np.uint64)
+                drawn = np.array([float.fromhex(x) for x in doc["drawn"]]).reshape(n, p)
+                metrics = np.array([float.fromhex(x) for x in doc["metrics"]]).reshape(n, q)
+                failures = [(int(a), int(b), str(c), str(d)) for a, b, c, d in doc["failures"]]
+            except (KeyError, ValueError, TypeError) as exc:
+                raise _error(path, f"malformed chunk ({exc})") from None
+            if samples.shape != (n,):
+                raise _error(path, "malformed chunk (sample count)")
+            yield samples, drawn, metrics, failures
+
+    def save(self, chunk: Chunk) -> None:
+        """Store one chunk (no-op for an empty one)."""
+        samples, drawn, metrics, failures = chunk
+        if len(samples) == 0:
+            return
+        n = len(samples)
+        payload = {
+            "fingerprint": self.fingerprint,
+            "n": n,
+            "p": int(drawn.shape[1]),
+            "q": int(metrics.shape[1]),
+            "samples": [int(s) for s in samples],
+            "drawn": [float.hex(float(x)) for x in drawn.reshape(-1)],
+            "metrics": [float.hex(float(x)) for x in metrics.reshape(-1)],
+            "failures": [list(f) for f in failures],
+        }
+        _write_atomic(self.folder / f"chunk-{int(samples[0]):012d}-{n:08d}.json", payload)
+
+
+def _difference(old: dict[str, Any], new: dict[str, Any]) -> str:
+    for key, what in (
+        ("seed", "seed"),
+        ("study", "study"),
+        ("perturbations", "perturbations"),
+        ("prp3", "prp3 version"),
+    ):
+        if old.get(key) != new.get(key):
+            return f"it holds a sweep with another {what} ({old.get(key)!r}, not {new.get(key)!r})"
+    return "it holds another sweep"
+
+
+def describe(study: Any, perturbations: Any, seed: int) -> dict[str, Any]:
+    """The header's human-readable description of a sweep."""
+    return {
+        "seed": int(seed),
+        "study": study.to_dict(),
+        "perturbations": [str(p) for p in perturbations],
+        "prp3": __version__,
+    }

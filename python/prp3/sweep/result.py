@@ -1,0 +1,285 @@
+"""Sweep results: the table ordered by sample index, failures as records, the paired
+summary, and CSV that reads back bit-exact."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._arrays import FloatArray, _invalid
+from .spec import Perturbation, Study
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Failure", "PairedStats", "Summary", "SweepResult", "read_csv"]
+
+
+@dataclass(frozen=True)
+class Failure:
+    """One failed controller run: ``sample`` index, ``controller`` name, ``kind``
+    (``"invalid-parameter"``, ``"unreachable"``, ``"unstable"``, ``"diverged"``,
+    ``"error"``) and the error's ``message``."""
+
+    sample: int
+    controller: str
+    kind: str
+    message: str
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The completed samples of a sweep, ordered by sample index.
+
+    Attributes
+    ----------
+    study, perturbations, seed
+        What was run (with :attr:`version`, the prp3 version, they decide every bit).
+    samples : ndarray of int64, shape (n,)
+        Sample indices, increasing.
+    parameters : tuple of str
+        Names of the drawn parameters (columns of ``drawn``).
+    drawn : ndarray, shape (n, p)
+        The value each sample used, in the parameter's registry unit.
+    controllers, metric_names : tuple of str
+        Axes 1 and 2 of ``metrics``.
+    metrics : ndarray, shape (n, c, m)
+        Metric values (units in the names); NaN where that run failed.
+    failures : tuple of Failure
+        Every failed run, by sample then controller.
+    requested : int
+        Samples the sweep asked for (``len(samples) < requested`` after an interrupt).
+    """
+
+    study: Study
+    perturbations: tuple[Perturbation, ...]
+    seed: int
+    version: str
+    samples: NDArray[np.int64]
+    parameters: tuple[str, ...]
+    drawn: FloatArray
+    controllers: tuple[str, ...]
+    metric_names: tuple[str, ...]
+    metrics: FloatArray
+    failures: tuple[Failure, ...] = field(default=())
+    requested: int = 0
+
+    @property
+    def complete(self) -> bool:
+        """True when every requested sample is present."""
+        return len(self.samples) == self.requested
+
+    def metric(self, controller: str, name: str) -> FloatArray:
+        """One metric of one controller over the samples (NaN where it failed)."""
+        c = _index(self.controllers, controller, "controller")
+        m = _index(self.metric_names, name, "metric")
+        return self.metrics[:, c, m]
+
+    def failed(self, controller: str | None = None) -> NDArray[np.bool_]:
+        """Mask of samples whose run of ``controller`` (any controller if None) failed."""
+        bad = {f.sample for f in self.failures if controller is None or f.controller == controller}
+        return np.isin(self.samples, np.fromiter(bad, dtype=np.int64, count=len(bad)))
+
+    def summary(self, baseline: str | None = None, contender: str | None = None) -> Summary:
+        """Paired comparison of ``contender`` against ``baseline`` (default: the last
+        controller against the first) on every metric, over the samples where both ran."""
+        baseline = baseline or self.controllers[0]
+        contender = contender or self.controllers[-1]
+        stats = {}
+        for name in self.metric_names:
+            b, c = self.metric(baseline, name), self.metric(contender, name)
+            stats[name] = PairedStats.of(b, c)
+        per = {
+            ctl: {name: _describe(self.metric(ctl, name)) for name in self.metric_names}
+            for ctl in self.controllers
+        }
+        return Summary(
+            baseline=baseline,
+            contender=contender,
+            samples=len(self.samples),
+            requested=self.requested,
+            paired=stats,
+            per_controller=per,
+            failures=self.failures,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Fields as plain data and arrays."""
+        return {
+            "study": self.study.to_dict(),
+            "perturbations": [p.to_dict() for p in self.perturbations],
+            "seed": self.seed,
+            "version": self.version,
+            "samples": self.samples,
+            "parameters": list(self.parameters),
+            "drawn": self.drawn,
+            "controllers": list(self.controllers),
+            "metric_names": list(self.metric_names),
+            "metrics": self.metrics,
+            "failures": [f.__dict__.copy() for f in self.failures],
+            "requested": self.requested,
+        }
+
+    def columns(self) -> list[str]:
+        """CSV column names: ``sample``, the drawn parameters, ``controller.metric``."""
+        return (
+            ["sample"]
+            + list(self.parameters)
+            + [f"{c}.{m}" for c in self.controllers for m in self.metric_names]
+        )
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write ``results.csv``-style rows; floats as ``repr`` (shortest round-trip, so
+        ``float(text)`` gives back the same bits); NaN for a failed run. Failures go to
+        :meth:`failures_csv`."""
+        p = Path(path)
+        n = len(self.samples)
+        flat = self.metrics.reshape(n, -1)
+        with p.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(self.columns())
+            for k in range(n):
+                w.writerow(
+                    [str(int(self.samples[k]))]
+                    + [repr(float(x)) for x in self.drawn[k]]
+                    + [repr(float(x)) for x in flat[k]]
+                )
+        return p
+
+    def failures_csv(self, path: str | Path) -> Path:
+        """Write the failures (sample, controller, kind, message)."""
+        p = Path(path)
+        with p.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["sample", "controller", "kind", "message"])
+            for f in self.failures:
+                w.writerow([f.sample, f.controller, f.kind, f.message])
+        return p
+
+    def plot(self, kind: str = "distributions", ax: Any = None) -> Figure:
+        """``kind="distributions"`` (each metric per controller) or ``"paired"`` (the
+        paired differences). Needs matplotlib."""
+        from ..plot import sweep as _plot
+
+        if kind == "distributions":
+            return _plot.distributions_figure(self, axes=ax)
+        if kind == "paired":
+            return _plot.paired_figure(self, axes=ax)
+        raise _invalid("kind", repr(kind), "'distributions' or 'paired'")
+
+
+def read_csv(path: str | Path) -> tuple[list[str], NDArray[np.int64], FloatArray]:
+    """Read a ``results.csv``: (columns, sample indices, values (n, columns − 1))."""
+    with Path(path).open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    header, body = rows[0], rows[1:]
+    samples = np.array([int(r[0]) for r in body], dtype=np.int64)
+    values = np.array([[float(x) for x in r[1:]] for r in body], dtype=np.float64)
+    return header, samples, values.reshape(len(body), len(header) - 1)
+
+
+def _index(names: tuple[str, ...], name: str, what: str) -> int:
+    try:
+        return names.index(name)
+    except ValueError:
+        raise _invalid(what, repr(name), ", ".join(names)) from None
+
+
+def _describe(x: FloatArray) -> dict[str, float]:
+    ok = x[np.isfinite(x)]
+    if ok.size == 0:
+        return {"n": 0.0, "mean": math.nan, "median": math.nan, "p5": math.nan, "p95": math.nan}
+    return {
+        "n": float(ok.size),
+        "mean": float(np.mean(ok)),
+        "median": float(np.median(ok)),
+        "p5": float(np.percentile(ok, 5)),
+        "p95": float(np.percentile(ok, 95)),
+    }
+
+
+@dataclass(frozen=True)
+class PairedStats:
+    """Paired differences d = contender − baseline of one metric over the samples where
+    both runs succeeded: ``n``, ``mean``, ``median``, ``p5``, ``p95`` of d (the metric's
+    unit), and ``win_rate``: the fraction of those samples where the contender's |value|
+    is smaller (every metric of prp3's studies is better when smaller in magnitude: errors,
+    lags, times, peaks), ties counted half."""
+
+    n: int
+    mean: float
+    median: float
+    p5: float
+    p95: float
+    win_rate: float
+
+    @classmethod
+    def of(cls, baseline: FloatArray, contender: FloatArray) -> PairedStats:
+        ok = np.isfinite(baseline) & np.isfinite(contender)
+        b, c = baseline[ok], contender[ok]
+        if b.size == 0:
+            return cls(0, math.nan, math.nan, math.nan, math.nan, math.nan)
+        d = c - b
+        wins = np.count_nonzero(np.abs(c) < np.abs(b)) + 0.5 * np.count_nonzero(
+            np.abs(c) == np.abs(b)
+        )
+        return cls(
+            int(b.size),
+            float(np.mean(d)),
+            float(np.median(d)),
+            float(np.percentile(d, 5)),
+            float(np.percentile(d, 95)),
+            float(wins / b.size),
+        )
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The paired comparison of a sweep (see :meth:`SweepResult.summary`)."""
+
+    baseline: str
+    contender: str
+    samples: int
+    requested: int
+    paired: dict[str, PairedStats]
+    per_controller: dict[str, dict[str, dict[str, float]]]
+    failures: tuple[Failure, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (JSON-able)."""
+        return {
+            "baseline": self.baseline,
+            "contender": self.contender,
+            "samples": self.samples,
+            "requested": self.requested,
+            "paired": {k: v.__dict__.copy() for k, v in self.paired.items()},
+            "per_controller": self.per_controller,
+            "failures": [f.__dict__.copy() for f in self.failures],
+        }
+
+    def __str__(self) -> str:
+        lines = [
+            f"{self.samples} of {self.requested} samples; {self.contender} − {self.baseline} "
+            "(paired differences; win = smaller magnitude)",
+            f"{'metric':<24}{'n':>6}{'mean':>13}{'median':>13}{'p5':>13}{'p95':>13}{'win':>7}",
+        ]
+        for name, s in self.paired.items():
+            lines.append(
+                f"{name:<24}{s.n:>6}{s.mean:>13.5g}{s.median:>13.5g}{s.p5:>13.5g}"
+                f"{s.p95:>13.5g}{s.win_rate:>7.1%}"
+            )
+        if self.failures:
+            lines.append(f"{len(self.failures)} failed runs:")
+            for f in self.failures[:10]:
+                lines.append(f"  sample {f.sample} {f.controller}: {f.kind}: {f.message}")
+            if len(self.failures) > 10:
+                lines.append(f"  ... and {len(self.failures) - 10} more (failures.csv)")
+        else:
+            lines.append("no failed runs")
+        return "\n".join(lines)

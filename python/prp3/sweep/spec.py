@@ -1,0 +1,330 @@
+"""What a sweep runs (:class:`Study`) and what it varies (:class:`Perturbation`), as plain
+picklable data, plus the spread syntax of the CLI and scenario files."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import sys
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .. import _core
+from .._arrays import _invalid
+
+__all__ = [
+    "FAMILIES",
+    "MODES",
+    "Parameter",
+    "Perturbation",
+    "Study",
+    "choice",
+    "load_scenario",
+    "lognormal",
+    "normal",
+    "parse_spread",
+    "truncnormal",
+    "uniform",
+]
+
+#: Distribution families and the numbers each takes.
+FAMILIES: dict[str, str] = {
+    "uniform": "low, high",
+    "normal": "mean, sd",
+    "truncnormal": "mean, sd, low, high",
+    "lognormal": "mu, sigma (of the logarithm)",
+    "choice": "v1, v2, ... (equal weights unless given)",
+}
+#: How a draw becomes the value: the draw itself, nominal × draw, nominal + draw.
+MODES = ("absolute", "factor", "offset")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One entry of a study's parameter registry: ``name``, ``unit``, ``nominal`` value
+    (in that unit) and a one-line ``description``."""
+
+    name: str
+    unit: str
+    nominal: float
+    description: str
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """A distribution over one named study parameter.
+
+    Parameters
+    ----------
+    parameter : str
+        Registry name (see :attr:`Study.parameters`), e.g. ``"plant.gain"``.
+    family : {"uniform", "normal", "truncnormal", "lognormal", "choice"}
+        The distribution (see :data:`FAMILIES` for its numbers).
+    args : tuple of float
+        The distribution's numbers, in the parameter's unit (or unitless for a factor).
+    mode : {"absolute", "factor", "offset"}
+        The value is the draw, nominal × draw, or nominal + draw.
+    weights : tuple of float
+        Probabilities (relative) of a ``choice``'s values; empty for equal weights.
+    """
+
+    parameter: str
+    family: str
+    args: tuple[float, ...]
+    mode: str = "absolute"
+    weights: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "args", tuple(float(a) for a in self.args))
+        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        if self.family not in FAMILIES:
+            raise _invalid(f"{self.parameter}.distribution", repr(self.family), ", ".join(FAMILIES))
+        if self.mode not in MODES:
+            raise _invalid(f"{self.parameter}.mode", repr(self.mode), ", ".join(MODES))
+
+    def _core_args(self) -> tuple[str, str, list[float], list[float], str]:
+        return (self.parameter, self.family, list(self.args), list(self.weights), self.mode)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (JSON-able)."""
+        return {
+            "parameter": self.parameter,
+            "family": self.family,
+            "args": [float.hex(a) for a in self.args],
+            "mode": self.mode,
+            "weights": [float.hex(w) for w in self.weights],
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Perturbation:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            d["parameter"],
+            d["family"],
+            tuple(float.fromhex(a) for a in d["args"]),
+            d["mode"],
+            tuple(float.fromhex(w) for w in d["weights"]),
+        )
+
+    def __str__(self) -> str:
+        op = {"absolute": "=", "factor": "*=", "offset": "+="}[self.mode]
+        return f"{self.parameter}{op}{self.family}({', '.join(repr(a) for a in self.args)})"
+
+
+def uniform(parameter: str, low: float, high: float, mode: str = "absolute") -> Perturbation:
+    """Uniform on [low, high]."""
+    return Perturbation(parameter, "uniform", (low, high), mode)
+
+
+def normal(parameter: str, mean: float, sd: float, mode: str = "absolute") -> Perturbation:
+    """Normal(mean, sd); sd ≥ 0."""
+    return Perturbation(parameter, "normal", (mean, sd), mode)
+
+
+def truncnormal(
+    parameter: str, mean: float, sd: float, low: float, high: float, mode: str = "absolute"
+) -> Perturbation:
+    """Normal(mean, sd) restricted to [low, high] (drawn exactly by the inverse CDF)."""
+    return Perturbation(parameter, "truncnormal", (mean, sd, low, high), mode)
+
+
+def lognormal(parameter: str, mu: float, sigma: float, mode: str = "absolute") -> Perturbation:
+    """exp(Normal(mu, sigma)); as a factor, ``lognormal(name, 0, s, "factor")``."""
+    return Perturbation(parameter, "lognormal", (mu, sigma), mode)
+
+
+def choice(
+    parameter: str,
+    values: Iterable[float],
+    weights: Iterable[float] = (),
+    mode: str = "absolute",
+) -> Perturbation:
+    """One of ``values`` with probabilities proportional to ``weights``."""
+    return Perturbation(parameter, "choice", tuple(values), mode, tuple(weights))
+
+
+_SPREAD = re.compile(
+    r"^\s*(?P<name>[A-Za-z_][\w.]*)\s*(?P<op>\*=|\+=|=)\s*"
+    r"(?:(?P<pct>[0-9.eE+-]+)\s*%|(?P<fam>[a-z]+)\s*\((?P<args>[^)]*)\)"
+    r"(?:\s*\[(?P<weights>[^\]]*)\])?)\s*$"
+)
+
+
+def parse_spread(text: str) -> Perturbation:
+    """Parse the CLI's spread syntax.
+
+    ``NAME=P%`` (uniform factor in [1 − P/100, 1 + P/100]), ``NAME=family(a, b, ...)``
+    (absolute), ``NAME*=family(...)`` (factor on the nominal), ``NAME+=family(...)``
+    (offset from the nominal); a choice may carry weights: ``NAME=choice(1, 2)[3, 1]``.
+    Examples: ``plant.gain=20%``, ``load.torque=uniform(0, 0.5)``,
+    ``geometry.link+=normal(0, 0.2)``, ``plant.a3*=lognormal(0, 0.1)``.
+    """
+    m = _SPREAD.match(text)
+    if m is None:
+        raise _invalid(
+            "spread",
+            repr(text),
+            "NAME=P%, NAME=family(numbers), NAME*=family(...) or NAME+=family(...) with "
+            f"family one of {', '.join(FAMILIES)}",
+        )
+    name = m["name"]
+    if m["pct"] is not None:
+        try:
+            pct = float(m["pct"])
+        except ValueError:
+            raise _invalid(f"{name}.spread", repr(m["pct"]), "a percentage") from None
+        if not (math.isfinite(pct) and pct >= 0.0):
+            raise _invalid(f"{name}.spread", f"{pct}%", "a finite percentage >= 0")
+        if m["op"] != "=":
+            raise _invalid("spread", repr(text), "NAME=P% (a percentage is already a factor)")
+        return uniform(name, 1.0 - pct / 100.0, 1.0 + pct / 100.0, "factor")
+
+    def numbers(s: str | None, what: str) -> tuple[float, ...]:
+        if s is None or not s.strip():
+            return ()
+        try:
+            return tuple(float(x) for x in s.split(","))
+        except ValueError:
+            raise _invalid(f"{name}.{what}", repr(s), "comma-separated numbers") from None
+
+    mode = {"=": "absolute", "*=": "factor", "+=": "offset"}[m["op"]]
+    return Perturbation(
+        name, m["fam"], numbers(m["args"], "args"), mode, numbers(m["weights"], "weights")
+    )
+
+
+@dataclass(frozen=True)
+class Study:
+    """A family of simulations a sweep samples.
+
+    Parameters
+    ----------
+    study : str
+        ``"servo"`` (the joint servo loop: every controller on the same perturbed robot,
+        plant and path) or ``"gate"`` (the planner's gate path; variants are motion laws).
+    controllers : tuple of str
+        Run on every sample (a paired comparison), e.g. ``("pi", "fuzzy-pi")``.
+    nominal : mapping of str to float
+        Nominal values overridden by parameter name (units of the registry).
+    options : mapping of str to str
+        Study options (for ``"servo"``: ``preset``, ``joint``, ...).
+    """
+
+    study: str
+    controllers: tuple[str, ...]
+    nominal: Mapping[str, float] = field(default_factory=dict)
+    options: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "controllers", tuple(str(c) for c in self.controllers))
+        object.__setattr__(
+            self, "nominal", {str(k): float(v) for k, v in dict(self.nominal).items()}
+        )
+        object.__setattr__(self, "options", {str(k): str(v) for k, v in dict(self.options).items()})
+
+    def _core_args(self) -> tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]:
+        return (
+            self.study,
+            list(self.controllers),
+            sorted(self.nominal.items()),
+            sorted(self.options.items()),
+        )
+
+    def describe(self) -> tuple[list[Parameter], list[str], list[str]]:
+        """(parameters, controllers, metrics), validated by the core."""
+        params, controllers, metrics = _core.sweep_describe(self._core_args())
+        return [Parameter(*p) for p in params], list(controllers), list(metrics)
+
+    @property
+    def parameters(self) -> list[Parameter]:
+        """The parameter registry: every name a perturbation may use."""
+        return self.describe()[0]
+
+    @property
+    def metrics(self) -> list[str]:
+        """The metrics each controller run yields (names carry units)."""
+        return self.describe()[2]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (JSON-able; floats as hex so they read back exactly)."""
+        return {
+            "study": self.study,
+            "controllers": list(self.controllers),
+            "nominal": {k: float.hex(v) for k, v in sorted(self.nominal.items())},
+            "options": dict(sorted(self.options.items())),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Study:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            d["study"],
+            tuple(d["controllers"]),
+            {k: float.fromhex(v) for k, v in d["nominal"].items()},
+            dict(d["options"]),
+        )
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
+
+
+def fingerprint(study: Study, perturbations: Iterable[Perturbation], seed: int) -> str:
+    """SHA-256 of everything that decides a sample's bits (study, perturbations, seed,
+    prp3 version): checkpoints carry it so a mismatch is refused, never mixed."""
+    blob = json.dumps(
+        {
+            "study": study.to_dict(),
+            "perturbations": [p.to_dict() for p in perturbations],
+            "seed": int(seed),
+            "prp3": _core.__version__,
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def load_scenario(path: str | Path) -> tuple[Study, list[Perturbation], dict[str, Any]]:
+    """Read a scenario file (TOML).
+
+    Keys: ``study`` (default ``"servo"``), ``controllers`` (list), ``samples``, ``seed``,
+    a table ``[options]`` (strings), a table ``[nominal]`` (name = number) and a table
+    ``[spread]`` (name = spread text without the name, e.g. ``"plant.gain" = "20%"`` or
+    ``"load.torque" = "uniform(0, 0.5)"``, ``"geometry.link" = "+=normal(0, 0.2)"``).
+    Returns (study, perturbations, other settings: samples, seed).
+    """
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib  # type: ignore[import-not-found]
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except OSError as exc:
+        raise _invalid("scenario", str(p), f"a readable TOML file ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise _invalid("scenario", str(p), f"valid TOML ({exc})") from None
+    known = {"study", "controllers", "samples", "seed", "options", "nominal", "spread"}
+    extra = sorted(set(data) - known)
+    if extra:
+        raise _invalid("scenario key", ", ".join(extra), ", ".join(sorted(known)))
+    from .defaults import DEFAULT_CONTROLLERS
+
+    study_name = str(data.get("study", "servo"))
+    controllers = data.get("controllers", DEFAULT_CONTROLLERS.get(study_name, ()))
+    study = Study(
+        study_name,
+        tuple(controllers),
+        dict(data.get("nominal", {})),
+        {k: str(v) for k, v in data.get("options", {}).items()},
+    )
+    perturbations = []
+    for name, spec in data.get("spread", {}).items():
+        text = str(spec)
+        sep = "" if text[:2] in ("*=", "+=") else "="
+        perturbations.append(parse_spread(f"{name}{sep}{text}"))
+    settings = {k: data[k] for k in ("samples", "seed") if k in data}
+    return study, perturbations, settings

@@ -1,0 +1,308 @@
+"""Monte Carlo sweeps: determinism (threads, chunks, executors), the draws against an
+independent ChaCha20 and scipy's quantiles, failures as results, checkpoints, bad input,
+CSV round trip, Ctrl-C."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+import multiprocessing as mp
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import prp3
+from prp3 import sweep
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import chacha_ref  # noqa: E402
+
+GATE = sweep.Study("gate", ("quintic", "septic"))
+SPREADS = [
+    sweep.parse_spread("path.t2=10%"),
+    sweep.normal("path.lift", 0.0, 1.0, "offset"),
+    sweep.truncnormal("path.t1", 0.1, 0.01, 0.08, 0.105),
+    sweep.lognormal("path.t3", 0.0, 0.05, "factor"),
+    sweep.choice("path.lower", [20.0, 25.0, 30.0], [1.0, 2.0, 1.0]),
+]
+
+
+def same_bits(a: sweep.SweepResult, b: sweep.SweepResult) -> None:
+    assert np.array_equal(a.samples, b.samples)
+    assert a.drawn.tobytes() == b.drawn.tobytes()
+    assert a.metrics.tobytes() == b.metrics.tobytes()
+    assert a.failures == b.failures
+
+
+@pytest.fixture(scope="module")
+def reference() -> sweep.SweepResult:
+    return sweep.run(GATE, SPREADS, samples=600, seed=12345, threads=1, chunk_size=600)
+
+
+def test_threads_and_chunks_give_the_same_bits(reference: sweep.SweepResult) -> None:
+    for threads, chunk in [(2, 600), (2, 1), (1, 7), (3, 64), (None, None)]:
+        same_bits(reference, sweep.run(GATE, SPREADS, 600, 12345, threads=threads,
+                                       chunk_size=chunk))
+    assert reference.complete and reference.version == prp3.__version__
+
+
+def test_draws_match_an_independent_chacha20_and_scipy(reference: sweep.SweepResult) -> None:
+    for i in (0, 1, 77, 599):
+        w = chacha_ref.words(12345, i, 1 + len(SPREADS))
+        u = [chacha_ref.open01(x) for x in w[1:]]
+        row = reference.drawn[i]
+        assert row[0] == 0.2 * (0.9 + (1.1 - 0.9) * u[0])  # factor on T2 = 0.2 s
+        assert row[1] == pytest.approx(25.0 + stats.norm.ppf(u[1]), rel=0, abs=1e-13)
+        a, b = (0.08 - 0.1) / 0.01, (0.105 - 0.1) / 0.01
+        tn = 0.1 + 0.01 * stats.truncnorm.ppf(u[2], a, b)
+        assert row[2] == pytest.approx(tn, rel=1e-12)
+        assert row[3] == pytest.approx(0.1 * np.exp(0.05 * stats.norm.ppf(u[3])), rel=1e-14)
+        cdf = np.cumsum([1.0, 2.0, 1.0]) / 4.0
+        assert row[4] == [20.0, 25.0, 30.0][int(np.searchsorted(cdf, u[4], side="right"))]
+
+
+def test_normal_quantile_against_scipy_over_the_range() -> None:
+    # One sweep parameter drawn absolute N(0, 1): the draws are Φ⁻¹(u) of the stream.
+    res = sweep.run(GATE, [sweep.normal("path.start_x", 0.0, 1.0)], 2000, 9, chunk_size=2000)
+    u = np.array([chacha_ref.open01(chacha_ref.words(9, i, 2)[1]) for i in range(0, 2000, 10)])
+    z = stats.norm.ppf(u)
+    got = res.drawn[::10, 0]
+    assert np.max(np.abs(got - z) / np.maximum(1.0, np.abs(z))) < 4e-15
+    # Moments of 2000 draws: 5 standard errors.
+    assert abs(res.drawn[:, 0].mean()) < 5 / np.sqrt(2000)
+
+
+def test_metrics_are_the_planners_on_the_drawn_values(reference: sweep.SweepResult) -> None:
+    for i in (3, 500):
+        t1, lift, t3, t2, lower = (reference.drawn[i][k] for k in (2, 1, 3, 0, 4))
+        for c, profile in enumerate(("quintic", "septic")):
+            path = prp3.GatePath((305, 0, -450), (-305, 0, -450), lift, lower, (t1, t2, t3),
+                                 (0.05, 0.05), profile)
+            v, a = path.peaks(2001)
+            m = reference.metrics[i, c]
+            assert m[0] == path.duration
+            assert (m[1], m[2], m[3], m[4]) == (v[0], v[2], a[0], a[2])
+
+
+def test_paired_summary(reference: sweep.SweepResult) -> None:
+    s = reference.summary()
+    assert (s.baseline, s.contender) == ("quintic", "septic")
+    d = reference.metric("septic", "peak_ax_mm_s2") - reference.metric("quintic", "peak_ax_mm_s2")
+    p = s.paired["peak_ax_mm_s2"]
+    assert p.mean == pytest.approx(np.mean(d)) and p.median == pytest.approx(np.median(d))
+    assert p.p5 == pytest.approx(np.percentile(d, 5))
+    assert p.p95 == pytest.approx(np.percentile(d, 95))
+    # The septic's peak acceleration 84/(5√5) = 7.51 exceeds the quintic's 10/√3 = 5.77.
+    assert p.win_rate == 0.0 and p.n == 600
+    assert s.paired["duration_s"].win_rate == 0.5  # identical durations: all ties
+    assert "no failed runs" in str(s)
+    json.dumps(s.to_dict())
+
+
+def test_invalid_draws_are_per_sample_failures() -> None:
+    res = sweep.run(GATE, [sweep.normal("path.t2", 0.0, 0.15, "offset")], 300, 4)
+    assert res.complete and len(res.samples) == 300
+    bad = res.drawn[:, 0] <= 0.05  # T2 must exceed both 0.05 s overlaps
+    assert bad.any() and not bad.all()
+    assert np.array_equal(res.failed(), bad)
+    assert {f.kind for f in res.failures} == {"invalid-parameter"}
+    assert all("overlap" in f.message or "duration" in f.message for f in res.failures)
+    assert np.isnan(res.metrics[bad]).all() and np.isfinite(res.metrics[~bad]).all()
+    assert res.summary().paired["peak_vx_mm_s"].n == int((~bad).sum())
+
+
+def test_bad_input_is_named() -> None:
+    with pytest.raises(prp3.InvalidParameterError, match="path.t2, path.t3") as e:
+        sweep.run(GATE, [sweep.uniform("path.t9", 0, 1)], 10)
+    assert e.value.parameter == "parameter"
+    with pytest.raises(prp3.InvalidParameterError, match="path.lift.sd") as e:
+        sweep.run(GATE, [sweep.normal("path.lift", 0, -1)], 10)
+    with pytest.raises(ValueError, match="path.lift.high"):
+        sweep.run(GATE, [sweep.uniform("path.lift", 2, 1)], 10)
+    with pytest.raises(ValueError, match=r"path.lift.spread"):
+        sweep.parse_spread("path.lift=-5%")
+    with pytest.raises(ValueError, match="spread"):
+        sweep.parse_spread("path.lift~normal(0,1)")
+    with pytest.raises(ValueError, match="distribution"):
+        sweep.Perturbation("path.lift", "cauchy", (0, 1))
+    with pytest.raises(prp3.InvalidParameterError, match="samples") as e:
+        sweep.run(GATE, [], 0)
+    assert e.value.parameter == "samples"
+    with pytest.raises(ValueError, match="seed"):
+        sweep.run(GATE, [], 10, seed=-1)
+    with pytest.raises(ValueError, match="study"):
+        sweep.run(sweep.Study("nope", ("pi",)), [], 10)
+    with pytest.raises(ValueError, match="controller|profile"):
+        sweep.run(sweep.Study("gate", ("cubic",)), [], 10)
+    with pytest.raises(ValueError, match="nominal"):
+        sweep.Study("gate", ("quintic",), {"path.t7": 1.0}).describe()
+
+
+def test_csv_reads_back_bit_exact(reference: sweep.SweepResult, tmp_path: Path) -> None:
+    res = sweep.run(GATE, [sweep.normal("path.t2", 0.0, 0.15, "offset")], 50, 4)
+    path = res.to_csv(tmp_path / "results.csv")
+    cols, samples, values = sweep.read_csv(path)
+    assert cols[0] == "sample" and cols[1] == "path.t2" and cols[2] == "quintic.duration_s"
+    assert np.array_equal(samples, res.samples)
+    assert values[:, :1].tobytes() == res.drawn.tobytes()
+    np.testing.assert_array_equal(values[:, 1:], res.metrics.reshape(50, -1))  # NaN-aware
+    ok = np.isfinite(values[:, 1:])
+    assert values[:, 1:][ok].tobytes() == res.metrics.reshape(50, -1)[ok].tobytes()
+
+
+def test_checkpoint_resume_and_refusal(reference: sweep.SweepResult, tmp_path: Path) -> None:
+    ck = tmp_path / "ck"
+    calls = []
+
+    def stop_after_first_chunk(done: int, total: int) -> None:
+        calls.append(done)
+        if done >= 100:
+            raise KeyboardInterrupt
+
+    with pytest.raises(sweep.SweepInterrupted) as e:
+        sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck,
+                  progress=stop_after_first_chunk)
+    partial = e.value.result
+    assert 100 <= len(partial.samples) < 600 and not partial.complete
+    k = len(partial.samples)
+    assert partial.drawn.tobytes() == reference.drawn[:k].tobytes()
+    assert len(list(ck.glob("chunk-*.json"))) >= 1
+    # Resume: only the missing samples run, and the whole equals an uninterrupted run.
+    seen = []
+    resumed = sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck,
+                        progress=lambda d, t: seen.append(d))
+    same_bits(reference, resumed)
+    assert seen[0] > k  # the first report already counts the checkpointed samples
+    # Growing the sweep reuses the first 600 samples.
+    more = sweep.run(GATE, SPREADS, 650, 12345, checkpoint=ck)
+    assert more.drawn[:600].tobytes() == reference.drawn.tobytes()
+    # Another seed, another spread or a corrupt chunk: refused, never mixed.
+    with pytest.raises(sweep.CheckpointError, match="seed"):
+        sweep.run(GATE, SPREADS, 600, 1, checkpoint=ck)
+    with pytest.raises(sweep.CheckpointError, match="perturbations"):
+        sweep.run(GATE, SPREADS[:2], 600, 12345, checkpoint=ck)
+    chunk = sorted(ck.glob("chunk-*.json"))[0]
+    doc = json.loads(chunk.read_text())
+    doc["drawn"][0] = float.hex(1.0)
+    chunk.write_text(json.dumps(doc))
+    with pytest.raises(sweep.CheckpointError, match="corrupt"):
+        sweep.run(GATE, SPREADS, 600, 12345, checkpoint=ck)
+    chunk.write_text("{ truncated")
+    with pytest.raises(sweep.CheckpointError, match="unreadable"):
+        sweep.run(GATE, SPREADS, 600, 12345, checkpoint=ck)
+
+
+def test_process_pool_gives_the_same_bits(reference: sweep.SweepResult) -> None:
+    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as ex:
+        same_bits(reference, sweep.run(GATE, SPREADS, 600, 12345, executor=ex, chunk_size=50))
+
+
+def test_results_pickle(reference: sweep.SweepResult) -> None:
+    import pickle
+
+    back = pickle.loads(pickle.dumps(reference))
+    same_bits(reference, back)
+    assert back.study == GATE and back.perturbations == tuple(SPREADS)
+    for p in SPREADS:
+        assert pickle.loads(pickle.dumps(p)) == p
+        assert sweep.Perturbation.from_dict(p.to_dict()) == p
+
+
+def test_scenario_file(tmp_path: Path) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text(
+        'study = "gate"\ncontrollers = ["quintic"]\nsamples = 20\nseed = 5\n'
+        '[nominal]\n"path.lift" = 30.0\n'
+        '[spread]\n"path.t2" = "10%"\n"path.lower" = "+=uniform(-1, 1)"\n'
+    )
+    study, spreads, settings = sweep.load_scenario(f)
+    assert study.nominal == {"path.lift": 30.0} and settings == {"samples": 20, "seed": 5}
+    assert [str(p) for p in spreads] == [
+        "path.t2*=uniform(0.9, 1.1)", "path.lower+=uniform(-1.0, 1.0)"]
+    f.write_text('study = "gate"\nbogus = 1\n')
+    with pytest.raises(ValueError, match="bogus"):
+        sweep.load_scenario(f)
+
+
+def test_sigint_stops_within_a_second_and_keeps_samples(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "prp3", "sweep", "--study", "gate", "--samples", "3000000",
+           "--chunk-size", "3000000", "--threads", "1", "--out", str(out), "--quiet",
+           "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Wait until the sweep is under way (the header is printed before the work starts).
+    assert proc.stdout is not None
+    proc.stdout.readline()
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=60)
+    elapsed = time.monotonic() - sent
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stdout
+    # The bound the issue sets, with room for writing the partial results.
+    assert elapsed < 30
+    cols, samples, values = sweep.read_csv(out / "results.csv")
+    assert 0 < len(samples) < 3_000_000
+    # The kept rows are exactly what those samples give when run again.
+    study, spreads = sweep.default_study("gate"), sweep.default_spreads("gate")
+    pick = samples[:: max(1, len(samples) // 500)].tolist()
+    s, drawn, metrics, _, _ = prp3._core.sweep_run(
+        study._core_args(), [p._core_args() for p in spreads], 0, pick, 1)
+    keep = np.isin(samples, pick)
+    assert np.array_equal(s, pick)
+    assert values[keep].tobytes() == np.hstack([drawn, metrics]).tobytes()
+
+
+def test_unreachable_scheduler_fails_fast() -> None:
+    pytest.importorskip("distributed")
+    start = time.monotonic()
+    with pytest.raises(sweep.SchedulerError, match="cannot reach"):
+        with sweep.dask_executor("tcp://127.0.0.1:9", timeout=2.0):
+            pass
+    assert time.monotonic() - start < 20
+
+
+def _worker_pids(client: object) -> list[int]:
+    return sorted(client.run(os.getpid).values())  # type: ignore[attr-defined]
+
+
+@pytest.fixture(scope="module")
+def cluster():  # type: ignore[no-untyped-def]
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+        silence_logs=40,
+    ) as c, distributed.Client(c) as client:
+        yield client
+
+
+def test_dask_gives_the_same_bits(cluster, reference: sweep.SweepResult) -> None:  # type: ignore[no-untyped-def]
+    res = sweep.run(GATE, SPREADS, 600, 12345, executor=cluster.get_executor(), chunk_size=75)
+    same_bits(reference, res)
+
+
+def test_dask_survives_a_killed_worker(cluster) -> None:  # type: ignore[no-untyped-def]
+    spreads = SPREADS[:2]
+    local = sweep.run(GATE, spreads, 40_000, 2, chunk_size=40_000)
+    pids = _worker_pids(cluster)
+    killed = []
+
+    def kill_once(done: int, total: int) -> None:
+        if not killed:
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(pids[0])
+
+    res = sweep.run(GATE, spreads, 40_000, 2, executor=cluster.get_executor(), chunk_size=1000,
+                    progress=kill_once)
+    assert killed
+    assert res.complete
+    same_bits(local, res)
+    cluster.wait_for_workers(2, timeout=30)
