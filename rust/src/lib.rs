@@ -12,6 +12,7 @@ pub mod interrupt;
 pub mod paper;
 pub mod planner;
 pub mod sweep;
+pub mod servo;
 
 #[cfg(feature = "python")]
 pub mod python;
