@@ -2,6 +2,7 @@
 //! named) or to a stated reason (see `shared/docs/paper-notes.md`).
 
 pub mod kinematics;
+pub mod fuzzy;
 pub mod planner;
 
 pub use kinematics::{planar_params, planar_robot, robot, robot_params};
