@@ -13,8 +13,8 @@ pub mod interrupt;
 pub mod kinematics;
 pub mod paper;
 pub mod planner;
-pub mod sweep;
 pub mod servo;
+pub mod sweep;
 
 #[cfg(feature = "python")]
 pub mod python;

@@ -437,3 +437,114 @@ fn gate_study_runs_and_reports_invalid_draws() {
     assert!(GateStudy::new(&["cubic".into()], &[]).is_err());
     assert!(GateStudy::new(&["quintic".into()], &[("path.nope".into(), 1.0)]).is_err());
 }
+
+#[test]
+fn servo_study_runs_the_servo_on_the_nominal_reference() {
+    use prp3::kinematics::Kinematics;
+    use prp3::servo::{Controller, Record, Sampled, Servo, Zero};
+    use prp3::sweep::servo::{ServoStudy, REFERENCE_STEP_S};
+    let s = ServoStudy::new(&["pi".into()], &[], &[("joints".into(), "3".into())]).unwrap();
+    assert_eq!(s.metrics()[0], "j3.mean_error_deg");
+    let p = Plan::new(&s, 5, vec![]).unwrap();
+    let t = run(&s, &p, &[0], 1, &Never, &mut |_| true).unwrap();
+    assert!(t.failures.is_empty(), "{:?}", t.failures);
+    // The same run through the servo's and the kinematics' own APIs.
+    let robot = prp3::paper::robot().unwrap();
+    let path = prp3::paper::gate_path().unwrap();
+    let times: Vec<f64> = (0..=30_000).map(|k| k as f64 * REFERENCE_STEP_S).collect();
+    let q: Vec<f64> = times
+        .iter()
+        .map(|&tk| robot.inverse(path.eval(tk)[0]).unwrap()[2])
+        .collect();
+    let reference = Sampled::new(times, q).unwrap();
+    let cfg = prp3::paper::servo::config(Controller::Pi);
+    let resp = Servo::new(&cfg)
+        .unwrap()
+        .run(&reference, &Zero, Record::Every(1), &Never)
+        .unwrap();
+    let m = resp.metrics(&reference, 1.0, &cfg.metrics).unwrap();
+    assert_eq!(t.metrics[0], m.mean_error_deg);
+    assert_eq!(t.metrics[1], m.rms_error_deg);
+    assert_eq!(t.metrics[3], m.lag_s);
+}
+
+#[test]
+fn servo_study_perturbations_reach_the_plant_and_the_robot() {
+    use prp3::sweep::servo::ServoStudy;
+    let s = ServoStudy::new(&["pi".into()], &[], &[]).unwrap();
+    let names = s.metrics().to_vec();
+    let plat = names
+        .iter()
+        .position(|n| n == "platform.max_error_mm")
+        .unwrap();
+    let nominal = run(
+        &s,
+        &Plan::new(&s, 1, vec![]).unwrap(),
+        &[0],
+        1,
+        &Never,
+        &mut |_| true,
+    )
+    .unwrap();
+    let one = |parameter: &str, value: f64| {
+        let p = Plan::new(
+            &s,
+            1,
+            vec![Perturbation {
+                parameter: parameter.into(),
+                distribution: Distribution::Choice {
+                    values: vec![value],
+                    weights: vec![],
+                },
+                mode: Mode::Absolute,
+            }],
+        )
+        .unwrap();
+        run(&s, &p, &[0], 1, &Never, &mut |_| true).unwrap()
+    };
+    // A longer link: the joint loops are unchanged (they track the nominal references),
+    // the platform is off by the geometry error.
+    let long = one("geometry.link_length", 502.0);
+    let b = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(b(&long.metrics[..plat]), b(&nominal.metrics[..plat]));
+    assert_ne!(long.metrics[plat], nominal.metrics[plat]);
+    // A stiffer motor changes the tracking.
+    let gain = one("plant.gain", 1.2);
+    assert_ne!(gain.metrics[0], nominal.metrics[0]);
+    // A link too short to reach the path: a per-sample failure that names the reach.
+    let short = one("geometry.link_length", 100.0);
+    assert_eq!(short.failures.len(), 1);
+    assert!(matches!(
+        short.failures[0].kind,
+        "unreachable" | "invalid-parameter"
+    ));
+    // A negative plant coefficient is reported, not a crash.
+    let bad = one("plant.a4", -1.0);
+    assert_eq!(bad.failures.len(), 1, "{:?}", bad.failures);
+}
+
+#[test]
+#[ignore]
+fn servo_study_fuzzy_timing() {
+    use prp3::sweep::servo::ServoStudy;
+    let t0 = std::time::Instant::now();
+    let opts: Vec<(String, String)> = std::env::var("PRP3_OPTS")
+        .unwrap_or_default()
+        .split(';')
+        .filter(|x| !x.is_empty())
+        .map(|kv| {
+            let (k, v) = kv.split_once('=').unwrap();
+            (k.to_string(), v.to_string())
+        })
+        .collect();
+    let s = ServoStudy::new(&["fuzzy-pi".into(), "pi".into()], &[], &opts).unwrap();
+    eprintln!("surface: {:?}", t0.elapsed());
+    let p = Plan::new(&s, 5, vec![]).unwrap();
+    let t0 = std::time::Instant::now();
+    let t = run(&s, &p, &[0], 1, &Never, &mut |_| true).unwrap();
+    eprintln!("fuzzy sample: {:?} {:?}", t0.elapsed(), t.failures);
+    eprintln!(
+        "{:?}",
+        s.metrics().iter().zip(&t.metrics).collect::<Vec<_>>()
+    );
+}

@@ -38,6 +38,15 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--scenario", type=Path, default=None, help="a scenario file (TOML)")
     p.add_argument("--study", default=None, help="study: servo (default) or gate")
     p.add_argument("--controllers", default=None, help="comma-separated controllers")
+    p.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a study option (servo: joints=1,3|3|1, rules=printed|corrected, "
+        "input_scaling=multiply|divide, output_scaling=raw|normalised, "
+        "allow_unstable=true|false); repeatable",
+    )
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler")
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--chunk-size", type=int, default=None, help="samples per chunk")
@@ -65,11 +74,16 @@ def _settings(args: argparse.Namespace) -> tuple[Any, list[Any], int, int]:
         spreads = [] if args.spread else sweep.default_spreads(name)
     if args.study is not None and args.scenario is not None and args.study != study.study:
         raise UsageError("--study conflicts with the scenario file's study")
+    options = dict(study.options)
+    for kv in args.option:
+        key, sep, value = kv.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--option {kv!r}: allowed KEY=VALUE")
+        options[key.strip()] = value.strip()
+    controllers = study.controllers
     if args.controllers:
-        study = sweep.Study(
-            study.study, tuple(c.strip() for c in args.controllers.split(",")),
-            study.nominal, study.options,
-        )
+        controllers = tuple(c.strip() for c in args.controllers.split(","))
+    study = sweep.Study(study.study, controllers, study.nominal, options)
     extra = [sweep.parse_spread(s) for s in args.spread]
     names = {p.parameter for p in extra}
     spreads = [p for p in spreads if p.parameter not in names] + extra

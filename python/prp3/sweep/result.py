@@ -269,13 +269,21 @@ class Summary:
             "(paired differences; win = smaller magnitude)",
             f"{'metric':<24}{'n':>6}{'mean':>13}{'median':>13}{'p5':>13}{'p95':>13}{'win':>7}",
         ]
+        if all(s.n == 0 for s in self.paired.values()):
+            lines.append("  (no sample where both controllers ran: no paired statistics)")
         for name, s in self.paired.items():
+            if s.n == 0:
+                continue
             lines.append(
                 f"{name:<24}{s.n:>6}{s.mean:>13.5g}{s.median:>13.5g}{s.p5:>13.5g}"
                 f"{s.p95:>13.5g}{s.win_rate:>7.1%}"
             )
         if self.failures:
-            lines.append(f"{len(self.failures)} failed runs:")
+            counts: dict[tuple[str, str], int] = {}
+            for f in self.failures:
+                counts[(f.controller, f.kind)] = counts.get((f.controller, f.kind), 0) + 1
+            tally = ", ".join(f"{c} {k}: {n}" for (c, k), n in sorted(counts.items()))
+            lines.append(f"{len(self.failures)} failed runs ({tally}):")
             for f in self.failures[:10]:
                 lines.append(f"  sample {f.sample} {f.controller}: {f.kind}: {f.message}")
             if len(self.failures) > 10:

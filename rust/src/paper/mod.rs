@@ -1,8 +1,8 @@
 //! The paper's presets: every number here traces to the paper (section and equation
 //! named) or to a stated reason (see `shared/docs/paper-notes.md`).
 
-pub mod kinematics;
 pub mod fuzzy;
+pub mod kinematics;
 pub mod planner;
 
 pub use kinematics::{planar_params, planar_robot, robot, robot_params};

@@ -16,6 +16,7 @@ pub mod distribution;
 pub mod gate;
 pub mod plan;
 pub mod runner;
+pub mod servo;
 pub mod stream;
 pub mod study;
 

@@ -1,6 +1,7 @@
 //! The studies a sweep can run, built by name from plain data (what Python pickles and
-//! ships to workers): `"gate"` (the planner's gate path, [`super::gate::GateStudy`]) and,
-//! once the servo simulation is present, `"servo"`.
+//! ships to workers): `"servo"` (the paper's robot under the paper's cascade,
+//! [`super::servo::ServoStudy`]) and `"gate"` (the planner's gate path,
+//! [`super::gate::GateStudy`]).
 
 use super::gate::GateStudy;
 use super::Scenario;
@@ -20,7 +21,7 @@ pub struct StudySpec {
 }
 
 /// The names of the studies [`build`] knows.
-pub const STUDIES: &[&str] = &["gate"];
+pub const STUDIES: &[&str] = &["servo", "gate"];
 
 /// Build the study `spec` names.
 pub fn build(spec: &StudySpec) -> Result<Box<dyn Scenario + Send>> {
@@ -35,6 +36,11 @@ pub fn build(spec: &StudySpec) -> Result<Box<dyn Scenario + Send>> {
             }
             Ok(Box::new(GateStudy::new(&spec.controllers, &spec.nominal)?))
         }
+        "servo" => Ok(Box::new(super::servo::ServoStudy::new(
+            &spec.controllers,
+            &spec.nominal,
+            &spec.options,
+        )?)),
         other => Err(Error::invalid(
             "study",
             format!("{other:?}"),

@@ -1,0 +1,490 @@
+//! The servo study: the paper's robot following the paper's gate path, each joint under
+//! the paper's cascade, with every parameter of plant, controller, robot, path and
+//! disturbances open to perturbation by name. Every controller of a sample sees the same
+//! perturbed robot, plant, path, load and noise realisation (a paired comparison).
+//!
+//! Per sample and controller:
+//! 1. the commanded path is the (perturbed) gate path; the joint references come from
+//!    the *nominal* robot's inverse kinematics (the controller plans with the nominal
+//!    geometry), sampled every [`REFERENCE_STEP_S`] and interpolated linearly;
+//! 2. joints 3 and 1 (leg 2 ≡ leg 1 on the paper's y = 0 path) are simulated with the
+//!    perturbed plant, gains, fuzzy factors, load and noise (`paper::servo::config`
+//!    otherwise: the exact closed-loop method for the PI, unless a load, noise or encoder
+//!    quantisation asks for the sampled loop, and the sampled loop at 2·10⁻⁸ s for the
+//!    fuzzy PI, whose gains come from the paper's rule base tabulated on a 301×301 grid);
+//! 3. the platform error: the *perturbed* robot's forward kinematics of the joints'
+//!    actual positions against the commanded path.
+
+use std::sync::OnceLock;
+
+use super::gate::{path_from, path_parameters};
+use super::{override_nominal, Parameter, Scenario};
+use crate::error::{Error, Result};
+use crate::interrupt::Cancel;
+use crate::kinematics::{Kinematics, SpatialParams, SpatialPrp3};
+use crate::paper;
+use crate::planner::{GatePath, Profile};
+use crate::servo::{
+    Controller, Discretisation, GainSchedule, Grid, InputScaling, LoadStep, Method, OutputScaling,
+    PlantSpec, Record, Sampled, Servo, ServoConfig, SurfaceSpec,
+};
+
+/// Step of the sampled joint reference, s (the paper preset's recording step).
+pub const REFERENCE_STEP_S: f64 = paper::servo::RECORD_STEP_S;
+/// Nodes per axis of the tabulated fuzzy surface (the fuzzy engine's default side).
+pub const SURFACE_NODES: usize = crate::fuzzy::surface::DEFAULT_SURFACE_SIDE;
+
+/// Index of the first parameter of each group in the registry.
+const PATH: usize = 0;
+const GEOMETRY: usize = 10;
+const PLANT: usize = 16;
+const GAIN: usize = 23;
+const FUZZY: usize = 27;
+const LOAD: usize = 31;
+const NOISE: usize = 33;
+
+/// The servo study's parameter registry, nominal values from the paper presets.
+pub fn servo_parameters() -> Vec<Parameter> {
+    let r = paper::kinematics::robot_params();
+    let sv = paper::servo::config(Controller::Pi);
+    let (b, a) = (paper::servo::PLANT_NUM, paper::servo::PLANT_DEN);
+    let mut p = path_parameters();
+    p.extend([
+        Parameter::new(
+            "geometry.link_length",
+            "mm",
+            r.link_length,
+            "link length L of the robot (all legs)",
+        ),
+        Parameter::new(
+            "geometry.rail_radius",
+            "mm",
+            r.rail_radius,
+            "circumradius R of the rails",
+        ),
+        Parameter::new(
+            "geometry.platform_radius",
+            "mm",
+            r.platform_radius,
+            "platform circumradius r",
+        ),
+        Parameter::new(
+            "geometry.leg1_angle_deg",
+            "deg",
+            r.leg_angles_deg[0],
+            "rail angle of leg 1",
+        ),
+        Parameter::new(
+            "geometry.leg2_angle_deg",
+            "deg",
+            r.leg_angles_deg[1],
+            "rail angle of leg 2",
+        ),
+        Parameter::new(
+            "geometry.leg3_angle_deg",
+            "deg",
+            r.leg_angles_deg[2],
+            "rail angle of leg 3",
+        ),
+        Parameter::new("plant.gain", "1", 1.0, "factor on the motor's numerator"),
+        Parameter::new("plant.b1", "1", b[0], "numerator coefficient of s"),
+        Parameter::new("plant.b0", "1", b[1], "numerator constant"),
+        Parameter::new("plant.a4", "1", a[0], "denominator coefficient of s^4"),
+        Parameter::new("plant.a3", "1", a[1], "denominator coefficient of s^3"),
+        Parameter::new("plant.a2", "1", a[2], "denominator coefficient of s^2"),
+        Parameter::new("plant.a1", "1", a[3], "denominator coefficient of s"),
+        Parameter::new(
+            "gain.position_kp",
+            "1/s",
+            sv.position_kp,
+            "position PI proportional gain",
+        ),
+        Parameter::new(
+            "gain.position_ki",
+            "1/s^2",
+            sv.position_ki,
+            "position PI integral gain",
+        ),
+        Parameter::new("gain.speed_kp", "1", sv.speed_kp, "speed PI K_P0"),
+        Parameter::new("gain.speed_ki", "1/s", sv.speed_ki, "speed PI K_I0"),
+        Parameter::new("fuzzy.k_e", "1", sv.fuzzy.k_e, "quantisation factor of e"),
+        Parameter::new(
+            "fuzzy.k_ec",
+            "1",
+            sv.fuzzy.k_ec,
+            "quantisation factor of ec",
+        ),
+        Parameter::new(
+            "fuzzy.k_up",
+            "1",
+            sv.fuzzy.k_up,
+            "proportionality factor of dK_P",
+        ),
+        Parameter::new(
+            "fuzzy.k_ui",
+            "1",
+            sv.fuzzy.k_ui,
+            "proportionality factor of dK_I",
+        ),
+        Parameter::new(
+            "load.value",
+            "u",
+            0.0,
+            "load step at the plant input (controller output units)",
+        ),
+        Parameter::new("load.time_s", "s", 0.15, "time of the load step"),
+        Parameter::new(
+            "noise.angle_deg",
+            "deg",
+            0.0,
+            "sd of white noise on the measured angle",
+        ),
+        Parameter::new(
+            "noise.speed_deg_s",
+            "deg/s",
+            0.0,
+            "sd of white noise on the measured speed",
+        ),
+        Parameter::new(
+            "encoder.resolution_deg",
+            "deg",
+            0.0,
+            "encoder resolution (0: ideal)",
+        ),
+    ]);
+    p
+}
+
+/// The paper's rule base (table 2 as printed or corrected) tabulated once per process.
+fn paper_surface(variant: paper::fuzzy::Variant) -> Result<Grid> {
+    static CELLS: [OnceLock<std::result::Result<Grid, Error>>; 2] =
+        [OnceLock::new(), OnceLock::new()];
+    let slot = match variant {
+        paper::fuzzy::Variant::AsPrinted => &CELLS[0],
+        paper::fuzzy::Variant::Corrected => &CELLS[1],
+    };
+    slot.get_or_init(|| {
+        let fis = paper::fuzzy::fis(variant)?;
+        let range = paper::servo::INPUT_RANGE;
+        let failed = std::cell::RefCell::new(None);
+        let grid = Grid::tabulate(SURFACE_NODES, range, &|e, ec| {
+            let mut out = [0.0; 2];
+            if let Err(err) = fis.evaluate_into(&[e, ec], &mut out) {
+                failed.borrow_mut().get_or_insert(err);
+            }
+            (out[0], out[1])
+        });
+        match failed.into_inner() {
+            Some(err) => Err(err),
+            None => grid,
+        }
+    })
+    .clone()
+}
+
+/// The study (controllers `"pi"`, `"fuzzy-pi"`).
+pub struct ServoStudy {
+    parameters: Vec<Parameter>,
+    names: Vec<String>,
+    controllers: Vec<Controller>,
+    joints: Vec<usize>,
+    metrics: Vec<String>,
+    nominal_robot: SpatialPrp3,
+    surface: Option<Grid>,
+    input_scaling: Option<InputScaling>,
+    output_scaling: Option<OutputScaling>,
+    allow_unstable: bool,
+}
+
+/// Metrics of one joint, in order.
+const JOINT_METRICS: [&str; 7] = [
+    "mean_error_deg",
+    "rms_error_deg",
+    "max_abs_error_deg",
+    "lag_s",
+    "adjustment_time_s",
+    "settling_time_s",
+    "peak_effort",
+];
+
+impl ServoStudy {
+    /// Options: `joints` (`"1,3"`, the default, or `"3"` or `"1"`; the platform error
+    /// needs both), `rules` (`"printed"`, the default, or `"corrected"`: table 2's typo),
+    /// the readings of the paper's section 3 `input_scaling` (`"multiply"` or `"divide"`)
+    /// and `output_scaling` (`"raw"` or `"normalised"`) where the servo preset's choice
+    /// is the default, and `allow_unstable` (`"false"` by default; `"true"` runs loops the
+    /// stability check rejects, stopping only on actual divergence).
+    pub fn new(
+        controllers: &[String],
+        nominal: &[(String, f64)],
+        options: &[(String, String)],
+    ) -> Result<Self> {
+        let mut parameters = servo_parameters();
+        override_nominal(&mut parameters, nominal)?;
+        let mut joints = vec![1, 3];
+        let mut rules = paper::fuzzy::Variant::AsPrinted;
+        let (mut input_scaling, mut output_scaling, mut allow_unstable) = (None, None, false);
+        for (k, v) in options {
+            match k.as_str() {
+                "joints" => {
+                    joints = match v.replace(' ', "").as_str() {
+                        "1,3" | "3,1" => vec![1, 3],
+                        "3" => vec![3],
+                        "1" => vec![1],
+                        _ => {
+                            return Err(Error::invalid(
+                                "joints",
+                                format!("{v:?}"),
+                                "'1,3', '3' or '1'",
+                            ))
+                        }
+                    }
+                }
+                "rules" => rules = paper::fuzzy::Variant::from_name(v)?,
+                "input_scaling" => {
+                    input_scaling = Some(match v.as_str() {
+                        "multiply" => InputScaling::Multiply,
+                        "divide" => InputScaling::Divide,
+                        _ => {
+                            return Err(Error::invalid(
+                                k,
+                                format!("{v:?}"),
+                                "'multiply' or 'divide'",
+                            ))
+                        }
+                    })
+                }
+                "output_scaling" => {
+                    output_scaling = Some(match v.as_str() {
+                        "raw" => OutputScaling::Raw,
+                        "normalised" | "normalized" => OutputScaling::Normalised,
+                        _ => {
+                            return Err(Error::invalid(
+                                k,
+                                format!("{v:?}"),
+                                "'raw' or 'normalised'",
+                            ))
+                        }
+                    })
+                }
+                "allow_unstable" => {
+                    allow_unstable = match v.as_str() {
+                        "true" => true,
+                        "false" => false,
+                        _ => return Err(Error::invalid(k, format!("{v:?}"), "'true' or 'false'")),
+                    }
+                }
+                _ => {
+                    return Err(Error::invalid(
+                        "option",
+                        format!("{k:?}"),
+                        "'joints', 'rules', 'input_scaling', 'output_scaling' or \
+                         'allow_unstable' for the servo study",
+                    ))
+                }
+            }
+        }
+        if controllers.is_empty() || controllers.len() > 8 {
+            return Err(Error::invalid(
+                "controllers",
+                controllers.len(),
+                "1 to 8 of 'pi', 'fuzzy-pi'",
+            ));
+        }
+        let parsed = controllers
+            .iter()
+            .map(|c| match c.as_str() {
+                "pi" => Ok(Controller::Pi),
+                "fuzzy-pi" => Ok(Controller::FuzzyPi),
+                _ => Err(Error::invalid(
+                    "controller",
+                    format!("{c:?}"),
+                    "'pi' or 'fuzzy-pi'",
+                )),
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let surface = if parsed.contains(&Controller::FuzzyPi) {
+            Some(paper_surface(rules)?)
+        } else {
+            None
+        };
+        let mut metrics: Vec<String> = Vec::new();
+        for j in &joints {
+            metrics.extend(JOINT_METRICS.iter().map(|m| format!("j{j}.{m}")));
+        }
+        if joints.len() == 2 {
+            metrics.push("platform.max_error_mm".into());
+            metrics.push("platform.rms_error_mm".into());
+        }
+        Ok(ServoStudy {
+            parameters,
+            names: controllers.to_vec(),
+            controllers: parsed,
+            joints,
+            metrics,
+            nominal_robot: paper::kinematics::robot()?,
+            surface,
+            input_scaling,
+            output_scaling,
+            allow_unstable,
+        })
+    }
+
+    fn config(&self, v: &[f64], controller: Controller, seed: u64) -> ServoConfig {
+        let mut c = paper::servo::config(controller);
+        let g = v[PLANT];
+        c.plant = PlantSpec::TransferFunction {
+            num: vec![g * v[PLANT + 1], g * v[PLANT + 2]],
+            den: vec![v[PLANT + 3], v[PLANT + 4], v[PLANT + 5], v[PLANT + 6], 0.0],
+        };
+        c.position_kp = v[GAIN];
+        c.position_ki = v[GAIN + 1];
+        c.speed_kp = v[GAIN + 2];
+        c.speed_ki = v[GAIN + 3];
+        c.fuzzy.k_e = v[FUZZY];
+        c.fuzzy.k_ec = v[FUZZY + 1];
+        c.fuzzy.k_up = v[FUZZY + 2];
+        c.fuzzy.k_ui = v[FUZZY + 3];
+        if v[LOAD] != 0.0 {
+            c.load = Some(LoadStep {
+                time_s: v[LOAD + 1],
+                value: v[LOAD],
+            });
+        }
+        c.angle_noise_deg = v[NOISE];
+        c.speed_noise_deg_s = v[NOISE + 1];
+        c.encoder_resolution_deg = v[NOISE + 2];
+        c.seed = seed;
+        if let Some(x) = self.input_scaling {
+            c.fuzzy.input_scaling = x;
+        }
+        if let Some(x) = self.output_scaling {
+            c.fuzzy.output_scaling = x;
+        }
+        c.allow_unstable = self.allow_unstable;
+        let beyond_linear = c.load.is_some()
+            || c.angle_noise_deg != 0.0
+            || c.speed_noise_deg_s != 0.0
+            || c.encoder_resolution_deg != 0.0;
+        if controller == Controller::Pi && beyond_linear {
+            // The exact closed-loop method covers the linear fixed-gain loop only.
+            c.method = Method::Sampled;
+            c.step_s = paper::servo::FUZZY_STEP_S;
+            c.discretisation = Discretisation::Zoh;
+        }
+        // The paper's rule base, unless the servo preset brings a surface of its own.
+        if let (Some(grid), Controller::FuzzyPi, SurfaceSpec::Zero) =
+            (&self.surface, controller, &c.surface)
+        {
+            c.surface = SurfaceSpec::Grid(grid.clone());
+        }
+        c
+    }
+
+    fn actual_robot(&self, v: &[f64]) -> Result<SpatialPrp3> {
+        let nominal = paper::kinematics::robot_params();
+        SpatialPrp3::new(SpatialParams {
+            link_length: v[GEOMETRY],
+            rail_radius: v[GEOMETRY + 1],
+            platform_radius: v[GEOMETRY + 2],
+            leg_angles_deg: [v[GEOMETRY + 3], v[GEOMETRY + 4], v[GEOMETRY + 5]],
+            ..nominal
+        })
+    }
+
+    /// Joint references (mm) of legs 1 and 3 on the reference grid, from the nominal robot.
+    fn references(&self, path: &GatePath, duration: f64) -> Result<(Vec<f64>, [Vec<f64>; 2])> {
+        let n = (duration / REFERENCE_STEP_S).round() as usize + 1;
+        let mut t = Vec::with_capacity(n);
+        let (mut q1, mut q3) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in 0..n {
+            let tk = k as f64 * REFERENCE_STEP_S;
+            let [p, _, _] = path.eval(tk);
+            let q = self
+                .nominal_robot
+                .inverse(p)
+                .map_err(|e| crate::kinematics::at_sample(e, k, Some(tk)))?;
+            t.push(tk);
+            q1.push(q[0]);
+            q3.push(q[2]);
+        }
+        Ok((t, [q1, q3]))
+    }
+}
+
+fn norm3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+impl Scenario for ServoStudy {
+    fn parameters(&self) -> &[Parameter] {
+        &self.parameters
+    }
+    fn controllers(&self) -> &[String] {
+        &self.names
+    }
+    fn metrics(&self) -> &[String] {
+        &self.metrics
+    }
+    fn evaluate(
+        &self,
+        v: &[f64],
+        noise_seed: u64,
+        controller: usize,
+        cancel: &dyn Cancel,
+    ) -> Result<Vec<f64>> {
+        let kind = *self
+            .controllers
+            .get(controller)
+            .ok_or_else(|| Error::invalid("controller", controller, "a listed controller"))?;
+        let path = path_from(&v[PATH..GEOMETRY], Profile::Quintic)?;
+        let actual = self.actual_robot(v)?;
+        let duration = paper::servo::DURATION_S;
+        let (t, refs) = self.references(&path, duration)?;
+        let mut out = Vec::with_capacity(self.metrics.len());
+        let mut outputs: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
+        for &j in &self.joints {
+            // Each joint its own noise stream; both controllers the same one (paired).
+            let seed = noise_seed.wrapping_add((j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let cfg = self.config(v, kind, seed);
+            let q = if j == 1 { &refs[0] } else { &refs[1] };
+            let reference = Sampled::new(t.clone(), q.clone())?;
+            let servo = Servo::new(&cfg)?;
+            let schedule: &dyn GainSchedule = cfg.surface.schedule();
+            let every = crate::servo::config::ratio(cfg.record_step_s, cfg.step_s).unwrap_or(1);
+            let resp = servo.run(&reference, schedule, Record::Every(every), cancel)?;
+            let m = resp.metrics(&reference, cfg.transmission, &cfg.metrics)?;
+            out.extend([
+                m.mean_error_deg,
+                m.rms_error_deg,
+                m.max_abs_error_deg,
+                m.lag_s,
+                m.adjustment_time_s,
+                m.settling_time_s,
+                m.peak_effort,
+            ]);
+            let joint: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
+            outputs.push((j, resp.t, joint));
+        }
+        if let [(1, t1, q1), (3, t3, q3)] = outputs.as_slice() {
+            if t1.len() != t3.len() {
+                return Err(Error::Io(
+                    "internal error: joints recorded on different grids".into(),
+                ));
+            }
+            let (mut worst, mut sq) = (0.0f64, 0.0f64);
+            for k in 0..t1.len() {
+                let q = [q1[k], q1[k], q3[k]];
+                let p = actual
+                    .forward(q)
+                    .map_err(|e| crate::kinematics::at_sample(e, k, Some(t1[k])))?;
+                let e = norm3(p, path.eval(t1[k])[0]);
+                worst = worst.max(e);
+                sq += e * e;
+            }
+            out.push(worst);
+            out.push((sq / t1.len().max(1) as f64).sqrt());
+        }
+        Ok(out)
+    }
+}
