@@ -306,3 +306,84 @@ def test_dask_survives_a_killed_worker(cluster) -> None:  # type: ignore[no-unty
     assert res.complete
     same_bits(local, res)
     cluster.wait_for_workers(2, timeout=30)
+
+
+SERVO_PI = sweep.Study("servo", ("pi",), options={"joints": "3"})
+SERVO_SPREADS = [
+    sweep.parse_spread("plant.b1=20%"),
+    sweep.parse_spread("plant.a2=20%"),
+    sweep.parse_spread("geometry.link_length+=normal(0, 0.5)"),
+    sweep.parse_spread("path.t2=5%"),
+]
+
+
+def test_servo_sweep_same_bits_locally_and_on_dask(cluster) -> None:  # type: ignore[no-untyped-def]
+    a = sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, threads=1, chunk_size=6)
+    assert a.metric_names[0] == "j3.mean_error_deg" and len(a.samples) == 6
+    same_bits(a, sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, threads=2, chunk_size=1))
+    same_bits(a, sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, executor=cluster.get_executor(),
+                           chunk_size=2))
+
+
+def test_servo_registry_names_every_documented_group() -> None:
+    names = {p.name for p in sweep.Study("servo", ("pi",)).parameters}
+    for n in ("plant.b1", "plant.a4", "plant.gain", "load.value", "noise.angle_deg",
+              "encoder.resolution_deg", "geometry.link_length", "geometry.rail_radius",
+              "geometry.leg1_angle_deg", "gain.speed_kp", "fuzzy.k_e", "fuzzy.k_up",
+              "path.t2", "path.lift"):
+        assert n in names
+    with pytest.raises(ValueError, match="output_scaling"):
+        sweep.Study("servo", ("fuzzy-pi",), options={"output_scaling": "cubic"}).describe()
+    with pytest.raises(ValueError, match="option"):
+        sweep.Study("servo", ("pi",), options={"colour": "red"}).describe()
+
+
+def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:
+    study = sweep.Study("servo", ("pi", "fuzzy-pi"),
+                        options={"joints": "3", "output_scaling": "normalised"})
+    res = sweep.run(study, [], 1, 0)
+    pi_only = sweep.run(SERVO_PI, [], 1, 0)
+    # Pairing does not change the PI's run.
+    assert res.metrics[:, 0].tobytes() == pi_only.metrics[:, 0].tobytes()
+    assert not res.failures and np.isfinite(res.metric("fuzzy-pi", "j3.rms_error_deg")).all()
+    s = res.summary()
+    d = res.metric("fuzzy-pi", "j3.rms_error_deg") - res.metric("pi", "j3.rms_error_deg")
+    assert s.paired["j3.rms_error_deg"].mean == d[0] and s.paired["j3.rms_error_deg"].n == 1
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "prp3", "sweep", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+def test_cli_default_study_and_files(tmp_path: Path) -> None:
+    proc = _cli("--samples", "3", "--quiet", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "prp3-out" / "sweep"
+    for f in ("results.csv", "failures.csv", "summary.json", "distributions.png", "paired.png"):
+        assert (out / f).exists(), f
+    cols, samples, values = sweep.read_csv(out / "results.csv")
+    assert cols[:2] == ["sample", "plant.b1"] and "pi.j3.lag_s" in cols
+    api = sweep.run(sweep.default_study(), sweep.default_spreads(), 3, 0)
+    assert np.array_equal(samples, api.samples)
+    assert values[:, : api.drawn.shape[1]].tobytes() == api.drawn.tobytes()
+    flat = api.metrics.reshape(3, -1)
+    np.testing.assert_array_equal(values[:, api.drawn.shape[1]:], flat)
+    meta = json.loads((out / "summary.json").read_text())
+    assert meta["seed"] == 0 and meta["prp3"] == prp3.__version__
+
+
+def test_cli_bad_input(tmp_path: Path) -> None:
+    bad = _cli("--study", "gate", "--spread", "path.nope=10%", "--out", "o", cwd=tmp_path)
+    assert bad.returncode == 2 and "path.nope" in bad.stderr and "path.t2" in bad.stderr
+    assert _cli("--study", "gate", "--samples", "0", cwd=tmp_path).returncode == 2
+    neg = _cli("--study", "gate", "--spread", "path.t2=normal(0.2, -1)", cwd=tmp_path)
+    assert neg.returncode == 2 and "path.t2.sd" in neg.stderr
+    start = time.monotonic()
+    far = _cli("--study", "gate", "--samples", "5", "--scheduler", "tcp://127.0.0.1:9",
+               cwd=tmp_path)
+    assert far.returncode == 1 and "cannot reach" in far.stderr
+    assert time.monotonic() - start < 30
+    listing = _cli("--list-parameters", cwd=tmp_path)
+    assert listing.returncode == 0 and "plant.b1" in listing.stdout
