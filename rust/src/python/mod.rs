@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 pub mod arrays;
 pub mod errors;
+pub mod kinematics;
 pub mod planner;
 pub mod sweep;
 
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
     sweep::register(m)?;
+    kinematics::register(m)?;
     Ok(())
 }
