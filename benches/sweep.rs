@@ -40,5 +40,23 @@ fn gate_sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, gate_sweep);
+/// One sample of the servo study (PI on joints 1 and 3, the platform error), 1 and 2
+/// threads over 8 samples.
+fn servo_pi_sweep(c: &mut Criterion) {
+    use prp3::sweep::servo::ServoStudy;
+    let study = ServoStudy::new(&["pi".into()], &[], &[]).expect("study");
+    let plan = Plan::new(&study, 1, vec![]).expect("plan");
+    let samples: Vec<u64> = (0..8).collect();
+    let mut group = c.benchmark_group("servo_pi_sweep_8");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(samples.len() as u64));
+    for threads in [1usize, 2] {
+        group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, &t| {
+            b.iter(|| black_box(run(&study, &plan, &samples, t, &Never, &mut |_| true)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, gate_sweep, servo_pi_sweep);
 criterion_main!(benches);

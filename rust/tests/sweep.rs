@@ -522,29 +522,3 @@ fn servo_study_perturbations_reach_the_plant_and_the_robot() {
     let bad = one("plant.a4", -1.0);
     assert_eq!(bad.failures.len(), 1, "{:?}", bad.failures);
 }
-
-#[test]
-#[ignore]
-fn servo_study_fuzzy_timing() {
-    use prp3::sweep::servo::ServoStudy;
-    let t0 = std::time::Instant::now();
-    let opts: Vec<(String, String)> = std::env::var("PRP3_OPTS")
-        .unwrap_or_default()
-        .split(';')
-        .filter(|x| !x.is_empty())
-        .map(|kv| {
-            let (k, v) = kv.split_once('=').unwrap();
-            (k.to_string(), v.to_string())
-        })
-        .collect();
-    let s = ServoStudy::new(&["fuzzy-pi".into(), "pi".into()], &[], &opts).unwrap();
-    eprintln!("surface: {:?}", t0.elapsed());
-    let p = Plan::new(&s, 5, vec![]).unwrap();
-    let t0 = std::time::Instant::now();
-    let t = run(&s, &p, &[0], 1, &Never, &mut |_| true).unwrap();
-    eprintln!("fuzzy sample: {:?} {:?}", t0.elapsed(), t.failures);
-    eprintln!(
-        "{:?}",
-        s.metrics().iter().zip(&t.metrics).collect::<Vec<_>>()
-    );
-}

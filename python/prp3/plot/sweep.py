@@ -54,7 +54,7 @@ def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) 
             x = result.metric(ctl, name)
             x = x[np.isfinite(x)]
             if x.size:
-                ax.hist(x, bins=bins, alpha=0.5, label=ctl)
+                ax.hist(x, bins=bins, alpha=0.5, label=f"{ctl} (n = {x.size})")
         ax.set_xlabel(_label(name))
         ax.set_ylabel("samples")
     if flat:
@@ -82,14 +82,17 @@ def paired_figure(
         d = result.metric(summary.contender, name) - result.metric(summary.baseline, name)
         d = d[np.isfinite(d)]
         s = summary.paired[name]
-        if d.size:
-            ax.hist(d, bins=bins, color="tab:purple", alpha=0.7)
-            ax.axvline(s.median, color="k", lw=1.2, label="median")
-            ax.axvspan(s.p5, s.p95, color="k", alpha=0.1, label="5–95 %")
-        ax.axvline(0.0, color="tab:red", lw=0.8, ls="--")
         ax.set_xlabel(f"Δ {_label(name)}")
         ax.set_ylabel("samples")
-        ax.set_title(f"win rate {s.win_rate:.0%}", fontsize=9)
+        if not d.size:
+            ax.text(0.5, 0.5, "no paired samples", ha="center", va="center",
+                    transform=ax.transAxes)
+            continue
+        ax.hist(d, bins=bins, color="tab:purple", alpha=0.7)
+        ax.axvline(s.median, color="k", lw=1.2, label="median")
+        ax.axvspan(s.p5, s.p95, color="k", alpha=0.1, label="5–95 %")
+        ax.axvline(0.0, color="tab:red", lw=0.8, ls="--")
+        ax.set_title(f"win rate {s.win_rate:.0%} (n = {s.n})", fontsize=9)
     if flat:
         flat[0].legend(fontsize=8)
     fig.suptitle(f"Robustness sweep: {summary.contender} − {summary.baseline}, paired")
