@@ -256,3 +256,23 @@ def discretise(
     a: list[list[float]], b: list[list[float]], dt: float, method: str
 ) -> tuple[_F, _F, _F]: ...
 def realise(num: list[float], den: list[float]) -> tuple[_F, _F, _F, float]: ...
+# --- sweep ---
+_Study = tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]
+_Perturbation = tuple[str, str, list[float], list[float], str]
+
+SWEEP_STUDIES: list[str]
+MAX_SWEEP_SAMPLES: int
+
+def sweep_describe(
+    study: _Study,
+) -> tuple[list[tuple[str, str, float, str]], list[str], list[str]]: ...
+def sweep_run(
+    study: _Study,
+    perturbations: list[_Perturbation],
+    seed: int,
+    samples: list[int],
+    threads: int = 0,
+    progress: object | None = None,
+) -> tuple[
+    NDArray[np.uint64], _F, _F, list[tuple[int, int, str, str]], bool
+]: ...

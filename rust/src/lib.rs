@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod paper;
 pub mod planner;
 pub mod servo;
+pub mod sweep;
 
 #[cfg(feature = "python")]
 pub mod python;

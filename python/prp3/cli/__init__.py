@@ -17,6 +17,10 @@ from . import joints, plan
 
 #: The subcommands, in the order ``--help`` lists them.
 COMMANDS: list[ModuleType] = [plan, joints]
+from . import plan, sweep
+
+#: The subcommands, in the order ``--help`` lists them.
+COMMANDS: list[ModuleType] = [plan, sweep]
 
 
 class UsageError(Exception):
