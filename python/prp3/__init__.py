@@ -13,8 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, fuzzy, paper
-from . import errors, paper, servo
+from . import errors, fuzzy, paper, servo, sweep
 from ._core import __version__
 from .errors import (
     DivergenceError,

@@ -13,14 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import joints, plan
+from . import joints, plan, sweep
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [plan, joints]
-from . import plan, sweep
-
-#: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [plan, sweep]
+COMMANDS: list[ModuleType] = [plan, joints, sweep]
 
 
 class UsageError(Exception):

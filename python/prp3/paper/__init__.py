@@ -9,5 +9,4 @@ from .kinematics import planar_robot, robot
 from .planner import adept_gate_path, gate_path
 from .servo import cascade
 
-__all__ = ["adept_gate_path", "fis", "gate_path", "planar_robot", "robot"]
-__all__ = ["adept_gate_path", "cascade", "gate_path", "planar_robot", "robot"]
+__all__ = ["adept_gate_path", "cascade", "fis", "gate_path", "planar_robot", "robot"]
