@@ -39,6 +39,7 @@ __all__ = [
     "Cascade",
     "ServoResponse",
     "servo",
+    "sweep",
     "DivergenceError",
     "ForwardSolutions",
     "GatePath",

@@ -134,6 +134,7 @@ class Robot:
 
 def paper_robot() -> Robot: ...
 def paper_planar_robot() -> Robot: ...
+
 # --- fuzzy ---
 
 _VarT = tuple[str, tuple[float, float], list[tuple[str, str, list[float]]]]
@@ -252,10 +253,9 @@ def servo_metrics(
     lag_max: float,
     lag_resolution: float,
 ) -> dict[str, float]: ...
-def discretise(
-    a: list[list[float]], b: list[list[float]], dt: float, method: str
-) -> tuple[_F, _F, _F]: ...
+def discretise(a: list[list[float]], b: list[list[float]], dt: float, method: str) -> tuple[_F, _F, _F]: ...
 def realise(num: list[float], den: list[float]) -> tuple[_F, _F, _F, float]: ...
+
 # --- sweep ---
 _Study = tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]
 _Perturbation = tuple[str, str, list[float], list[float], str]
@@ -273,6 +273,4 @@ def sweep_run(
     samples: list[int],
     threads: int = 0,
     progress: object | None = None,
-) -> tuple[
-    NDArray[np.uint64], _F, _F, list[tuple[int, int, str, str]], bool
-]: ...
+) -> tuple[NDArray[np.uint64], _F, _F, list[tuple[int, int, str, str]], bool]: ...

@@ -437,9 +437,7 @@ class Robot:
         JointTrajectory
             q, q̇, q̈ at the trajectory's times (closed form, no finite differences).
         """
-        return self.joint_rates(
-            trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t
-        )
+        return self.joint_rates(trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t)
 
     def workspace_slice(
         self,

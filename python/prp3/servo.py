@@ -288,9 +288,7 @@ def _rebuild(controller: str, options: dict[str, Any]) -> Cascade:
     return Cascade(controller, **options)
 
 
-def discretise(
-    a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh"
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+def discretise(a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh") -> tuple[FloatArray, FloatArray, FloatArray]:
     """Discretise x' = A x + B u over ``dt`` s: returns (Φ, Γ₀, Γ₁) with
     x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}. ``method`` is ``"zoh"`` (Γ₁ = 0), ``"foh"``
     (input linear over the step) or ``"tustin"``. Exponentials are taken of the balanced

@@ -13,10 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import joints, plan, sweep
+from . import joints, plan, reproduce, sweep
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [plan, joints, sweep]
+COMMANDS: list[ModuleType] = [reproduce, plan, joints, sweep]
 
 
 class UsageError(Exception):
@@ -26,8 +26,7 @@ class UsageError(Exception):
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="prp3",
-        description="Planning, kinematics and servo simulation of 3-PRP parallel robots "
-        "with PI and fuzzy-PI control.",
+        description="Planning, kinematics and servo simulation of 3-PRP parallel robots with PI and fuzzy-PI control.",
     )
     parser.add_argument("--version", action="version", version=f"prp3 {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

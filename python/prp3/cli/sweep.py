@@ -53,8 +53,11 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--out", type=Path, default=Path("prp3-out/sweep"), help="output folder")
     p.add_argument("--format", choices=["png", "svg"], default="png", help="figure format")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--list-parameters", action="store_true", help="print the study's "
-                   "parameter names, units and nominal values, then exit")
+    p.add_argument(
+        "--list-parameters",
+        action="store_true",
+        help="print the study's parameter names, units and nominal values, then exit",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -110,15 +113,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, "
-          f"{samples} samples, seed {seed}")
+    print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, {samples} samples, seed {seed}")
     for p in spreads:
         print(f"  {p}")
-    ctx = (
-        sweep.dask_executor(args.scheduler)
-        if args.scheduler
-        else nullcontext(None)
-    )
+    ctx = sweep.dask_executor(args.scheduler) if args.scheduler else nullcontext(None)
     start = time.perf_counter()
     interrupted = False
     with ctx as executor:
@@ -160,7 +158,9 @@ def run(args: argparse.Namespace) -> int:
     print(summary)
     print(f"wrote {', '.join(written)} to {out} ({elapsed:.3g} s)")
     if interrupted:
-        print(f"interrupted: {len(result.samples)} of {samples} samples done and saved in "
-              f"{out / 'checkpoint'}; rerun the same command to resume")
+        print(
+            f"interrupted: {len(result.samples)} of {samples} samples done and saved in "
+            f"{out / 'checkpoint'}; rerun the same command to resume"
+        )
         return 130
     return 0

@@ -61,9 +61,7 @@ def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
     elif single:
         a = a.reshape(1, -1)
     if a.ndim != 2 or a.shape[1] != cols:
-        raise _invalid(
-            name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})"
-        )
+        raise _invalid(name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})")
     return np.ascontiguousarray(a).reshape(-1), single
 
 
@@ -157,10 +155,7 @@ class Fis:
                     )
                     for n, r, sets in outputs
                 ],
-                [
-                    ([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj))
-                    for ant, con, w, conj in rules
-                ],
+                [([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj)) for ant, con, w, conj in rules],
             )
         )
 
@@ -196,10 +191,7 @@ class Fis:
 
     @staticmethod
     def _vars(vs: list[Any]) -> tuple[Variable, ...]:
-        return tuple(
-            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets))
-            for n, r, sets in vs
-        )
+        return tuple(Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs)
 
     @property
     def inputs(self) -> tuple[Variable, ...]:
@@ -245,18 +237,14 @@ class Fis:
         names = [v.name for v in self.inputs + self.outputs]
         raise _invalid("variable", repr(variable), f"one of {names}")
 
-    def with_options(
-        self, *, resolution: str | int | None = None, out_of_range: str | None = None
-    ) -> Fis:
+    def with_options(self, *, resolution: str | int | None = None, out_of_range: str | None = None) -> Fis:
         """A copy with another ``resolution`` (``"exact"`` or output points) and/or
         ``out_of_range`` policy (``"saturate"`` or ``"raw"``)."""
         r = self.resolution if resolution is None else resolution
         o = self.out_of_range if out_of_range is None else out_of_range
         return Fis._wrap(self._core_fis.with_options(str(r), o))
 
-    def surface(
-        self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear"
-    ) -> Surface:
+    def surface(self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear") -> Surface:
         """Tabulate a two-input system for O(1) lookup.
 
         Parameters

@@ -59,10 +59,7 @@ def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) 
         ax.set_ylabel("samples")
     if flat:
         flat[0].legend()
-    fig.suptitle(
-        f"Robustness sweep: metric distributions ({len(result.samples)} samples, "
-        f"seed {result.seed})"
-    )
+    fig.suptitle(f"Robustness sweep: metric distributions ({len(result.samples)} samples, seed {result.seed})")
     fig.tight_layout()
     return fig
 
@@ -85,8 +82,7 @@ def paired_figure(
         ax.set_xlabel(f"Δ {_label(name)}")
         ax.set_ylabel("samples")
         if not d.size:
-            ax.text(0.5, 0.5, "no paired samples", ha="center", va="center",
-                    transform=ax.transAxes)
+            ax.text(0.5, 0.5, "no paired samples", ha="center", va="center", transform=ax.transAxes)
             continue
         ax.hist(d, bins=bins, color="tab:purple", alpha=0.7)
         ax.axvline(s.median, color="k", lw=1.2, label="median")

@@ -17,7 +17,7 @@ from typing import Any
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+    import tomli as tomllib  # type: ignore[import-not-found, unused-ignore]
 
 
 class PresetError(ValueError):
@@ -42,6 +42,7 @@ PAPER: dict[str, dict[str, Any]] = {
     "simulation": {
         "record_step_s": 1e-4,  # the grid results and metrics are computed on
         "joints": [1, 2, 3],  # legs simulated (the paper: 1 and 3; 2 equals 1)
+        "hold_s": 0.0,  # time the end pose is held after the motion (paper: t = 0.3 s)
     },
 }
 
@@ -95,7 +96,7 @@ def _adept() -> Preset:
 BUILTIN = {"paper": lambda: Preset("paper"), "adept": _adept}
 
 #: Keys each section accepts besides those of the objects it builds, checked on load.
-_SIMULATION_KEYS = {"record_step_s", "joints"}
+_SIMULATION_KEYS = {"record_step_s", "joints", "hold_s"}
 _PATH_KEYS = set(PAPER["path"])
 
 

@@ -34,9 +34,7 @@ class CheckpointError(Prp3Error, ValueError):
 
 
 def _error(path: Path, why: str) -> CheckpointError:
-    err = CheckpointError(
-        f"refusing checkpoint {path}: {why}. Delete it or choose another folder to start over."
-    )
+    err = CheckpointError(f"refusing checkpoint {path}: {why}. Delete it or choose another folder to start over.")
     err.path = str(path)
     return err
 
@@ -83,9 +81,7 @@ class Checkpoint:
                 raise _error(header, _difference(doc.get("sweep", {}), describe))
         else:
             self.folder.mkdir(parents=True, exist_ok=True)
-            _write_atomic(
-                header, {"format": FORMAT, "fingerprint": fingerprint, "sweep": describe}
-            )
+            _write_atomic(header, {"format": FORMAT, "fingerprint": fingerprint, "sweep": describe})
 
     def chunks(self) -> Iterator[Chunk]:
         """Every stored chunk, verified."""

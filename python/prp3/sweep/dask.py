@@ -35,9 +35,7 @@ def dask_executor(address: str, timeout: float = 5.0) -> Iterator[Any]:
     try:
         client = client_class(address, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerError(
-            f"cannot reach the Dask scheduler at {address!r} within {timeout} s: {exc}"
-        ) from None
+        raise SchedulerError(f"cannot reach the Dask scheduler at {address!r} within {timeout} s: {exc}") from None
     try:
         yield client.get_executor()
     finally:

@@ -32,19 +32,13 @@ class SweepInterrupted(KeyboardInterrupt):
     saved in the checkpoint, when there is one, so rerunning resumes)."""
 
     def __init__(self, result: SweepResult) -> None:
-        super().__init__(
-            f"sweep interrupted after {len(result.samples)} of {result.requested} samples"
-        )
+        super().__init__(f"sweep interrupted after {len(result.samples)} of {result.requested} samples")
         self.result = result
 
 
-def _evaluate(
-    study_args: Any, perturbation_args: Any, seed: int, samples: list[int], threads: int
-) -> Chunk:
+def _evaluate(study_args: Any, perturbation_args: Any, seed: int, samples: list[int], threads: int) -> Chunk:
     """One chunk, in whatever process runs it (module-level so executors can pickle it)."""
-    s, drawn, metrics, failures, _ = _core.sweep_run(
-        study_args, perturbation_args, seed, samples, threads
-    )
+    s, drawn, metrics, failures, _ = _core.sweep_run(study_args, perturbation_args, seed, samples, threads)
     return s, drawn, metrics, failures
 
 
@@ -144,9 +138,7 @@ def run(
     bar = _progress_bar(progress, total, int(done.sum()))
 
     def finish() -> SweepResult:
-        return _assemble(
-            study, perturbations, seed, chunks, controllers, metric_names, total
-        )
+        return _assemble(study, perturbations, seed, chunks, controllers, metric_names, total)
 
     try:
         if executor is None:
@@ -172,8 +164,7 @@ def run(
         else:
             size = chunk_size or max(1, -(-total // 64))
             parts = [todo[k : k + size] for k in range(0, len(todo), size)]
-            _run_on(executor, parts, study_args, pert_args, seed, threads or 1, retries,
-                    chunks, store, bar)
+            _run_on(executor, parts, study_args, pert_args, seed, threads or 1, retries, chunks, store, bar)
     except SweepInterrupted:
         raise
     except KeyboardInterrupt:
@@ -213,8 +204,7 @@ def _run_on(
                     # it runs, so running it again elsewhere is safe.
                     if tries >= retries:
                         raise Prp3Error(
-                            f"sweep chunk of samples {part[0]}-{part[-1]} failed "
-                            f"{tries + 1} times; last error: {exc!r}"
+                            f"sweep chunk of samples {part[0]}-{part[-1]} failed {tries + 1} times; last error: {exc!r}"
                         ) from exc
                     pending[submit(part)] = (part, tries + 1)
                     continue
@@ -250,9 +240,7 @@ def _assemble(
     samples, drawn, metrics = samples[order], drawn[order], metrics[order]
     if np.any(np.diff(samples) <= 0):
         raise Prp3Error("internal error: a sample was evaluated twice")
-    failures = sorted(
-        (int(s), int(k), str(kind), str(msg)) for ch in live for (s, k, kind, msg) in ch[3]
-    )
+    failures = sorted((int(s), int(k), str(kind), str(msg)) for ch in live for (s, k, kind, msg) in ch[3])
     return SweepResult(
         study=study,
         perturbations=perturbations,

@@ -95,10 +95,7 @@ class SweepResult:
         for name in self.metric_names:
             b, c = self.metric(baseline, name), self.metric(contender, name)
             stats[name] = PairedStats.of(b, c)
-        per = {
-            ctl: {name: _describe(self.metric(ctl, name)) for name in self.metric_names}
-            for ctl in self.controllers
-        }
+        per = {ctl: {name: _describe(self.metric(ctl, name)) for name in self.metric_names} for ctl in self.controllers}
         return Summary(
             baseline=baseline,
             contender=contender,
@@ -128,11 +125,7 @@ class SweepResult:
 
     def columns(self) -> list[str]:
         """CSV column names: ``sample``, the drawn parameters, ``controller.metric``."""
-        return (
-            ["sample"]
-            + list(self.parameters)
-            + [f"{c}.{m}" for c in self.controllers for m in self.metric_names]
-        )
+        return ["sample"] + list(self.parameters) + [f"{c}.{m}" for c in self.controllers for m in self.metric_names]
 
     def to_csv(self, path: str | Path) -> Path:
         """Write ``results.csv``-style rows; floats as ``repr`` (shortest round-trip, so
@@ -226,9 +219,7 @@ class PairedStats:
         if b.size == 0:
             return cls(0, math.nan, math.nan, math.nan, math.nan, math.nan)
         d = c - b
-        wins = np.count_nonzero(np.abs(c) < np.abs(b)) + 0.5 * np.count_nonzero(
-            np.abs(c) == np.abs(b)
-        )
+        wins = np.count_nonzero(np.abs(c) < np.abs(b)) + 0.5 * np.count_nonzero(np.abs(c) == np.abs(b))
         return cls(
             int(b.size),
             float(np.mean(d)),
@@ -275,8 +266,7 @@ class Summary:
             if s.n == 0:
                 continue
             lines.append(
-                f"{name:<24}{s.n:>6}{s.mean:>13.5g}{s.median:>13.5g}{s.p5:>13.5g}"
-                f"{s.p95:>13.5g}{s.win_rate:>7.1%}"
+                f"{name:<24}{s.n:>6}{s.mean:>13.5g}{s.median:>13.5g}{s.p5:>13.5g}{s.p95:>13.5g}{s.win_rate:>7.1%}"
             )
         if self.failures:
             counts: dict[tuple[str, str], int] = {}

@@ -192,9 +192,7 @@ def parse_spread(text: str) -> Perturbation:
             raise _invalid(f"{name}.{what}", repr(s), "comma-separated numbers") from None
 
     mode = {"=": "absolute", "*=": "factor", "+=": "offset"}[m["op"]]
-    return Perturbation(
-        name, m["fam"], numbers(m["args"], "args"), mode, numbers(m["weights"], "weights")
-    )
+    return Perturbation(name, m["fam"], numbers(m["args"], "args"), mode, numbers(m["weights"], "weights"))
 
 
 @dataclass(frozen=True)
@@ -221,9 +219,7 @@ class Study:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "controllers", tuple(str(c) for c in self.controllers))
-        object.__setattr__(
-            self, "nominal", {str(k): float(v) for k, v in dict(self.nominal).items()}
-        )
+        object.__setattr__(self, "nominal", {str(k): float(v) for k, v in dict(self.nominal).items()})
         object.__setattr__(self, "options", {str(k): str(v) for k, v in dict(self.options).items()})
 
     def _core_args(self) -> tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]:

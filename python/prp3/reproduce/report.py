@@ -1,0 +1,400 @@
+"""Turn a study's outcomes into the report (Markdown, HTML), ``metrics.json`` and figures."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import __version__, paper
+from ..paper.results import LAG_FRACTIONS_PCT, RESULTS, PaperNumber
+from ..paper.results import as_dict as paper_dict
+from .document import Document, Section, Table, fmt, html_page, markdown
+from .study import READINGS, Outcome, Run
+from .verdict import RULE, ratio, verdict
+
+#: The servo metrics copied into metrics.json for every run (all the Rust core returns).
+HEADLINE = ("mean_error_deg", "lag_s", "adjustment_time_s", "settling_time_s", "rms_error_deg")
+
+_LABEL = {
+    "adjustment_time_s": "adjustment time (s)",
+    "lag_s": "lag (s)",
+    "mean_error_deg": "mean tracking error (deg)",
+    "improvement_pct": "improvement of |mean error| (%)",
+}
+_CTRL = {"pi": "PI", "fuzzy_pi": "fuzzy PI"}
+
+
+def _json_float(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return _clean(obj.tolist())
+    return _json_float(obj)
+
+
+def run_dict(run: Run) -> dict[str, Any]:
+    d: dict[str, Any] = dict(run.metrics)
+    if not run.ok:
+        d = {"failed": run.failure, "failure_time_s": run.failure_time_s}
+    return d
+
+
+def ours(outcome: Outcome, number: PaperNumber, leg_map: dict[int, int] | None = None) -> float:
+    """prp3's value for one of the paper's numbers. The paper's "adjustment time" has no
+    joint: prp3 reports the later of joints 3 and 1."""
+    legs = [3, 1] if number.joint is None else [number.joint]
+    if leg_map:
+        legs = [leg_map[j] for j in legs]
+    values = [outcome.metric(leg, number.controller, number.key) for leg in legs]
+    return max(values) if all(math.isfinite(v) for v in values) else math.nan
+
+
+def _reason(outcome: Outcome, number: PaperNumber, value: float) -> str:
+    """The reason prp3 can show for a row, from its own runs."""
+    legs = [3, 1] if number.joint is None else [number.joint]
+    runs = [outcome.runs.get((leg, number.controller)) for leg in legs]
+    if any(r is None or not r.ok for r in runs):
+        bad = next(r for r in runs if r is None or not r.ok)
+        return bad.failure if bad is not None and bad.failure else "not simulated"
+    fuzzy = [outcome.runs.get((leg, "fuzzy_pi")) for leg in legs]
+    pi = [outcome.runs.get((leg, "pi")) for leg in legs]
+    if number.controller == "fuzzy_pi" and all(f and f.ok for f in fuzzy) and all(p and p.ok for p in pi):
+        f, p = fuzzy[0], pi[0]
+        assert f is not None and p is not None
+        diff = f.metrics["mean_error_deg"] - p.metrics["mean_error_deg"]
+        return (
+            f"fuzzy gains stayed in K_P ∈ [{fmt(f.metrics.get('kp_min'))}, {fmt(f.metrics.get('kp_max'))}], "
+            f"K_I ∈ [{fmt(f.metrics.get('ki_min'))}, {fmt(f.metrics.get('ki_max'))}]; the mean error differs from "
+            f"the PI's by {fmt(diff, 3)} deg"
+        )
+    if number.key == "lag_s":
+        return "the position loop's dominant pole (≈ −28 rad/s) sets a lag near 1/28 s ≈ 36 ms"
+    if number.key == "adjustment_time_s":
+        return "band = 2 % of the stroke; '—': the error never stays in it within the run"
+    if number.key == "mean_error_deg":
+        stroke = outcome.runs[(legs[0], number.controller)].metrics.get("stroke_deg", math.nan)
+        return f"mean of θ − r over 0.3 s, stroke {fmt(stroke)} deg: mostly the lag times the speed"
+    return ""
+
+
+@dataclass
+class Written:
+    """Files written by :func:`write`, relative to the run folder."""
+
+    files: list[str]
+
+
+#: The paper's "adjustment time" read three ways (paper-notes §4): prp3 reports each.
+ADJUSTMENT_READINGS = (
+    ("adjustment_time_s", "reading 1: |error| enters the ±2 % band for good, from t = 0", None),
+    ("onset_delay_s", "reading 2: how late the joint starts to move (onset delay)", None),
+    ("settling_time_s", "reading 3: ±2 % settling after the move (reference held 0.2 s)", "settle"),
+)
+
+
+def _comparisons(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[tuple[PaperNumber, str, float]]:
+    """(paper number, label, prp3's value) for every row of the comparison table."""
+    rows = []
+    for n in RESULTS:
+        if n.key != "adjustment_time_s":
+            rows.append((n, _LABEL[n.key], ours(outcome, n)))
+            continue
+        for key, label, source in ADJUSTMENT_READINGS:
+            src = outcome if source is None else readings.get(source)
+            value = (
+                ours(src, PaperNumber(key, n.joint, n.controller, n.value, n.unit, n.quote))
+                if isinstance(src, Outcome)
+                else math.nan
+            )
+            rows.append((n, f"adjustment time (s), {label}", value))
+    return rows
+
+
+def comparison_rows(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[list[str]]:
+    rows = []
+    for n, label, v in _comparisons(outcome, readings):
+        joint = "3 and 1 (later)" if n.joint is None else str(n.joint)
+        rows.append(
+            [
+                label,
+                joint,
+                _CTRL[n.controller],
+                fmt(n.value),
+                fmt(v),
+                fmt(ratio(v, n.value), 3),
+                verdict(v, n.value),
+                _reason(outcome, n, v),
+            ]
+        )
+    return rows
+
+
+def comparison_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[dict[str, Any]]:
+    return [
+        {
+            "key": n.key,
+            "label": label,
+            "joint": n.joint,
+            "controller": n.controller,
+            "paper": n.value,
+            "prp3": v,
+            "ratio": ratio(v, n.value),
+            "verdict": verdict(v, n.value),
+        }
+        for n, label, v in _comparisons(outcome, readings)
+    ]
+
+
+def _reading_rows(key: str, title: str, result: Outcome | str, base: Outcome) -> list[list[str]]:
+    if isinstance(result, str):
+        return [[title, "—", "—", "—", "—", "—", result]]
+    rows = []
+    for ctrl in ("pi", "fuzzy_pi"):
+        for leg in (3, 1):
+            run = result.runs.get((leg, ctrl))
+            if run is None:
+                continue
+            if not run.ok:
+                rows.append([title, _CTRL[ctrl], str(leg), "—", "—", "—", run.failure or "failed"])
+                continue
+            m = run.metrics
+            d_mean = m["mean_error_deg"] - base.metric(leg, ctrl, "mean_error_deg")
+            rows.append(
+                [
+                    title,
+                    _CTRL[ctrl],
+                    str(leg),
+                    fmt(m["mean_error_deg"]),
+                    fmt(m["lag_s"]),
+                    fmt(m.get("adjustment_time_s")),
+                    f"Δ mean error vs preset {fmt(d_mean, 3)} deg",
+                ]
+            )
+    return rows
+
+
+def closest_reading(base: Outcome, readings: dict[str, Outcome | str]) -> tuple[str, float]:
+    """The reading whose fuzzy-PI numbers come closest to the paper's (mean |log ratio|
+    over the paper's fuzzy-PI mean errors and lags), and that distance."""
+    best, best_d = "preset", _distance(base)
+    for key, res in readings.items():
+        if isinstance(res, Outcome):
+            d = _distance(res)
+            if d < best_d:
+                best, best_d = key, d
+    return best, best_d
+
+
+def _distance(outcome: Outcome) -> float:
+    ds = []
+    for n in RESULTS:
+        if n.controller != "fuzzy_pi" or n.key not in ("mean_error_deg", "lag_s"):
+            continue
+        v = ours(outcome, n)
+        r = ratio(v, n.value)
+        ds.append(abs(math.log(r)) if math.isfinite(r) and r > 0 else 10.0)
+    return sum(ds) / len(ds) if ds else math.inf
+
+
+def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
+    """Write the paper's Figs. 3, 4, 5, 6, 8, 9, 12, 13, 14 (and the fuzzy gains)."""
+    from ..plot import fuzzy as pf
+    from ..plot import kinematics as pk
+    from ..plot import planner as pp
+    from ..plot import require_matplotlib
+    from ..plot import servo as ps
+
+    plt = require_matplotlib()
+    ref = outcome.ref
+    surface = str(outcome.preset.fuzzy.get("surface", "paper"))
+    fis = paper.fis("corrected" if "corrected" in surface else "printed")
+    made: list[tuple[str, Any, str]] = [
+        (
+            "fig3",
+            pp.profile_figure(ref.path.segments[1]),
+            "Fig. 3 — displacement, velocity, acceleration of the traverse S2",
+        ),
+        ("fig4", pp.axes_figure(ref.trajectory), "Fig. 4 — x, y, z of the platform against time"),
+        ("fig5", pp.path_figure(ref.trajectory), "Fig. 5 — path of the moving platform (x–z plane)"),
+        ("fig6", pk.joint_figure(ref.joints), "Fig. 6 — joint curves of the 3-PRP robot"),
+        ("fig8", pf.membership_figure(fis), "Fig. 8 — membership functions of E, EC, ΔK_P, ΔK_I"),
+        ("fig9", pf.surface_figure(fis), "Fig. 9 — output surfaces of the fuzzy inference"),
+    ]
+    resp = {k: r.response for k, r in outcome.runs.items() if r.response is not None}
+    for leg, name in ((3, "fig12"), (1, "fig13")):
+        pair = {_CTRL[c]: resp[(leg, c)] for c in ("pi", "fuzzy_pi") if (leg, c) in resp}
+        if pair:
+            fig = ps.tracking_figure(pair, leg=leg)
+            made.append((name, fig, f"Fig. {name[3:]} — tracking of joint {leg}"))
+    errs = {
+        f"{_CTRL[c]}, joint {leg}": resp[(leg, c)] for leg in (3, 1) for c in ("pi", "fuzzy_pi") if (leg, c) in resp
+    }
+    if errs:
+        made.append(("fig14", ps.error_figure(errs), "Fig. 14 — tracking error of each joint"))
+    if (3, "fuzzy_pi") in resp:
+        made.append(("gains", resp[(3, "fuzzy_pi")].plot("gains"), "Fuzzy-PI gains K_P(t), K_I(t), joint 3"))
+    written = []
+    for name, fig, caption in made:
+        file = f"figures/{name}.{fmt_ext}"
+        (out / "figures").mkdir(exist_ok=True)
+        fig.savefig(out / file, dpi=110)
+        plt.close(fig)
+        written.append((file, caption))
+    return written
+
+
+def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: list[tuple[str, str]]) -> Document:
+    intro = [
+        f'prp3 {__version__} redoes the study of "Trajectory Tracking Control of 3-PRP Parallel Robot Based on '
+        f"Fuzzy PI\" on the preset '{outcome.preset.name}' and sets every number of the paper's section 4 beside "
+        "its own. The readings of ambiguous passages are those of paper-notes.md; each alternative is run below.",
+        f"Verdict rule — {RULE}",
+    ]
+    table = Table(
+        "The paper's numbers beside prp3's",
+        ["quantity", "joint", "controller", "paper", "prp3", "ratio", "verdict", "reason prp3 can show"],
+        comparison_rows(outcome, readings),
+    )
+    lag_note = (
+        "The paper's lags as fractions of 0.3 s: "
+        + ", ".join(f"{_CTRL[c]} joint {j}: {v} %" for (c, j), v in LAG_FRACTIONS_PCT.items())
+        + " (consistent with its lags)."
+    )
+    all_rows = []
+    for leg in (1, 2, 3):
+        for c in ("pi", "fuzzy_pi"):
+            run = outcome.runs.get((leg, c))
+            if run is None:
+                continue
+            if not run.ok:
+                all_rows.append([str(leg), _CTRL[c]] + ["—"] * len(HEADLINE) + [run.failure or ""])
+                continue
+            all_rows.append([str(leg), _CTRL[c]] + [fmt(run.metrics.get(k)) for k in HEADLINE] + [""])
+    q = outcome.ref.joints.q
+    gap = float(abs(q[:, 0] - q[:, 1]).max())
+    joints = Section(
+        "All joints",
+        [
+            f"Legs 1 and 2 are mirror images about the x–z plane: on this preset max |q1 − q2| = {gap:.3g} mm "
+            "(rounding only on the paper's y = 0 path), so their runs agree."
+        ],
+        [Table("Servo metrics per joint", ["joint", "controller", *HEADLINE, "note"], all_rows)],
+    )
+    best, dist = closest_reading(outcome, readings)
+    rrows: list[list[str]] = []
+    rrows += _reading_rows("preset", "preset (as read by prp3)", outcome, outcome)
+    for r in READINGS:
+        if r.key in readings:
+            rrows += _reading_rows(r.key, r.title, readings[r.key], outcome)
+    swapped = {3: 1, 1: 3}
+    swap_rows = []
+    for n in RESULTS:
+        if n.joint is None:
+            continue
+        v = ours(outcome, n, swapped)
+        swap_rows.append([_LABEL[n.key], str(n.joint), _CTRL[n.controller], fmt(n.value), fmt(v), verdict(v, n.value)])
+    reading_sec = Section(
+        "Reading study",
+        [
+            "Each row changes one reading of the paper and reruns joints 3 and 1 (the paper's simulated joints).",
+            f"Closest to the paper's fuzzy-PI mean errors and lags: '{best}' "
+            f"(mean |ln ratio| {fmt(dist, 3)}; 0 would be exact).",
+            "No reading is tuned to the paper's numbers; rows marked 'beyond the paper' show what "
+            "actually reduces the lag.",
+        ],
+        [
+            Table(
+                "Headline numbers under each reading",
+                [
+                    "reading",
+                    "controller",
+                    "joint",
+                    "mean error (deg)",
+                    "lag (s)",
+                    "adjustment time (s)",
+                    "note",
+                ],
+                rrows,
+            ),
+            Table(
+                "Joint numbering swapped (the paper's joint 3 read as prp3's leg 1 and vice versa)",
+                ["quantity", "paper joint", "controller", "paper", "prp3 (swapped)", "verdict"],
+                swap_rows,
+            ),
+        ],
+    )
+    return Document(
+        "prp3 reproduction report",
+        intro,
+        [
+            Section("The paper's results", [lag_note], [table]),
+            joints,
+            reading_sec,
+            Section("Figures", [], [], figs),
+            Section(
+                "Redo any number",
+                [
+                    "import prp3; path = prp3.paper.gate_path(); robot = prp3.paper.robot(); "
+                    "jt = robot.joint_trajectory(path.sample(n=3001)); "
+                    "r = prp3.paper.cascade('fuzzy-pi').simulate(jt.t, jt.motor_angle[:, 2]); print(r.metrics())",
+                ],
+            ),
+        ],
+    )
+
+
+def metrics_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> dict[str, Any]:
+    joints: dict[str, dict[str, Any]] = {}
+    for (leg, c), run in sorted(outcome.runs.items()):
+        joints.setdefault(str(leg), {})[c] = run_dict(run)
+    for name, entry in joints.items():
+        if "pi" in entry and "fuzzy_pi" in entry:
+            entry["improvement_pct"] = improvement(outcome, int(name))
+    rd: dict[str, Any] = {}
+    for key, res in readings.items():
+        if isinstance(res, str):
+            rd[key] = {"failed": res}
+        else:
+            per_leg: dict[str, dict[str, Any]] = {}
+            for (leg, c), r in sorted(res.runs.items()):
+                per_leg.setdefault(str(leg), {})[c] = run_dict(r)
+            rd[key] = {"preset": res.preset.to_dict(), "joints": per_leg}
+    cleaned: dict[str, Any] = _clean(
+        {
+            "prp3_version": __version__,
+            "preset": outcome.preset.to_dict(),
+            "joints": joints,
+            "paper": paper_dict(),
+            "comparison": comparison_json(outcome, readings),
+            "readings": rd,
+        }
+    )
+    return cleaned
+
+
+def improvement(outcome: Outcome, leg: int) -> float:
+    return outcome.metric(leg, "fuzzy_pi", "improvement_pct")
+
+
+def write(
+    outcome: Outcome, readings: dict[str, Outcome | str], out: Path, fmt_ext: str = "png", plots: bool = True
+) -> Written:
+    """Write figures, report.md, report.html and metrics.json into ``out``."""
+    figs = figures(outcome, out, fmt_ext) if plots else []
+    doc = build_document(outcome, readings, figs)
+    (out / "report.md").write_text(markdown(doc), encoding="utf-8")
+    (out / "report.html").write_text(html_page(doc, out), encoding="utf-8")
+    data = metrics_json(outcome, readings)
+    (out / "metrics.json").write_text(json.dumps(data, indent=2, allow_nan=False), encoding="utf-8")
+    return Written(["report.md", "report.html", "metrics.json", *[f for f, _ in figs]])
