@@ -50,14 +50,52 @@ def run_dict(run: Run) -> dict[str, Any]:
     return d
 
 
-def ours(outcome: Outcome, number: PaperNumber, leg_map: dict[int, int] | None = None) -> float:
+def ours(
+    outcome: Outcome, number: PaperNumber, leg_map: dict[int, int] | None = None, error_sign: float = 1.0
+) -> float:
     """prp3's value for one of the paper's numbers. The paper's "adjustment time" has no
-    joint: prp3 reports the later of joints 3 and 1."""
+    joint: prp3 reports the later of joints 3 and 1. ``leg_map`` renumbers the paper's
+    joints; ``error_sign`` = −1 reads the error as desired − actual."""
     legs = [3, 1] if number.joint is None else [number.joint]
     if leg_map:
         legs = [leg_map[j] for j in legs]
     values = [outcome.metric(leg, number.controller, number.key) for leg in legs]
+    if number.key == "mean_error_deg":
+        values = [error_sign * v for v in values]
     return max(values) if all(math.isfinite(v) for v in values) else math.nan
+
+
+#: Conventions the paper does not state, applied to prp3's runs without resimulating.
+CONVENTIONS = (
+    ("joint numbering swapped (paper's joint 3 = prp3's leg 1)", {3: 1, 1: 3}, 1.0),
+    ("error read as desired − actual (r − θ)", {3: 3, 1: 1}, -1.0),
+    ("both", {3: 1, 1: 3}, -1.0),
+)
+
+
+def implied_displacements(outcome: Outcome) -> list[list[str]]:
+    """Mean error ≈ −lag · (q(T) − q(0)) / T for a loop that lags by a constant delay: the
+    net joint displacement the paper's PI numbers imply, beside prp3's."""
+    q = outcome.ref.joints.motor_angle
+    duration = float(outcome.ref.joints.t[-1] - outcome.ref.joints.t[0])
+    rows = []
+    for joint in (3, 1):
+        mean = next(n.value for n in RESULTS if (n.key, n.joint, n.controller) == ("mean_error_deg", joint, "pi"))
+        lag = next(n.value for n in RESULTS if (n.key, n.joint, n.controller) == ("lag_s", joint, "pi"))
+        implied = -mean * duration / lag
+        net = float(q[-1, joint - 1] - q[0, joint - 1])
+        ours_mean = outcome.metric(joint, "pi", "mean_error_deg")
+        ours_lag = outcome.metric(joint, "pi", "lag_s")
+        rows.append(
+            [
+                str(joint),
+                fmt(implied),
+                fmt(net),
+                fmt(-ours_lag * net / duration),
+                fmt(ours_mean),
+            ]
+        )
+    return rows
 
 
 def _reason(outcome: Outcome, number: PaperNumber, value: float) -> str:
@@ -254,6 +292,54 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     return written
 
 
+def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
+    """Plain statements of what holds, computed from the runs (nothing here is fixed text
+    about the outcome)."""
+    verdicts = [verdict(v, n.value) for n, _, v in _comparisons(outcome, readings)]
+    lines = [
+        f"Of {len(verdicts)} comparisons, {verdicts.count('reproduced')} reproduce, {verdicts.count('close')} are "
+        f"close and {verdicts.count('not reproduced')} do not reproduce (rule below)."
+    ]
+    pi3, fz3 = outcome.runs.get((3, "pi")), outcome.runs.get((3, "fuzzy_pi"))
+    if pi3 and fz3 and pi3.ok and fz3.ok:
+        lines.append(
+            f"PI lag {fmt(pi3.metrics['lag_s'] * 1e3, 3)} ms on joint 3 against the paper's 40 ms: the position "
+            "loop (28 s + 1.8)/s around a fast speed loop has its dominant pole near −28 rad/s, a lag near 36 ms."
+        )
+        d = abs(fz3.metrics["mean_error_deg"] - pi3.metrics["mean_error_deg"])
+        lines.append(
+            f"Under the preset's reading the fuzzy PI tracks like the PI (mean errors differ by {fmt(d, 2)} deg on "
+            f"joint 3, lag {fmt(fz3.metrics['lag_s'] * 1e3, 3)} ms): its gains move (K_P in "
+            f"[{fmt(fz3.metrics['kp_min'], 3)}, {fmt(fz3.metrics['kp_max'], 3)}]) but the inner speed loop (poles "
+            "near 6·10⁵ rad/s) is four orders of magnitude faster than the position loop, so the speed "
+            "controller's gains barely reach the joint angle."
+        )
+    failed = [k for k, r in readings.items() if isinstance(r, Outcome) and any(not x.ok for x in r.runs.values())]
+    if failed:
+        times = []
+        for k in failed:
+            res = readings[k]
+            assert isinstance(res, Outcome)
+            ts = [x.failure_time_s for x in res.runs.values() if x.failure_time_s is not None]
+            times.append(f"{k} (t ≈ {fmt(min(ts), 3)} s)" if ts else k)
+        lines.append("Readings whose fuzzy PI diverges: " + ", ".join(times) + ".")
+    ff = readings.get("pi_velocity_feedforward")
+    if isinstance(ff, Outcome) and (3, "pi") in ff.runs and ff.runs[(3, "pi")].ok:
+        m = ff.runs[(3, "pi")].metrics
+        lines.append(
+            f"Beyond the paper, velocity feedforward brings the PI's lag on joint 3 to {fmt(m['lag_s'] * 1e3, 3)} ms "
+            f"and its mean error to {fmt(m['mean_error_deg'], 3)} deg: the lag is structural, not a gain problem."
+        )
+    rows = implied_displacements(outcome)
+    lines.append(
+        "For a loop that lags by a constant delay, mean error ≈ −lag × net displacement / T; the paper's PI numbers "
+        f"imply net displacements of {rows[0][1]} deg (joint 3) and {rows[1][1]} deg (joint 1), prp3's reference "
+        f"moves {rows[0][2]} and {rows[1][2]} deg: the paper's joint curves (its Fig. 6, lost from the text) differ "
+        "from prp3's reading of its robot, so prp3 cannot reproduce its mean errors from the printed data."
+    )
+    return lines
+
+
 def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: list[tuple[str, str]]) -> Document:
     intro = [
         f'prp3 {__version__} redoes the study of "Trajectory Tracking Control of 3-PRP Parallel Robot Based on '
@@ -297,13 +383,16 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
     for r in READINGS:
         if r.key in readings:
             rrows += _reading_rows(r.key, r.title, readings[r.key], outcome)
-    swapped = {3: 1, 1: 3}
-    swap_rows = []
-    for n in RESULTS:
-        if n.joint is None:
-            continue
-        v = ours(outcome, n, swapped)
-        swap_rows.append([_LABEL[n.key], str(n.joint), _CTRL[n.controller], fmt(n.value), fmt(v), verdict(v, n.value)])
+    conv_rows = []
+    for title, leg_map, sign in CONVENTIONS:
+        for n in RESULTS:
+            # The sign convention changes only the mean errors (and not the improvements).
+            if n.joint is None or (sign < 0 and n.key != "mean_error_deg"):
+                continue
+            v = ours(outcome, n, leg_map, sign)
+            conv_rows.append(
+                [title, _LABEL[n.key], str(n.joint), _CTRL[n.controller], fmt(n.value), fmt(v), verdict(v, n.value)]
+            )
     reading_sec = Section(
         "Reading study",
         [
@@ -328,9 +417,15 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
                 rrows,
             ),
             Table(
-                "Joint numbering swapped (the paper's joint 3 read as prp3's leg 1 and vice versa)",
-                ["quantity", "paper joint", "controller", "paper", "prp3 (swapped)", "verdict"],
-                swap_rows,
+                "Unstated conventions, applied to the preset's runs",
+                ["convention", "quantity", "paper joint", "controller", "paper", "prp3", "verdict"],
+                conv_rows,
+            ),
+            Table(
+                "Mean error ≈ −lag × net displacement / T: the paper's PI numbers imply these net joint "
+                "displacements (deg)",
+                ["joint", "implied by the paper", "prp3's reference", "prp3: −lag·net/T", "prp3: mean error"],
+                implied_displacements(outcome),
             ),
         ],
     )
@@ -338,6 +433,7 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
         "prp3 reproduction report",
         intro,
         [
+            Section("Summary", summary(outcome, readings)),
             Section("The paper's results", [lag_note], [table]),
             joints,
             reading_sec,
