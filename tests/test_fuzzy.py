@@ -66,10 +66,7 @@ def test_random_systems_agree_with_scikit_fuzzy() -> None:
                 s = float(RNG.uniform(0.05, 0.4)) * (hi - lo)
                 return [(f"S{k}", "gaussmf", [s, float(ck)]) for k, ck in enumerate(c)]
             w = (hi - lo) / n
-            return [
-                (f"S{k}", "trimf", [float(ck - w), float(ck), float(ck + w)])
-                for k, ck in enumerate(c)
-            ]
+            return [(f"S{k}", "trimf", [float(ck - w), float(ck), float(ck + w)]) for k, ck in enumerate(c)]
 
         rules = [
             ([a, b], [int(RNG.integers(1, n_sets + 1))], float(RNG.uniform(0.3, 1.0)), True)
@@ -135,9 +132,7 @@ def test_paper_agrees_with_pyfuzzylite() -> None:
     engine.input_variable("E").value = x[:, 0]
     engine.input_variable("EC").value = x[:, 1]
     engine.process()
-    ref = np.column_stack(
-        [np.asarray(engine.output_variable(n).value, dtype=float) for n in ("dKp", "dKi")]
-    )
+    ref = np.column_stack([np.asarray(engine.output_variable(n).value, dtype=float) for n in ("dKp", "dKi")])
     # fuzzylite's centroid: midpoint rule on 20000 panels (step 0.006): error < 1e-3.
     np.testing.assert_allclose(fis.evaluate(x), ref, atol=1e-3)
 
@@ -202,6 +197,20 @@ def test_files_round_trip_and_package_data(tmp_path: Path) -> None:
     q = tmp_path / "noext"
     q.write_text(fis.to_fis())
     assert prp3.fuzzy.load(q) == fis
+
+
+def test_fcl_round_trip(tmp_path: Path) -> None:
+    fis = prp3.paper.fis()
+    p = tmp_path / "paper.fcl"
+    fis.save(p)
+    assert p.read_text().startswith("FUNCTION_BLOCK")
+    back = prp3.fuzzy.load(p)
+    assert back == fis
+    bad = tmp_path / "bad.fcl"
+    bad.write_text(p.read_text().replace("RANGE := (-6.0 .. 6.0);", "RANGE := (-6.0 6.0);", 1))
+    with pytest.raises(ParseError) as err:
+        prp3.fuzzy.load(bad)
+    assert "'..'" in str(err.value) and err.value.line > 1
 
 
 def test_parse_errors_carry_line_numbers(tmp_path: Path) -> None:
@@ -296,6 +305,7 @@ def test_sugeno_first_order() -> None:
 
 
 PAPER_TEXT = prp3.paper.fis().to_fis()
+PAPER_FCL = prp3.paper.fis().to_fcl()
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -333,3 +343,16 @@ def test_random_text_never_crashes(text: str) -> None:
         prp3.fuzzy.Fis("[System]\n" + text)
     except (ParseError, InvalidParameterError):
         pass
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, len(PAPER_FCL) - 1), st.text(max_size=5)), min_size=1, max_size=5))
+def test_fuzzed_fcl_never_crashes(edits: list[tuple[int, str]]) -> None:
+    text = PAPER_FCL
+    for pos, s in edits:
+        text = text[:pos] + s + text[pos + 1 :]
+    try:
+        fis = prp3.fuzzy.Fis._wrap(prp3._core.Fis.from_fcl_text(text))
+    except (ParseError, InvalidParameterError):
+        return
+    assert np.all(np.isfinite(fis.evaluate(np.zeros((1, len(fis.inputs))))))

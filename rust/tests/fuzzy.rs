@@ -155,7 +155,8 @@ proptest! {
     /// closed form where both apply (forced by perturbing one σ by 1e-9).
     #[test]
     fn adaptive_matches_closed_form(
-        e in -6.0f64..6.0, ec in -6.0f64..6.0,
+        e in prop_oneof![Just(-1.475267748917976), -6.0f64..6.0],
+        ec in prop_oneof![Just(-5.87436565041508), -6.0f64..6.0],
     ) {
         let fis = paper::fis(Variant::Corrected).unwrap();
         let mut spec = fis.spec().clone();
@@ -488,6 +489,168 @@ proptest! {
         }
         let text = String::from_utf8_lossy(&text);
         if let Ok(f) = prp3::fuzzy::fisfile::read(&text) {
+            let mut out = vec![0.0; f.n_outputs()];
+            let x = vec![0.0; f.n_inputs()];
+            prop_assert!(f.evaluate_into(&x, &mut out).is_ok());
+            prop_assert!(out.iter().all(|v| v.is_finite()));
+        }
+    }
+}
+
+#[test]
+fn fis_and_fcl_round_trips() {
+    use prp3::fuzzy::{fcl, fisfile};
+    for v in [Variant::AsPrinted, Variant::Corrected] {
+        let fis = paper::fis(v).unwrap();
+        let back = fisfile::read(&fisfile::write(&fis)).unwrap();
+        assert_eq!(back, fis);
+        let text = fcl::write(&fis).unwrap();
+        let back = fcl::read(&text).unwrap();
+        assert_eq!(back.spec().inputs, fis.spec().inputs);
+        assert_eq!(back.spec().outputs, fis.spec().outputs);
+        assert_eq!(back.spec().rules, fis.spec().rules);
+        assert_eq!(eval1(&back, &[1.3, -2.2]), eval1(&fis, &[1.3, -2.2]));
+    }
+    // Every set type, weights, negation, OR rules, other methods.
+    let mut spec = FisSpec::mamdani(
+        "mixed",
+        vec![var(
+            "x",
+            [0.0, 1.0],
+            vec![
+                Mf::Triangle {
+                    a: 0.0,
+                    b: 0.2,
+                    c: 0.5,
+                },
+                Mf::Trapezoid {
+                    a: 0.1,
+                    b: 0.3,
+                    c: 0.6,
+                    d: 0.9,
+                },
+                Mf::Bell {
+                    a: 0.2,
+                    b: 2.0,
+                    c: 0.5,
+                },
+                Mf::Sigmoid { a: 10.0, c: 0.5 },
+                Mf::Gauss2 {
+                    sigma1: 0.1,
+                    mean1: 0.4,
+                    sigma2: 0.2,
+                    mean2: 0.6,
+                },
+            ],
+        )],
+        vec![var(
+            "y",
+            [-1.0, 1.0],
+            vec![
+                Mf::Gaussian {
+                    sigma: 0.3,
+                    mean: -0.5,
+                },
+                Mf::Triangle {
+                    a: 0.0,
+                    b: 0.5,
+                    c: 1.0,
+                },
+            ],
+        )],
+        vec![
+            Rule {
+                antecedent: vec![-1],
+                consequent: vec![1],
+                weight: 0.5,
+                and: true,
+            },
+            Rule {
+                antecedent: vec![4],
+                consequent: vec![2],
+                weight: 1.0,
+                and: false,
+            },
+        ],
+    );
+    spec.and_method = AndMethod::Prod;
+    spec.implication = Implication::Prod;
+    spec.aggregation = Aggregation::Sum;
+    spec.defuzz = Defuzz::Bisector;
+    spec.resolution = Resolution::Points(333);
+    spec.out_of_range = OutOfRange::Raw;
+    let fis = Fis::new(spec).unwrap();
+    assert_eq!(
+        prp3::fuzzy::fisfile::read(&prp3::fuzzy::fisfile::write(&fis)).unwrap(),
+        fis
+    );
+    let back = prp3::fuzzy::fcl::read(&prp3::fuzzy::fcl::write(&fis).unwrap()).unwrap();
+    // A one-condition rule has no connective in FCL (AND and OR give the same strength).
+    assert_eq!(back.spec().rules[0], fis.spec().rules[0]);
+    assert_eq!(
+        back.spec().rules[1].antecedent,
+        fis.spec().rules[1].antecedent
+    );
+    assert_eq!(eval1(&back, &[0.37]), eval1(&fis, &[0.37]));
+    assert_eq!(back.spec().inputs, fis.spec().inputs);
+    assert_eq!(back.spec().resolution, Resolution::Points(333));
+    assert_eq!(back.spec().defuzz, Defuzz::Bisector);
+    assert_eq!(back.spec().aggregation, Aggregation::Sum);
+}
+
+#[test]
+fn fcl_reads_standard_points_and_reports_lines() {
+    let text = "FUNCTION_BLOCK t\nVAR_INPUT\n x : REAL;\nEND_VAR\nVAR_OUTPUT\n y : REAL;\nEND_VAR\n\
+FUZZIFY x\n RANGE := (0 .. 10);\n TERM lo := (0, 0) (2, 1) (5, 0);\n TERM hi := (3,0) (6,1) (8,1) (10,0);\nEND_FUZZIFY\n\
+DEFUZZIFY y\n RANGE := (0 .. 1);\n TERM a := trian 0 0.2 0.4;\n TERM b := trian 0.5 0.8 1;\n METHOD : COG;\n DEFAULT := 0;\nEND_DEFUZZIFY\n\
+RULEBLOCK r\n AND : MIN;\n ACT : MIN;\n ACCU : MAX;\n RULE 1 : IF x IS lo THEN y IS a;\n RULE 2 : IF x IS hi THEN y IS b;\nEND_RULEBLOCK\nEND_FUNCTION_BLOCK\n";
+    let fis = prp3::fuzzy::fcl::read(text).unwrap();
+    assert_eq!(
+        fis.spec().inputs[0].terms[1].mf,
+        Mf::Trapezoid {
+            a: 3.0,
+            b: 6.0,
+            c: 8.0,
+            d: 10.0
+        }
+    );
+    let bad = text.replace("RULE 2 : IF x IS hi", "RULE 2 : IF x IS middle");
+    match prp3::fuzzy::fcl::read(&bad).unwrap_err() {
+        Error::Parse { line, message } => {
+            assert_eq!(line, 25);
+            assert!(message.contains("middle"), "{message}");
+        }
+        e => panic!("{e:?}"),
+    }
+    let bad = text.replace("RANGE := (0 .. 10);", "RANGE := (0 10);");
+    match prp3::fuzzy::fcl::read(&bad).unwrap_err() {
+        Error::Parse { line, message } => {
+            assert_eq!(line, 9);
+            assert!(message.contains("'..'"), "{message}");
+        }
+        e => panic!("{e:?}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Mutated FCL files never panic.
+    #[test]
+    fn fcl_parser_survives_mutations(
+        edits in prop::collection::vec((0usize..6000, 0u8..3, "[ -~\n]{0,8}"), 1..8),
+    ) {
+        let fis = paper::fis(Variant::AsPrinted).unwrap();
+        let mut text = prp3::fuzzy::fcl::write(&fis).unwrap().into_bytes();
+        for (pos, op, s) in edits {
+            let p = pos % text.len().max(1);
+            match op {
+                0 => { text.remove(p.min(text.len().saturating_sub(1))); }
+                1 => { for b in s.bytes().rev() { text.insert(p, b); } }
+                _ => { let chunk: Vec<u8> = text[p..(p + 12).min(text.len())].to_vec(); for _ in 0..3 { text.splice(p..p, chunk.iter().cloned()); } }
+            }
+        }
+        let text = String::from_utf8_lossy(&text);
+        if let Ok(f) = prp3::fuzzy::fcl::read(&text) {
             let mut out = vec![0.0; f.n_outputs()];
             let x = vec![0.0; f.n_inputs()];
             prop_assert!(f.evaluate_into(&x, &mut out).is_ok());

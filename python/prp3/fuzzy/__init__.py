@@ -1,6 +1,6 @@
 """Fuzzy inference systems (paper section 3): Mamdani and Takagi–Sugeno, evaluated in the
-Rust core over whole arrays, a precomputed lookup :class:`Surface`, and MATLAB ``.fis``
-files.
+Rust core over whole arrays, a precomputed lookup :class:`Surface`, MATLAB ``.fis`` and
+IEC 61131-7 FCL files.
 
 Numerics: the default resolution ``"exact"`` computes the Mamdani centroid of gaussian
 output sets of one σ in closed form (erf) and every other centroid or bisector by adaptive
@@ -61,9 +61,7 @@ def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
     elif single:
         a = a.reshape(1, -1)
     if a.ndim != 2 or a.shape[1] != cols:
-        raise _invalid(
-            name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})"
-        )
+        raise _invalid(name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})")
     return np.ascontiguousarray(a).reshape(-1), single
 
 
@@ -197,8 +195,7 @@ class Fis:
     @staticmethod
     def _vars(vs: list[Any]) -> tuple[Variable, ...]:
         return tuple(
-            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets))
-            for n, r, sets in vs
+            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs
         )
 
     @property
@@ -245,18 +242,14 @@ class Fis:
         names = [v.name for v in self.inputs + self.outputs]
         raise _invalid("variable", repr(variable), f"one of {names}")
 
-    def with_options(
-        self, *, resolution: str | int | None = None, out_of_range: str | None = None
-    ) -> Fis:
+    def with_options(self, *, resolution: str | int | None = None, out_of_range: str | None = None) -> Fis:
         """A copy with another ``resolution`` (``"exact"`` or output points) and/or
         ``out_of_range`` policy (``"saturate"`` or ``"raw"``)."""
         r = self.resolution if resolution is None else resolution
         o = self.out_of_range if out_of_range is None else out_of_range
         return Fis._wrap(self._core_fis.with_options(str(r), o))
 
-    def surface(
-        self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear"
-    ) -> Surface:
+    def surface(self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear") -> Surface:
         """Tabulate a two-input system for O(1) lookup.
 
         Parameters
@@ -279,9 +272,16 @@ class Fis:
         """MATLAB ``.fis`` text."""
         return self._core_fis.to_fis_text()
 
+    def to_fcl(self) -> str:
+        """IEC 61131-7 FCL text (function terms as in jFuzzyLogic/fuzzylite)."""
+        return self._core_fis.to_fcl_text()
+
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the system to ``path`` as MATLAB ``.fis`` text."""
-        Path(path).write_text(self.to_fis(), encoding="utf-8")
+        """Write the system to ``path``: FCL for a ``.fcl`` extension, MATLAB ``.fis``
+        text otherwise."""
+        p = Path(path)
+        text = self.to_fcl() if p.suffix.lower() == ".fcl" else self.to_fis()
+        p.write_text(text, encoding="utf-8")
 
     def plot(self, kind: str = "membership", **kwargs: Any) -> Figure:
         """``kind="membership"`` (paper Fig. 8) or ``"surface"`` (Fig. 9). Needs matplotlib."""
@@ -419,8 +419,9 @@ def _surface_from_dict(d: dict[str, Any]) -> Surface:
 
 
 def load(path: str | os.PathLike[str]) -> Fis:
-    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (by the extension ``.fis`` or a
-    ``[System]`` section). Errors are :class:`prp3.errors.ParseError` with ``line``."""
+    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (extension ``.fis`` or a
+    ``[System]`` section) or IEC 61131-7 FCL (extension ``.fcl`` or ``FUNCTION_BLOCK``).
+    Errors are :class:`prp3.errors.ParseError` with ``line``."""
     p = Path(path)
     data = p.read_bytes()
     if len(data) > 16 << 20:
@@ -431,7 +432,5 @@ def load(path: str | os.PathLike[str]) -> Fis:
     if ext == ".fis" or "[SYSTEM]" in head:
         return Fis._wrap(_core.Fis.from_fis_text(text))
     if ext == ".fcl" or "FUNCTION_BLOCK" in head:
-        if hasattr(_core.Fis, "from_fcl_text"):
-            return Fis._wrap(_core.Fis.from_fcl_text(text))
-        raise _invalid("path", str(p), "a .fis file (FCL reading is not implemented)")
-    raise _invalid("path", str(p), "a .fis file (extension or a [System] section)")
+        return Fis._wrap(_core.Fis.from_fcl_text(text))
+    raise _invalid("path", str(p), "a .fis or .fcl file (by extension, a [System] section or FUNCTION_BLOCK)")

@@ -473,7 +473,9 @@ fn simpson_rec(
     let scale = a.abs().max(b.abs()).max(1.0);
     let err1 = (left.1 + right.1 - whole.1).abs() / scale;
     *budget = budget.saturating_sub(2);
-    if depth == 0 || *budget == 0 || (err <= 15.0 * tol && err1 <= 15.0 * tol) {
+    // At least 4 levels of splitting: Simpson's error estimate can be fooled by a kink
+    // that the first samples straddle symmetrically.
+    if depth == 0 || *budget == 0 || (depth <= 44 && err <= 15.0 * tol && err1 <= 15.0 * tol) {
         return (
             left.0 + right.0 + (left.0 + right.0 - whole.0) / 15.0,
             left.1 + right.1 + (left.1 + right.1 - whole.1) / 15.0,

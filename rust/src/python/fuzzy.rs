@@ -184,6 +184,18 @@ impl PyFis {
         fisfile::write(&self.inner)
     }
 
+    /// Parse IEC 61131-7 FCL text.
+    #[staticmethod]
+    fn from_fcl_text(py: Python<'_>, text: String) -> PyResult<Self> {
+        run(py, move || crate::fuzzy::fcl::read(&text)).map(|inner| PyFis { inner })
+    }
+
+    /// IEC 61131-7 FCL text.
+    fn to_fcl_text(&self, py: Python<'_>) -> PyResult<String> {
+        let fis = &self.inner;
+        run(py, || crate::fuzzy::fcl::write(fis))
+    }
+
     /// (name, kind, (and, or, imp, agg, defuzz), resolution, out_of_range, inputs,
     /// outputs, rules) — the arguments of `build`.
     #[allow(clippy::type_complexity)]
