@@ -314,8 +314,10 @@ class Surface:
     """A two-input system tabulated on a grid, evaluated by interpolation in O(1).
 
     Inputs are clipped to the grid. ``max_error`` is, per output, the largest
-    |surface − exact inference| over every cell centre and edge midpoint of the grid
-    (where interpolation errs most), in the output's units.
+    |surface − exact inference| measured at every cell centre and edge midpoint of the grid
+    and on a finer 8 × 8 grid in the cells around each output's 32 worst midpoints, in the
+    output's units. It is a measured maximum, not a proven bound: on the paper's system a
+    random probe of 4·10⁵ points found at most 1.05× the reported value.
     """
 
     _core_surface: _core.Surface

@@ -163,26 +163,33 @@ impl Fis {
                 ws.mu[off + k] = t.mf.eval(v);
             }
         }
-        // Firing strengths.
+        // Firing strengths, from the flattened antecedents (see `Fis::new`).
+        let all_min_and = spec.and_method == AndMethod::Min;
         for (r, rule) in spec.rules.iter().enumerate() {
+            let lits =
+                &self.literals[self.literal_start[r] as usize..self.literal_start[r + 1] as usize];
             let mut s: f64 = if rule.and { 1.0 } else { 0.0 };
-            for (i, &k) in rule.antecedent.iter().enumerate() {
-                if k == 0 {
-                    continue;
+            if rule.and && all_min_and {
+                for &l in lits {
+                    let m = ws.mu[(l >> 1) as usize];
+                    s = s.min(if l & 1 == 1 { 1.0 - m } else { m });
                 }
-                let m = ws.mu[self.input_offset[i] + k.unsigned_abs() as usize - 1];
-                let m = if k < 0 { 1.0 - m } else { m };
-                s = if rule.and {
-                    match spec.and_method {
-                        AndMethod::Min => s.min(m),
-                        AndMethod::Prod => s * m,
-                    }
-                } else {
-                    match spec.or_method {
-                        OrMethod::Max => s.max(m),
-                        OrMethod::ProbOr => s + m - s * m,
-                    }
-                };
+            } else {
+                for &l in lits {
+                    let m = ws.mu[(l >> 1) as usize];
+                    let m = if l & 1 == 1 { 1.0 - m } else { m };
+                    s = if rule.and {
+                        match spec.and_method {
+                            AndMethod::Min => s.min(m),
+                            AndMethod::Prod => s * m,
+                        }
+                    } else {
+                        match spec.or_method {
+                            OrMethod::Max => s.max(m),
+                            OrMethod::ProbOr => s + m - s * m,
+                        }
+                    };
+                }
             }
             ws.w[r] = rule.weight * s;
         }
@@ -229,12 +236,12 @@ impl Fis {
             *l = 0.0;
         }
         let mut any = false;
-        for (r, rule) in spec.rules.iter().enumerate() {
-            let k = rule.consequent[j];
-            if k > 0 && ws.w[r] > 0.0 {
+        for &(r, t) in &self.consequents[j] {
+            let w = ws.w[r as usize];
+            if w > 0.0 {
                 any = true;
-                let l = &mut ws.level[k as usize - 1];
-                *l = l.max(ws.w[r]);
+                let l = &mut ws.level[t as usize];
+                *l = l.max(w);
             }
         }
         if !any {

@@ -9,7 +9,9 @@
 //! and between the levels where a set joins, two neighbouring intervals meet or an end
 //! reaches the universe's edge, both inner integrals are polynomials of degree ≤ 2 in r.
 //! Their λ-integrals are closed forms: ∫₀^λ r dλ = λ r + √(π/2) erfc(r/√2) and
-//! ∫₀^λ r² dλ = λ (2 + r²). The result has no sampling error; only rounding.
+//! ∫₀^λ r² dλ = λ (2 + r²). The result has no sampling error: only rounding, and sets
+//! whose level is below 1e-13·∫f / width are left out, which moves the centroid by less
+//! than 1e-13 of the range.
 
 use super::mf::Mf;
 use super::system::Variable;
@@ -152,11 +154,20 @@ impl LayerCake {
                 k += 1;
                 idx += 1;
             }
-            let q_next = if idx < k_total {
+            let mut q_next = if idx < k_total {
                 levels[order[idx]].min(1.0)
             } else {
                 0.0
             };
+            // Below the level q_next everything left adds at most q_next·w to ∫f and moves
+            // the centroid by at most q_next·w²/∫f: once that is under 1e-13·w (w = the
+            // universe's width), integrate the rest in one band down to λ = 0 — the sets
+            // still to join change the result by less than 1e-13 of the range.
+            let width = self.hi - self.lo;
+            if q_next > 0.0 && m0 > 0.0 && q_next * width <= 1e-13 * m0 {
+                q_next = 0.0;
+                idx = k_total;
+            }
             // The band λ ∈ (q_next, q]  ↔  r ∈ [r_top, r_bot).
             let r_top = r_of(q);
             let r_bot = r_of(q_next);

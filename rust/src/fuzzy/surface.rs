@@ -2,7 +2,10 @@
 //! two universes, evaluated in O(1) by bilinear (default) or bicubic (Keys, a = −½)
 //! interpolation. Inputs are clipped to the grid (the saturating quantiser of a fuzzy
 //! controller). The surface measures its own error against exact inference at the
-//! midpoints of the grid (cell centres and edge midpoints, where interpolation errs most).
+//! midpoints of the grid (cell centres and edge midpoints, where interpolation errs most
+//! for a smooth surface), then on a finer 8 × 8 grid in the cells around the 32 worst
+//! midpoints of each output (near the surface's kinks the maximum can sit elsewhere). The result is a
+//! measured maximum, not a proven bound.
 
 use super::system::Fis;
 use crate::interrupt::Cancel;
@@ -125,11 +128,15 @@ impl Surface {
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
             inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
         };
-        // The midpoint grid: every node, cell centre and edge midpoint.
+        // The midpoint grid: every node, cell centre and edge midpoint. The cells around
+        // the worst midpoints are then searched on a finer 8 × 8 grid each, since near a
+        // kink of the exact surface the largest error need not sit at a midpoint.
         let (mx, my) = (2 * nx - 1, 2 * ny - 1);
         let mut exact = vec![0.0; n_out];
         let mut approx = vec![0.0; n_out];
         let mut err = vec![0.0f64; n_out];
+        const WORST: usize = 32;
+        let mut worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::with_capacity(WORST + 1); n_out];
         for iy in 0..my {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
@@ -143,7 +150,37 @@ impl Surface {
                 fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
                 s.eval_into(x, y, &mut approx);
                 for k in 0..n_out {
-                    err[k] = err[k].max((exact[k] - approx[k]).abs());
+                    let e = (exact[k] - approx[k]).abs();
+                    err[k] = err[k].max(e);
+                    let w = &mut worst[k];
+                    if w.len() < WORST || e > w[w.len() - 1].0 {
+                        let pos = w.partition_point(|v| v.0 >= e);
+                        w.insert(pos, (e, ix / 2, iy / 2));
+                        w.truncate(WORST);
+                    }
+                }
+            }
+        }
+        for &(_, cx, cy) in worst.iter().flatten() {
+            if cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+            // The cell and its neighbours, 8 × 8 interior points each.
+            for gy in cy.saturating_sub(1)..(cy + 2).min(ny - 1) {
+                for gx in cx.saturating_sub(1)..(cx + 2).min(nx - 1) {
+                    let (x0, y0) = (grid(nx, x_range, gx), grid(ny, y_range, gy));
+                    let (x1, y1) = (grid(nx, x_range, gx + 1), grid(ny, y_range, gy + 1));
+                    for a in 1..9 {
+                        for b in 1..9 {
+                            let x = x0 + (x1 - x0) * a as f64 / 9.0;
+                            let y = y0 + (y1 - y0) * b as f64 / 9.0;
+                            fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
+                            s.eval_into(x, y, &mut approx);
+                            for k in 0..n_out {
+                                err[k] = err[k].max((exact[k] - approx[k]).abs());
+                            }
+                        }
+                    }
                 }
             }
         }

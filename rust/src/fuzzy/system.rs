@@ -191,6 +191,12 @@ pub struct Fis {
     pub(crate) n_input_terms: usize,
     /// Per output: the closed-form centroid, when its sets are gaussians of one σ.
     pub(crate) closed_form: Vec<Option<LayerCake>>,
+    /// Every rule's antecedents flattened: (membership index << 1) | negated.
+    pub(crate) literals: Vec<u32>,
+    /// Rule r's literals are `literals[literal_start[r]..literal_start[r + 1]]`.
+    pub(crate) literal_start: Vec<u32>,
+    /// Per output, the (rule, 0-based set) pairs that set it.
+    pub(crate) consequents: Vec<Vec<(u32, u32)>>,
 }
 
 fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
@@ -367,11 +373,31 @@ impl Fis {
                 ));
             }
         }
+        let mut literals = Vec::new();
+        let mut literal_start = vec![0u32];
+        let mut consequents = vec![Vec::new(); spec.outputs.len()];
+        for (r, rule) in spec.rules.iter().enumerate() {
+            for (i, &k) in rule.antecedent.iter().enumerate() {
+                if k != 0 {
+                    let m = (input_offset[i] + k.unsigned_abs() as usize - 1) as u32;
+                    literals.push((m << 1) | u32::from(k < 0));
+                }
+            }
+            literal_start.push(literals.len() as u32);
+            for (j, &k) in rule.consequent.iter().enumerate() {
+                if k > 0 {
+                    consequents[j].push((r as u32, k as u32 - 1));
+                }
+            }
+        }
         Ok(Fis {
             spec,
             input_offset,
             n_input_terms,
             closed_form,
+            literals,
+            literal_start,
+            consequents,
         })
     }
 
