@@ -1,6 +1,6 @@
 """Fuzzy inference systems (paper section 3): Mamdani and Takagi–Sugeno, evaluated in the
-Rust core over whole arrays, a precomputed lookup :class:`Surface`, and MATLAB ``.fis``
-files.
+Rust core over whole arrays, a precomputed lookup :class:`Surface`, MATLAB ``.fis`` and
+IEC 61131-7 FCL files.
 
 Numerics: the default resolution ``"exact"`` computes the Mamdani centroid of gaussian
 output sets of one σ in closed form (erf) and every other centroid or bisector by adaptive
@@ -155,7 +155,10 @@ class Fis:
                     )
                     for n, r, sets in outputs
                 ],
-                [([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj)) for ant, con, w, conj in rules],
+                [
+                    ([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj))
+                    for ant, con, w, conj in rules
+                ],
             )
         )
 
@@ -191,7 +194,9 @@ class Fis:
 
     @staticmethod
     def _vars(vs: list[Any]) -> tuple[Variable, ...]:
-        return tuple(Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs)
+        return tuple(
+            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs
+        )
 
     @property
     def inputs(self) -> tuple[Variable, ...]:
@@ -267,9 +272,16 @@ class Fis:
         """MATLAB ``.fis`` text."""
         return self._core_fis.to_fis_text()
 
+    def to_fcl(self) -> str:
+        """IEC 61131-7 FCL text (function terms as in jFuzzyLogic/fuzzylite)."""
+        return self._core_fis.to_fcl_text()
+
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the system to ``path`` as MATLAB ``.fis`` text."""
-        Path(path).write_text(self.to_fis(), encoding="utf-8")
+        """Write the system to ``path``: FCL for a ``.fcl`` extension, MATLAB ``.fis``
+        text otherwise."""
+        p = Path(path)
+        text = self.to_fcl() if p.suffix.lower() == ".fcl" else self.to_fis()
+        p.write_text(text, encoding="utf-8")
 
     def plot(self, kind: str = "membership", **kwargs: Any) -> Figure:
         """``kind="membership"`` (paper Fig. 8) or ``"surface"`` (Fig. 9). Needs matplotlib."""
@@ -302,8 +314,10 @@ class Surface:
     """A two-input system tabulated on a grid, evaluated by interpolation in O(1).
 
     Inputs are clipped to the grid. ``max_error`` is, per output, the largest
-    |surface − exact inference| over every cell centre and edge midpoint of the grid
-    (where interpolation errs most), in the output's units.
+    |surface − exact inference| measured at every cell centre and edge midpoint of the grid
+    and on a finer 8 × 8 grid in the cells around each output's 32 worst midpoints, in the
+    output's units. It is a measured maximum, not a proven bound: on the paper's system a
+    random probe of 4·10⁵ points found at most 1.05× the reported value.
     """
 
     _core_surface: _core.Surface
@@ -407,8 +421,9 @@ def _surface_from_dict(d: dict[str, Any]) -> Surface:
 
 
 def load(path: str | os.PathLike[str]) -> Fis:
-    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (by the extension ``.fis`` or a
-    ``[System]`` section). Errors are :class:`prp3.errors.ParseError` with ``line``."""
+    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (extension ``.fis`` or a
+    ``[System]`` section) or IEC 61131-7 FCL (extension ``.fcl`` or ``FUNCTION_BLOCK``).
+    Errors are :class:`prp3.errors.ParseError` with ``line``."""
     p = Path(path)
     data = p.read_bytes()
     if len(data) > 16 << 20:
@@ -419,7 +434,5 @@ def load(path: str | os.PathLike[str]) -> Fis:
     if ext == ".fis" or "[SYSTEM]" in head:
         return Fis._wrap(_core.Fis.from_fis_text(text))
     if ext == ".fcl" or "FUNCTION_BLOCK" in head:
-        if hasattr(_core.Fis, "from_fcl_text"):
-            return Fis._wrap(_core.Fis.from_fcl_text(text))
-        raise _invalid("path", str(p), "a .fis file (FCL reading is not implemented)")
-    raise _invalid("path", str(p), "a .fis file (extension or a [System] section)")
+        return Fis._wrap(_core.Fis.from_fcl_text(text))
+    raise _invalid("path", str(p), "a .fis or .fcl file (by extension, a [System] section or FUNCTION_BLOCK)")
