@@ -335,7 +335,7 @@ fn bad_input_names_the_parameter() {
     assert_eq!(bad(&|c| c.step_s = 0.0), "step");
     assert_eq!(bad(&|c| c.step_s = -1e-5), "step");
     assert_eq!(bad(&|c| c.duration_s = f64::INFINITY), "duration");
-    assert_eq!(bad(&|c| c.record_step_s = 1.5e-5), "record_step");
+    assert_eq!(bad(&|c| c.record_step_s = 0.0), "record_step");
     assert_eq!(bad(&|c| c.fuzzy_every = 0), "fuzzy_every");
     assert_eq!(bad(&|c| c.speed_kp = f64::NAN), "speed_kp");
     assert_eq!(bad(&|c| c.step_s = 1e-12), "step");
@@ -365,4 +365,32 @@ fn bad_input_names_the_parameter() {
         ),
         "t[1]"
     );
+}
+
+#[test]
+fn the_tabulated_leg_reference_matches_the_closed_form() {
+    let path = prp3::kinematics::LegReference::new(
+        prp3::paper::gate_path().unwrap(),
+        prp3::paper::kinematics::robot().unwrap(),
+        3,
+    )
+    .unwrap();
+    let tab = preset::joint_reference(3).unwrap();
+    for i in 0..=3000 {
+        let t = i as f64 * 1e-4 + 3.3e-6;
+        let j = path.joint(t.min(0.3)).unwrap();
+        let [q, qd, qdd] = tab.eval(t);
+        assert!((q - j.q).abs() < 1e-9, "t {t}: {q} vs {}", j.q);
+        assert!(
+            (qd - j.q_dot).abs() < 1e-7 * 3e3,
+            "t {t}: {qd} vs {}",
+            j.q_dot
+        );
+        // q̈ is interpolated linearly: within 10⁻⁴ of its peak (≈ 10⁵ mm/s²).
+        assert!(
+            (qdd - j.q_ddot).abs() < 1e-4 * 1e5,
+            "t {t}: {qdd} vs {}",
+            j.q_ddot
+        );
+    }
 }

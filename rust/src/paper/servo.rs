@@ -187,14 +187,13 @@ fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
 }
 
 /// Leg `leg`'s joint reference (mm) along the paper's gate path through the paper's
-/// robot, in closed form (legs 1 and 2 are equal on this path; the paper simulates 1 and 3).
-pub fn joint_reference(
-    leg: usize,
-) -> crate::Result<crate::servo::LegPath<crate::kinematics::SpatialPrp3>> {
+/// robot, from the closed form (legs 1 and 2 are equal on this path; the paper simulates
+/// 1 and 3).
+pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
     let r = crate::kinematics::LegReference::new(
         crate::paper::gate_path()?,
         crate::paper::kinematics::robot()?,
         leg,
     )?;
-    crate::servo::LegPath::new(r)
+    crate::servo::LegPath::new(&r)
 }

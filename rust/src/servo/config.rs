@@ -298,7 +298,8 @@ pub struct ServoConfig {
     pub allow_unstable: bool,
     /// Simulated time, s (the paper: 0.3).
     pub duration_s: f64,
-    /// Recording step for [`super::simulate_joint`]'s metrics, s (a multiple of the step).
+    /// Recording step for [`super::simulate_joint`]'s metrics, s (rounded to a whole
+    /// number of steps, at least one).
     pub record_step_s: f64,
     /// Metrics options.
     pub metrics: MetricOptions,
@@ -388,13 +389,6 @@ impl ServoConfig {
         )?;
         positive("divergence_bound", self.divergence_bound, "deg")?;
         positive("record_step", self.record_step_s, "s")?;
-        if ratio(self.record_step_s, self.step_s).is_none() {
-            return Err(Error::invalid(
-                "record_step",
-                self.record_step_s,
-                format!("an integer multiple of step = {} s", self.step_s),
-            ));
-        }
         let m = &self.metrics;
         positive("band", m.band, "(fraction of the stroke)")?;
         non_negative("lag_max", m.lag_max_s, "s")?;

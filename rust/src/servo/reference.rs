@@ -172,41 +172,84 @@ impl Reference for QuinticMove {
     }
 }
 
-/// One leg's joint reference along a planned path through a robot's kinematics, in
-/// closed form at any time (no sampling). Reachability is checked when it is built (at
-/// 1 ms and at the end); a pose found unreachable later yields NaN, which stops the run
-/// with a divergence error at that time.
-pub struct LegPath<K: crate::kinematics::Kinematics + Sync> {
-    leg: crate::kinematics::LegReference<K>,
+/// One leg's joint reference along a planned path through a robot's kinematics.
+///
+/// Built from the closed form (planner → kinematics) and checked reachable at every node
+/// of a 10⁻⁵ s grid; evaluated by cubic Hermite interpolation of (q, q̇) between those
+/// nodes (q̈ linear), which costs a few ns instead of a kinematic solve per step. The
+/// interpolation error is below h⁴/384 · max|q⁗| ≈ 10⁻¹⁴ mm on the paper's path.
+#[derive(Debug, Clone)]
+pub struct LegPath {
+    t0: f64,
+    h: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
 }
 
-impl<K: crate::kinematics::Kinematics + Sync> LegPath<K> {
-    /// Wrap `leg`, checking it is reachable along the whole path.
-    pub fn new(leg: crate::kinematics::LegReference<K>) -> Result<Self> {
+/// Node spacing of [`LegPath`], s.
+pub const LEG_PATH_STEP_S: f64 = 1e-5;
+
+impl LegPath {
+    /// Tabulate `leg` over its path's duration.
+    pub fn new<K: crate::kinematics::Kinematics>(
+        leg: &crate::kinematics::LegReference<K>,
+    ) -> Result<Self> {
         let d = leg.duration();
-        let n = ((d / 1e-3).ceil() as usize).clamp(1, 1_000_000);
+        let n = ((d / LEG_PATH_STEP_S).ceil() as usize).max(1);
+        crate::error::sample_count("path nodes", n + 1)?;
+        let h = d / n as f64;
+        let (mut q, mut qd, mut qdd) = (
+            Vec::with_capacity(n + 1),
+            Vec::with_capacity(n + 1),
+            Vec::with_capacity(n + 1),
+        );
         for i in 0..=n {
-            leg.joint(d * i as f64 / n as f64)?;
+            let j = leg.joint(i as f64 * h)?;
+            q.push(j.q);
+            qd.push(j.q_dot);
+            qdd.push(j.q_ddot);
         }
-        Ok(LegPath { leg })
-    }
-    /// The leg's reference.
-    pub fn leg(&self) -> &crate::kinematics::LegReference<K> {
-        &self.leg
+        Ok(LegPath {
+            t0: 0.0,
+            h,
+            q,
+            qd,
+            qdd,
+        })
     }
 }
 
-impl<K: crate::kinematics::Kinematics + Sync> Reference for LegPath<K> {
+impl Reference for LegPath {
+    #[inline]
     fn eval(&self, t: f64) -> [f64; 3] {
-        match self.leg.joint(t.clamp(0.0, self.leg.duration())) {
-            Ok(j) => [j.q, j.q_dot, j.q_ddot],
-            Err(_) => [f64::NAN; 3],
+        let n = self.q.len() - 1;
+        let x = ((t - self.t0) / self.h).clamp(0.0, n as f64);
+        let k = (x as usize).min(n.saturating_sub(1));
+        if n == 0 {
+            return [self.q[0], self.qd[0], self.qdd[0]];
         }
+        let s = x - k as f64;
+        let (p0, p1) = (self.q[k], self.q[k + 1]);
+        let (m0, m1) = (self.qd[k] * self.h, self.qd[k + 1] * self.h);
+        let s2 = s * s;
+        let s3 = s2 * s;
+        let q = (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (-2.0 * s3 + 3.0 * s2) * p1
+            + (s3 - s2) * m1;
+        let dq = ((6.0 * s2 - 6.0 * s) * p0
+            + (3.0 * s2 - 4.0 * s + 1.0) * m0
+            + (-6.0 * s2 + 6.0 * s) * p1
+            + (3.0 * s2 - 2.0 * s) * m1)
+            / self.h;
+        let ddq = self.qdd[k] + s * (self.qdd[k + 1] - self.qdd[k]);
+        [q, dq, ddq]
     }
     fn start(&self) -> f64 {
-        0.0
+        self.t0
     }
     fn end(&self) -> f64 {
-        self.leg.duration()
+        self.t0 + self.h * (self.q.len() - 1) as f64
     }
 }

@@ -838,7 +838,7 @@ pub fn simulate_joint_with(
     cancel: &dyn Cancel,
 ) -> Result<Metrics> {
     let servo = Servo::new(config)?;
-    let every = ratio(config.record_step_s, config.step_s).unwrap_or(1);
+    let every = ((config.record_step_s / config.step_s).round() as usize).max(1);
     let resp = servo.run(reference, schedule, Record::Every(every), cancel)?;
     resp.metrics(reference, config.transmission, &config.metrics)
 }
