@@ -394,3 +394,31 @@ fn the_tabulated_leg_reference_matches_the_closed_form() {
         );
     }
 }
+
+#[test]
+fn a_batch_gives_each_lane_the_single_run_metrics() {
+    let base = preset::config(Controller::FuzzyPi);
+    let mut configs = vec![];
+    for i in 0..10 {
+        let mut c = base.clone();
+        c.duration_s = 0.1;
+        c.speed_kp = 40.0 + i as f64;
+        c.fuzzy.k_up = 20.0 + i as f64;
+        configs.push(c);
+    }
+    let r = quintic(0.1);
+    let sch = base.surface.schedule();
+    let batch = prp3::servo::simulate_batch(&configs, &r, sch, &Never).unwrap();
+    assert_eq!(batch.len(), 10);
+    for (c, b) in configs.iter().zip(&batch) {
+        let single = simulate_joint(c, &r, &Never).unwrap();
+        for (x, y) in [
+            (single.mean_error_deg, b.mean_error_deg),
+            (single.rms_error_deg, b.rms_error_deg),
+            (single.kp_max, b.kp_max),
+        ] {
+            assert!(rel(x, y) < 1e-9, "{x} vs {y}");
+        }
+        assert_eq!(single.lag_s, b.lag_s);
+    }
+}

@@ -10,6 +10,7 @@
 //!
 //! Units: motor degrees (1 joint unit ↔ `transmission` degrees), seconds.
 
+pub mod batch;
 pub mod config;
 pub mod lti;
 pub mod metrics;
@@ -20,6 +21,7 @@ pub mod run;
 pub mod schedule;
 pub mod trapezoid;
 
+pub use batch::{simulate_batch, LANES};
 pub use config::{
     AntiWindup, Controller, EcSource, FuzzyFactors, InputScaling, IntegralForm, LoadStep, Method,
     MetricOptions, OutputScaling, PlantSpec, Saturation, ServoConfig, SurfaceSpec, MAX_STEPS,

@@ -284,7 +284,9 @@ impl Servo {
         )
     }
 
-    fn check(&self, schedule: &dyn GainSchedule) -> Result<()> {
+    /// The check [`Self::run`] makes first: an [`Error::Unstable`] naming the largest
+    /// stable step when the loop linearised at rest is unstable (unless `allow_unstable`).
+    pub fn check_stability(&self, schedule: &dyn GainSchedule) -> Result<()> {
         if self.config.allow_unstable {
             return Ok(());
         }
@@ -332,7 +334,7 @@ impl Servo {
         record: Record<'_>,
         cancel: &dyn Cancel,
     ) -> Result<Response> {
-        self.check(schedule)?;
+        self.check_stability(schedule)?;
         let c = &self.config;
         let t0 = reference.start();
         let t_end = t0 + c.duration_s;

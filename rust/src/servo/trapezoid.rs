@@ -16,7 +16,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use super::config::{Controller, EcSource, IntegralForm};
 use super::reference::Reference;
@@ -25,19 +25,36 @@ use super::schedule::GainSchedule;
 use crate::error::{Error, Result};
 use crate::interrupt::Cancel;
 
-/// Run the trapezoidal method for a plant of order N (M = N + 2 loop states).
-pub(crate) fn trapezoidal<const N: usize, const M: usize>(
+/// Everything the trapezoidal step needs, in balanced coordinates (public for the
+/// benches' hand-written loop of the same arithmetic).
+#[allow(missing_docs)]
+pub struct Setup<const N: usize, const M: usize> {
+    pub ce: SVector<f64, M>,
+    pub cth: SVector<f64, M>,
+    pub cw: SVector<f64, M>,
+    pub cwa: SVector<f64, M>,
+    pub cwb: f64,
+    pub d: DVector<f64>,
+    pub nmat: SMatrix<f64, M, M>,
+    pub wb: SVector<f64, M>,
+    pub wz: SVector<f64, M>,
+    pub wzp: SVector<f64, M>,
+    pub hh: f64,
+    pub xs: SVector<f64, M>,
+    pub u0: f64,
+    pub iz: usize,
+}
+
+/// Build the step's constants and the initial state for `reference`.
+pub fn setup<const N: usize, const M: usize>(
     servo: &Servo,
-    reference: &dyn Reference,
     schedule: &dyn GainSchedule,
-    times: &[f64],
-    cancel: &dyn Cancel,
-) -> Result<Response> {
+    reference: &dyn Reference,
+) -> Result<Setup<N, M>> {
+    let t0 = reference.start();
     let c = servo.config();
     let g = servo.gains();
     let p = servo.plant();
-    let f = c.fuzzy;
-    let fuzzy = c.controller == Controller::FuzzyPi;
     let inside = c.integral_form == IntegralForm::GainInside;
     let tr = c.transmission;
     let h = c.step_s;
@@ -127,11 +144,6 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     let wz = minv * ez;
     let wzp = minv * ezp;
 
-    let t0 = reference.start();
-    let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
-        .ceil()
-        .max(0.0) as u64;
-    let wants = super::run::plan(times, t0, h);
     let q0 = reference.eval(t0);
     let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
         Error::invalid(
@@ -144,7 +156,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     for j in 0..N {
         xs[j] = x0[j];
     }
-    let (kp0, ki0) = (g.kp, g.ki);
+    let ki0 = g.ki;
     if u0 != 0.0 {
         if inside {
             xs[iz] = u0;
@@ -161,6 +173,61 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     for i in 0..M {
         xs[i] /= d[i];
     }
+    Ok(Setup {
+        ce,
+        cth,
+        cw,
+        cwa,
+        cwb,
+        d,
+        nmat,
+        wb,
+        wz,
+        wzp,
+        hh,
+        xs,
+        u0,
+        iz,
+    })
+}
+
+/// Run the trapezoidal method for a plant of order N (M = N + 2 loop states).
+pub(crate) fn trapezoidal<const N: usize, const M: usize>(
+    servo: &Servo,
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    times: &[f64],
+    cancel: &dyn Cancel,
+) -> Result<Response> {
+    let c = servo.config();
+    let g = servo.gains();
+    let f = c.fuzzy;
+    let fuzzy = c.controller == Controller::FuzzyPi;
+    let inside = c.integral_form == IntegralForm::GainInside;
+    let tr = c.transmission;
+    let h = c.step_s;
+    let Setup {
+        ce,
+        cth,
+        cw,
+        cwa,
+        cwb,
+        d,
+        nmat,
+        wb,
+        wz,
+        wzp,
+        hh,
+        mut xs,
+        u0,
+        iz,
+    } = setup::<N, M>(servo, schedule, reference)?;
+    let (kp0, ki0) = (g.kp, g.ki);
+    let t0 = reference.start();
+    let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
+        .ceil()
+        .max(0.0) as u64;
+    let wants = super::run::plan(times, t0, h);
     let load = |t: f64| match c.load {
         Some(l) if t >= l.time_s => l.value,
         _ => 0.0,
