@@ -95,7 +95,6 @@ pub fn simulate_batch(
     Ok(out)
 }
 
-type Lanes = [f64; LANES];
 
 fn run_lanes<const N: usize, const M: usize>(
     servos: &[Servo],
