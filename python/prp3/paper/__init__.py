@@ -6,6 +6,6 @@ from __future__ import annotations
 
 from .kinematics import planar_robot, robot
 from .planner import adept_gate_path, gate_path
-from .servo import cascade
+from .servo import cascade, digital_drive
 
-__all__ = ["adept_gate_path", "cascade", "gate_path", "planar_robot", "robot"]
+__all__ = ["adept_gate_path", "cascade", "digital_drive", "gate_path", "planar_robot", "robot"]

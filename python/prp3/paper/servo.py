@@ -8,6 +8,9 @@ from ..servo import Cascade
 
 #: Option names ``cascade`` accepts, with units and the preset's values.
 OPTIONS_DOC = """
+preset : {"paper", "digital-drive"}
+    The starting point: the paper's loop (default) or a realistic 20 kHz digital drive
+    (see :func:`digital_drive`).
 plant_num, plant_den : sequence of float
     Motor u → angle, descending powers of s (Table 3: [13.1345, 5.909] and
     [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0]). Or plant_a, plant_b, plant_c (state space).
@@ -83,6 +86,17 @@ def cascade(controller: str = "pi", **options: Any) -> Cascade:
     trapezoidal rule; a sampled controller would need steps below ≈ 3.1·10⁻⁸ s.
     """
     return Cascade(controller, **options)
+
+
+def digital_drive(controller: str = "pi", **options: Any) -> Cascade:
+    """A realistic digital drive for the paper's motor (beyond the paper; prp3's choice):
+    the speed loop sampled at 20 kHz with a one-sample computation delay and the speed PI
+    retuned for it (K_P = 1.25·10⁻³, K_I = 0.25: crossover ≈ 2000 rad/s), the paper's
+    position PI, |u| ≤ 1 with clamping anti-windup, a 17-bit encoder. The paper's
+    K_P0 = 40 puts the speed crossover at 6·10⁵ rad/s, which no sampled drive realises.
+    ``velocity_feedforward=1.0`` cuts the lag from ≈ 33 ms to ≈ 0.3 ms. Options as
+    :func:`cascade`."""
+    return Cascade(controller, **dict({"preset": "digital-drive"}, **options))
 
 
 cascade.__doc__ = (cascade.__doc__ or "") + "\n    Options\n    -------" + OPTIONS_DOC.replace("\n", "\n    ")

@@ -59,7 +59,7 @@ def tracking_figure(responses: Mapping[str, ServoResponse], leg: int = 3, ax: An
     (leg 3) or Fig. 13 (leg 1). ``responses`` maps a label to a response."""
     fig, ax = _fig_ax(ax)
     first = next(iter(responses.values()))
-    ax.plot(first.t, first.reference, label="reference", color="tab:blue")
+    ax.plot(first.t, first.reference, "k--", label="reference")
     for name, r in responses.items():
         ax.plot(r.t, r.output, label=name)
     ax.set_xlabel("t (s)")

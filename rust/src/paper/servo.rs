@@ -197,3 +197,27 @@ pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
     )?;
     crate::servo::LegPath::new(&r)
 }
+
+/// A realistic digital drive for the paper's motor (beyond the paper, prp3's choice): a
+/// speed loop sampled at 20 kHz (5·10⁻⁵ s) with a one-sample computation delay, the
+/// speed PI retuned for it (K_P = 1.25·10⁻³, a crossover near 2000 rad/s where
+/// |G_w| ≈ 800; K_I = 0.25, an integral corner at 200 rad/s), the paper's position PI,
+/// |u| ≤ 1 with clamping anti-windup and a 17-bit encoder (360/2¹⁷ deg). The paper's
+/// K_P0 = 40 puts the crossover at 6·10⁵ rad/s, which no sampled drive can realise.
+/// Set `velocity_feedforward = 1` to cut the lag from ≈ 33 ms to ≈ 0.3 ms.
+pub fn digital_drive(controller: Controller) -> ServoConfig {
+    let mut c = config(controller);
+    c.method = Method::Sampled;
+    c.step_s = 5e-5;
+    c.discretisation = Discretisation::Zoh;
+    c.computation_delay = true;
+    c.speed_kp = 1.25e-3;
+    c.speed_ki = 0.25;
+    c.saturation = Some(crate::servo::Saturation {
+        limit: 1.0,
+        anti_windup: crate::servo::AntiWindup::Clamping,
+    });
+    c.encoder_resolution_deg = 360.0 / 131_072.0;
+    c.record_step_s = 1e-4;
+    c
+}

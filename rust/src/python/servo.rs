@@ -77,6 +77,7 @@ fn floats(py: Python<'_>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>>
 
 /// The option names `Cascade` accepts (for Python-side docs and error messages).
 pub const OPTIONS: &[&str] = &[
+    "preset",
     "plant_num",
     "plant_den",
     "plant_a",
@@ -131,7 +132,15 @@ pub fn build_config(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<ServoConfig> {
     let ctl = controller(py, controller_name)?;
-    let mut c = preset::config(ctl);
+    let drive = match opts_preset(py, options)? {
+        Some(p) => p,
+        None => false,
+    };
+    let mut c = if drive {
+        preset::digital_drive(ctl)
+    } else {
+        preset::config(ctl)
+    };
     let Some(opts) = options else {
         return Ok(c);
     };
@@ -169,7 +178,7 @@ pub fn build_config(
         let key: String = k.extract()?;
         let f = |name: &str| float(py, name, &v);
         match key.as_str() {
-            "method" => {}
+            "method" | "preset" => {}
             "plant_num" => num = floats(py, "plant_num", &v)?,
             "plant_den" => den = floats(py, "plant_den", &v)?,
             "plant_a" => {
@@ -348,6 +357,21 @@ pub fn build_config(
         value,
     });
     Ok(c)
+}
+
+/// The `preset` option: "paper" (default) or "digital-drive".
+fn opts_preset(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Option<bool>> {
+    let Some(o) = options else { return Ok(None) };
+    match o.get_item("preset")? {
+        None => Ok(None),
+        Some(v) => choice(
+            py,
+            "preset",
+            &v,
+            &[("paper", false), ("digital-drive", true)],
+        )
+        .map(Some),
+    }
 }
 
 fn surface(py: Python<'_>, which: u8) -> PyResult<SurfaceSpec> {
@@ -724,7 +748,45 @@ fn realise<'py>(
     ))
 }
 
+/// The paper's lookup surface as arrays: (E nodes, EC nodes, ΔK_P-raw table, ΔK_I-raw
+/// table), tables (len(EC), len(E)) on the output universe [−60, 60] (for peers).
+#[pyfunction]
+fn paper_surface_table<'py>(
+    py: Python<'py>,
+    corrected: bool,
+) -> PyResult<(Arr1<'py>, Arr1<'py>, Arr2<'py>, Arr2<'py>)> {
+    let spec = run(py, move || {
+        crate::paper::servo::paper_surface(corrected, false)
+    })?;
+    let SurfaceSpec::Surface(s) = spec else {
+        return Err(bad(
+            py,
+            "surface",
+            "not a lookup surface",
+            "a lookup surface",
+        ));
+    };
+    let (nx, ny, n_out) = s.shape();
+    let axis = |r: [f64; 2], n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|i| r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let v = s.values();
+    let up: Vec<f64> = (0..nx * ny).map(|i| v[i * n_out]).collect();
+    let ui: Vec<f64> = (0..nx * ny)
+        .map(|i| v[i * n_out + 1.min(n_out - 1)])
+        .collect();
+    Ok((
+        vector(py, axis(s.x_range(), nx)),
+        vector(py, axis(s.y_range(), ny)),
+        matrix(py, up, nx)?,
+        matrix(py, ui, nx)?,
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(paper_surface_table, m)?)?;
     m.add_class::<PyCascade>()?;
     m.add_function(wrap_pyfunction!(servo_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(discretise, m)?)?;

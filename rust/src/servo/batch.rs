@@ -95,7 +95,6 @@ pub fn simulate_batch(
     Ok(out)
 }
 
-
 fn run_lanes<const N: usize, const M: usize>(
     servos: &[Servo],
     reference: &dyn Reference,

@@ -189,8 +189,9 @@ pub fn sampled_radius(p: &Plant, g: &Gains, s: &Sampling) -> Result<f64> {
     Ok(spectral_radius(&mono))
 }
 
-/// The largest h (to 0.1 %) at which every gain set in `gains` is stable, or `None`
-/// when none is stable down to 2⁻⁶⁰ times `s.h`.
+/// The largest h (to 0.1 %) at which every gain set in `gains` is stable, searched down
+/// from `s.h` (halving) or up from it (doubling, at most 2⁴⁰ times), or `None` when none
+/// is stable down to 2⁻⁶⁰ times `s.h`.
 pub fn max_stable_step(p: &Plant, gains: &[Gains], s: &Sampling) -> Option<f64> {
     let stable = |h: f64| -> bool {
         let si = Sampling { h, ..*s };
@@ -204,23 +205,38 @@ pub fn max_stable_step(p: &Plant, gains: &[Gains], s: &Sampling) -> Option<f64> 
     {
         return None;
     }
-    let mut hi = s.h;
-    let mut lo = s.h;
-    let mut found = false;
-    for _ in 0..60 {
-        lo /= 2.0;
-        if stable(lo) {
-            found = true;
-            break;
+    let (mut lo, mut hi);
+    if stable(s.h) {
+        // Stable at the configured step: double until unstable.
+        lo = s.h;
+        hi = s.h * 2.0;
+        let mut found = false;
+        for _ in 0..40 {
+            if !stable(hi) {
+                found = true;
+                break;
+            }
+            lo = hi;
+            hi *= 2.0;
         }
-        hi = lo;
-    }
-    if !found {
-        return None;
-    }
-    if stable(hi) {
-        // Stable at hi itself (the caller's h was unstable only marginally): search up.
-        return Some(hi);
+        if !found {
+            return Some(lo);
+        }
+    } else {
+        hi = s.h;
+        lo = s.h;
+        let mut found = false;
+        for _ in 0..60 {
+            lo /= 2.0;
+            if stable(lo) {
+                found = true;
+                break;
+            }
+            hi = lo;
+        }
+        if !found {
+            return None;
+        }
     }
     while hi / lo > 1.001 {
         let mid = (lo * hi).sqrt();

@@ -1,0 +1,165 @@
+"""Python peer benchmark of the servo loop. Same work, same run, printed as ratios:
+
+1. The linear PI cascade, 0.3 s on a 10⁻⁵ s grid: prp3's exact closed-loop method
+   against scipy ``lsim`` of the same closed loop (balanced realisation built here).
+2. The fuzzy-PI cascade: prp3's trapezoidal method (0.3 s) against python-control
+   ``nlsys`` + ``input_output_response`` (Radau, rtol 1e-6) of the same continuous loop
+   with the same lookup surface, run over a short horizon (``--horizon``, default 0.03 s)
+   and extrapolated linearly to 0.3 s (the solver's work grows with simulated time as
+   the reference moves the whole run; the extrapolation is stated, not measured).
+
+Usage::
+
+    python benches/python/servo.py [--repeat 5] [--horizon 0.03]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Callable
+
+import numpy as np
+from scipy import signal
+from scipy.linalg import matrix_balance
+
+import prp3
+from prp3 import _core
+
+NUM = [13.1345, 5.909]
+DEN = [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0]
+
+
+def best_of(fn: Callable[[], object], repeat: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def quintic(t: np.ndarray) -> np.ndarray:
+    g = np.clip((t - 0.05) / 0.2, 0.0, 1.0)
+    return 100.0 * g**3 * (10 - 15 * g + 6 * g**2)
+
+
+def balanced(a, b, c):  # type: ignore[no-untyped-def]
+    _, (sc, _) = matrix_balance(a, separate=True)
+    return a * (1.0 / sc)[:, None] * sc[None, :], b / sc[:, None], c * sc[None, :]
+
+
+def closed_loop_ss():  # type: ignore[no-untyped-def]
+    n, d = np.array(NUM), np.array(DEN)
+    cs, cp, s2 = np.array([40.0, 3.0]), np.array([28.0, 1.8]), np.array([1.0, 0.0, 0.0])
+    num = np.polymul(np.polymul(n, cs), cp)
+    den = np.polyadd(np.polymul(d, s2), np.polymul(np.polymul(n, cs), np.polyadd(cp, s2)))
+    a, b, c, dd = signal.tf2ss(num, den)
+    a, b, c = balanced(a, b, c)
+    return a, b, c, dd
+
+
+def linear(repeat: int) -> None:
+    t = np.linspace(0.0, 0.3, 30001)
+    r = quintic(t)
+    sys = closed_loop_ss()
+    cascade = prp3.paper.cascade("pi")
+    y_ref = signal.lsim(sys, r, t, interp=True)[1]
+    y = cascade.simulate(t, r).output
+    t_scipy = best_of(lambda: signal.lsim(sys, r, t, interp=True), repeat)
+    t_prp3 = best_of(lambda: cascade.simulate(t, r), repeat)
+    print(f"PI loop, 0.3 s on a 1e-5 s grid (30001 samples), max |Δθ| = {np.max(np.abs(y - y_ref)):.2e} deg")
+    print(f"  scipy lsim        {t_scipy * 1e3:9.2f} ms")
+    print(f"  prp3 exact        {t_prp3 * 1e3:9.2f} ms   ({t_scipy / t_prp3:.0f}x faster)")
+
+
+def fuzzy(repeat: int, horizon: float) -> None:
+    import control as ct
+
+    e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
+    from scipy.interpolate import RegularGridInterpolator
+
+    up_i = RegularGridInterpolator((ec_nodes, e_nodes), up_tab)
+    ui_i = RegularGridInterpolator((ec_nodes, e_nodes), ui_tab)
+    a, b, c, _ = signal.tf2ss(NUM, DEN)
+    a, b, c = balanced(a, b, c)
+    b, c = b.ravel(), c.ravel()
+    cw = c @ a
+    cwa = cw @ a
+    kpp, kpi, kp0, ki0 = 28.0, 1.8, 40.0, 3.0
+    ke, kec, kup, kui = 0.003, 0.0001, 23.0, 0.8
+
+    def ref(t: float) -> tuple[float, float]:
+        g = min(max((t - 0.05) / 0.2, 0.0), 1.0)
+        q = 100.0 * g**3 * (10 - 15 * g + 6 * g**2)
+        qd = 100.0 * 30 * g**2 * (1 - g) ** 2 / 0.2 if 0 < g < 1 else 0.0
+        return q, qd
+
+    def control_law(t: float, x: np.ndarray) -> tuple[float, float, float]:
+        xp, zp, zs = x[:4], x[4], x[5]
+        q, qd = ref(t)
+        th, w = c @ xp, cw @ xp
+        e = kpp * (q - th) + kpi * zp - w
+        # ec = de/dt of the continuous model (u's direct term C_w·B = 0 for this plant).
+        ec = kpp * (qd - w) + kpi * (q - th) - cwa @ xp
+        E = np.clip(ke * e, -6, 6)
+        EC = np.clip(kec * ec, -6, 6)
+        kp = kp0 + kup * float(up_i((EC, E))) / 60.0
+        ki = ki0 + kui * float(ui_i((EC, E))) / 60.0
+        return kp * e + ki * zs, e, q - th
+
+    def updfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
+        uu, e, eps = control_law(t, x)
+        return np.concatenate([a @ x[:4] + b * uu, [eps, e]])
+
+    def outfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
+        return np.array([c @ x[:4]])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=1, outputs=1, states=6, name="fuzzy_pi_loop")
+    # The loop rests until the move starts at 0.05 s, so python-control starts there from
+    # rest (the same state prp3 has at 0.05 s) and runs `horizon` s into the move.
+    tt = 0.05 + np.linspace(0.0, horizon, int(round(horizon / 1e-5)) + 1)
+
+    def run_ct() -> np.ndarray:
+        resp = ct.input_output_response(
+            sys,
+            tt,
+            np.zeros_like(tt),
+            np.zeros(6),
+            solve_ivp_method="Radau",
+            solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9},
+        )
+        return np.asarray(resp.outputs).ravel()
+
+    t0 = time.perf_counter()
+    y_ct = run_ct()
+    t_ct = time.perf_counter() - t0
+    cascade = prp3.paper.cascade("fuzzy-pi")
+    tfull = np.linspace(0.0, 0.3, 30001)
+    res = cascade.simulate(tfull, quintic(tfull))
+    k0 = 5000
+    dmax = np.max(np.abs(res.output[k0 : k0 + tt.size] - y_ct))
+    t_prp3 = best_of(lambda: cascade.simulate(tfull, quintic(tfull)), repeat)
+    per_03 = t_ct * 0.3 / horizon
+    print(
+        f"fuzzy-PI loop; python-control Radau over [0.05, {0.05 + horizon:.3f}] s, "
+        f"max |Δθ| there = {dmax:.2e} deg"
+    )
+    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.1f} s per 0.3 s (extrapolated)")
+    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s   ({per_03 / t_prp3:.0f}x faster)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--horizon", type=float, default=0.03)
+    args = ap.parse_args()
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    linear(args.repeat)
+    fuzzy(args.repeat, args.horizon)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,36 @@
+"""10 — Why the paper's loop needs a continuous simulation, and a drive you could deploy.
+
+As a sampled controller (ZOH plant, forward-Euler PI) the paper's speed loop is stable
+only for steps below ≈ 3.1·10⁻⁸ s: prp3 checks before it runs and names that step. A
+realistic 20 kHz drive with a retuned speed PI, a computation delay, saturation with
+anti-windup and a 17-bit encoder tracks the same reference.
+"""
+
+import numpy as np
+
+import prp3
+
+t = np.linspace(0.0, 0.3, 3001)
+g = np.clip((t - 0.05) / 0.2, 0.0, 1.0)
+q_ref = 100.0 * g**3 * (10 - 15 * g + 6 * g**2)
+
+sampled = prp3.paper.cascade("pi", method="sampled", step=1e-6)
+try:
+    sampled.simulate(t, q_ref)
+except prp3.UnstableLoopError as err:
+    print("refused:", err)
+    print(f"largest stable step {err.max_stable_step:.3e} s")
+
+try:
+    prp3.paper.cascade("pi", method="sampled", step=5e-8, allow_unstable=True).simulate(t, q_ref)
+except prp3.DivergenceError as err:
+    print(f"forced run diverged at t = {err.time:.5f} s")
+
+drive = prp3.paper.digital_drive("pi", seed=1, speed_noise=0.5)
+m = drive.simulate(t, q_ref).metrics()
+print(
+    f"digital drive (20 kHz): lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg, "
+    f"peak |u| {m['peak_effort']:.3f}"
+)
+m = prp3.paper.digital_drive("pi", velocity_feedforward=1.0).simulate(t, q_ref).metrics()
+print(f"  with velocity feedforward: lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg")
