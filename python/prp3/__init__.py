@@ -13,7 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, paper, servo
+from . import errors, fuzzy, paper, servo
 from ._core import __version__
 from .errors import (
     DivergenceError,
@@ -60,5 +60,6 @@ __all__ = [
     "WorkspaceSlice",
     "__version__",
     "errors",
+    "fuzzy",
     "paper",
 ]

@@ -9,7 +9,9 @@
 //! and between the levels where a set joins, two neighbouring intervals meet or an end
 //! reaches the universe's edge, both inner integrals are polynomials of degree ≤ 2 in r.
 //! Their λ-integrals are closed forms: ∫₀^λ r dλ = λ r + √(π/2) erfc(r/√2) and
-//! ∫₀^λ r² dλ = λ (2 + r²). The result has no sampling error; only rounding.
+//! ∫₀^λ r² dλ = λ (2 + r²). The result has no sampling error: only rounding, and sets
+//! whose level is below 1e-13·∫f / width are left out, which moves the centroid by less
+//! than 1e-13 of the range.
 
 use super::mf::Mf;
 use super::system::Variable;
@@ -22,6 +24,10 @@ pub struct LayerCake {
     pub hi: f64,
     /// The sets' centres, in the variable's order.
     pub centres: Vec<f64>,
+    /// (r, λ, ∫r dλ, ∫r² dλ) at every breakpoint that depends on the sets alone (ends
+    /// reaching the universe's edges, pairs of intervals meeting), sorted by r: the
+    /// evaluation looks them up instead of calling exp and erfc.
+    table: Vec<[f64; 4]>,
 }
 
 const SQRT_PI_2: f64 = 1.253_314_137_315_500_3;
@@ -50,6 +56,17 @@ fn r_of(level: f64) -> f64 {
 }
 
 impl LayerCake {
+    #[inline]
+    fn fg_at(&self, r: f64) -> (f64, f64, f64) {
+        match self.table.binary_search_by(|e| e[0].total_cmp(&r)) {
+            Ok(i) => {
+                let e = self.table[i];
+                (e[1], e[2], e[3])
+            }
+            Err(_) => fg(r),
+        }
+    }
+
     /// The integrator for `var`, when its sets are gaussians of one σ (to 1e-12 relative)
     /// centred inside its universe; `None` otherwise.
     pub fn for_output(var: &Variable) -> Option<LayerCake> {
@@ -69,11 +86,32 @@ impl LayerCake {
                 _ => return None,
             }
         }
-        sigma.map(|sigma| LayerCake {
+        let sigma = sigma?;
+        let mut table = Vec::new();
+        if centres.len() <= 64 {
+            for (i, &a) in centres.iter().enumerate() {
+                table.push((a - lo) / sigma);
+                table.push((hi - a) / sigma);
+                for &b in &centres[i + 1..] {
+                    table.push((a.max(b) - a.min(b)) / (2.0 * sigma));
+                }
+            }
+        }
+        table.sort_by(|a, b| a.total_cmp(b));
+        table.dedup();
+        let table = table
+            .into_iter()
+            .map(|r| {
+                let (l, f, g) = fg(r);
+                [r, l, f, g]
+            })
+            .collect();
+        Some(LayerCake {
             sigma,
             lo,
             hi,
             centres,
+            table,
         })
     }
 
@@ -101,6 +139,7 @@ impl LayerCake {
         // `active` holds the centres of the sets joined so far, sorted ascending.
         let mut k = 0;
         let mut idx = 0;
+        let mut carry: Option<(f64, (f64, f64, f64))> = None;
         while idx < k_total {
             // Join every set at this level (equal levels join together).
             let q = levels[order[idx]].min(1.0);
@@ -115,11 +154,20 @@ impl LayerCake {
                 k += 1;
                 idx += 1;
             }
-            let q_next = if idx < k_total {
+            let mut q_next = if idx < k_total {
                 levels[order[idx]].min(1.0)
             } else {
                 0.0
             };
+            // Below the level q_next everything left adds at most q_next·w to ∫f and moves
+            // the centroid by at most q_next·w²/∫f: once that is under 1e-13·w (w = the
+            // universe's width), integrate the rest in one band down to λ = 0 — the sets
+            // still to join change the result by less than 1e-13 of the range.
+            let width = self.hi - self.lo;
+            if q_next > 0.0 && m0 > 0.0 && q_next * width <= 1e-13 * m0 {
+                q_next = 0.0;
+                idx = k_total;
+            }
             // The band λ ∈ (q_next, q]  ↔  r ∈ [r_top, r_bot).
             let r_top = r_of(q);
             let r_bot = r_of(q_next);
@@ -130,7 +178,10 @@ impl LayerCake {
             let r_hi = (self.hi - xk) / s;
             // Walk the band in sub-intervals between breakpoints, in increasing r.
             let mut ra = r_top;
-            let (mut lam_a, mut fa, mut ga) = fg(ra);
+            let (mut lam_a, mut fa, mut ga) = match carry {
+                Some((r, v)) if r == r_top => v,
+                _ => self.fg_at(ra),
+            };
             loop {
                 // Next breakpoint above ra.
                 let mut rb = r_bot;
@@ -181,7 +232,8 @@ impl LayerCake {
                         b1 += 2.0 * s * mid;
                     }
                 }
-                let (lam_b, fb, gb) = fg(rb);
+                let (lam_b, fb, gb) = self.fg_at(rb);
+                carry = Some((rb, (lam_b, fb, gb)));
                 // λ decreases as r grows: ∫_{λb}^{λa}.
                 let d0 = lam_a - lam_b;
                 let d1 = fa - fb;

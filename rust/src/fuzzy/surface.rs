@@ -2,7 +2,10 @@
 //! two universes, evaluated in O(1) by bilinear (default) or bicubic (Keys, a = −½)
 //! interpolation. Inputs are clipped to the grid (the saturating quantiser of a fuzzy
 //! controller). The surface measures its own error against exact inference at the
-//! midpoints of the grid (cell centres and edge midpoints, where interpolation errs most).
+//! midpoints of the grid (cell centres and edge midpoints, where interpolation errs most
+//! for a smooth surface), then on a finer 8 × 8 grid in the cells around the 32 worst
+//! midpoints of each output (near the surface's kinks the maximum can sit elsewhere). The result is a
+//! measured maximum, not a proven bound.
 
 use super::system::Fis;
 use crate::interrupt::Cancel;
@@ -41,8 +44,11 @@ impl Interpolation {
 /// Largest grid side of a surface (the error check evaluates (2n−1)² points).
 pub const MAX_SURFACE_SIDE: usize = 4001;
 /// The default grid side: keeps the paper system's bilinear error ≤ 0.1 % of the output
-/// range (see `rust/tests/fuzzy.rs`, `paper_surface_default_error`).
-pub const DEFAULT_SURFACE_SIDE: usize = 301;
+/// range (0.12). The surface has kinks (min/max switching), so the error falls only as
+/// 1/n: measured 0.031 (ΔK_P) and 0.081 (ΔK_I, table 2 as printed, whose typo makes a
+/// steep ridge near E = −2, EC = −4); the corrected table reaches 0.115 already at 301
+/// (`tests/test_fuzzy.py::test_default_surface_error`, `rust/tests/fuzzy.rs`).
+pub const DEFAULT_SURFACE_SIDE: usize = 1101;
 
 /// Outputs of a two-input system on an `nx × ny` grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -122,11 +128,15 @@ impl Surface {
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
             inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
         };
-        // The midpoint grid: every node, cell centre and edge midpoint.
+        // The midpoint grid: every node, cell centre and edge midpoint. The cells around
+        // the worst midpoints are then searched on a finer 8 × 8 grid each, since near a
+        // kink of the exact surface the largest error need not sit at a midpoint.
         let (mx, my) = (2 * nx - 1, 2 * ny - 1);
         let mut exact = vec![0.0; n_out];
         let mut approx = vec![0.0; n_out];
         let mut err = vec![0.0f64; n_out];
+        const WORST: usize = 32;
+        let mut worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::with_capacity(WORST + 1); n_out];
         for iy in 0..my {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
@@ -140,7 +150,37 @@ impl Surface {
                 fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
                 s.eval_into(x, y, &mut approx);
                 for k in 0..n_out {
-                    err[k] = err[k].max((exact[k] - approx[k]).abs());
+                    let e = (exact[k] - approx[k]).abs();
+                    err[k] = err[k].max(e);
+                    let w = &mut worst[k];
+                    if w.len() < WORST || e > w[w.len() - 1].0 {
+                        let pos = w.partition_point(|v| v.0 >= e);
+                        w.insert(pos, (e, ix / 2, iy / 2));
+                        w.truncate(WORST);
+                    }
+                }
+            }
+        }
+        for &(_, cx, cy) in worst.iter().flatten() {
+            if cancel.cancelled() {
+                return Err(Error::Interrupted);
+            }
+            // The cell and its neighbours, 8 × 8 interior points each.
+            for gy in cy.saturating_sub(1)..(cy + 2).min(ny - 1) {
+                for gx in cx.saturating_sub(1)..(cx + 2).min(nx - 1) {
+                    let (x0, y0) = (grid(nx, x_range, gx), grid(ny, y_range, gy));
+                    let (x1, y1) = (grid(nx, x_range, gx + 1), grid(ny, y_range, gy + 1));
+                    for a in 1..9 {
+                        for b in 1..9 {
+                            let x = x0 + (x1 - x0) * a as f64 / 9.0;
+                            let y = y0 + (y1 - y0) * b as f64 / 9.0;
+                            fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
+                            s.eval_into(x, y, &mut approx);
+                            for k in 0..n_out {
+                                err[k] = err[k].max((exact[k] - approx[k]).abs());
+                            }
+                        }
+                    }
                 }
             }
         }
@@ -253,15 +293,15 @@ impl Surface {
                 let n = self.n_out;
                 let b = (iy * self.nx + ix) * n;
                 let r = b + self.nx * n;
-                let v = &self.values;
-                let mut out = [0.0; 2];
-                for (slot, k) in out.iter_mut().zip([0, k1]) {
-                    let (a, bb, c, d) = (v[b + k], v[b + n + k], v[r + k], v[r + n + k]);
-                    let top = a + fx * (bb - a);
-                    let bot = c + fx * (d - c);
-                    *slot = top + fy * (bot - top);
-                }
-                out
+                // One bounds check per row: both nodes of a row in one slice.
+                let top = &self.values[b..b + 2 * n];
+                let bot = &self.values[r..r + 2 * n];
+                let lerp = |k: usize| {
+                    let t = top[k] + fx * (top[n + k] - top[k]);
+                    let u = bot[k] + fx * (bot[n + k] - bot[k]);
+                    t + fy * (u - t)
+                };
+                [lerp(0), lerp(k1)]
             }
             Interpolation::Bicubic => [self.cubic(0, x, y), self.cubic(k1, x, y)],
         }
