@@ -11,6 +11,7 @@ pub mod fuzzy;
 pub mod kinematics;
 pub mod planner;
 pub mod servo;
+pub mod sweep;
 
 /// The extension module `prp3._core`.
 #[pymodule]
@@ -19,6 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SAMPLES", crate::error::MAX_SAMPLES)?;
     planner::register(m)?;
     fuzzy::register(m)?;
+    sweep::register(m)?;
     kinematics::register(m)?;
     servo::register(m)?;
     Ok(())
