@@ -7,6 +7,14 @@ from __future__ import annotations
 from .fuzzy import fis
 from .kinematics import planar_robot, robot
 from .planner import adept_gate_path, gate_path
-from .servo import cascade
+from .servo import cascade, digital_drive
 
-__all__ = ["adept_gate_path", "cascade", "fis", "gate_path", "planar_robot", "robot"]
+__all__ = [
+    "adept_gate_path",
+    "cascade",
+    "digital_drive",
+    "fis",
+    "gate_path",
+    "planar_robot",
+    "robot",
+]
