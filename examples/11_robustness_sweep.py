@@ -2,10 +2,10 @@
 Monte Carlo sweep: every sample perturbs the motor's coefficients (±20 %) and the robot's
 geometry, and runs both controllers on that same perturbation.
 
-Joint 3 only, 6 samples, so that the example runs in seconds; ``prp3 sweep`` runs the full
-default study (joints 1 and 3, the platform error, 100 samples). The fuzzy outputs use the
-normalised reading of the paper's section 3 (under the literal one the fuzzy loop fails the
-stability check); a sample whose loop is unstable is a failure record, not an abort.
+Joint 3 only, 4 samples, so that the example runs in seconds; ``prp3 sweep`` runs the full
+default study (joints 1 and 3, the platform error, 100 samples). The servo preset's readings
+of section 3 apply (``options={"output_scaling": "raw"}`` tries the literal one); a sample
+whose loop is unstable or diverges is a failure record, not an abort.
 """
 
 import os
@@ -14,13 +14,11 @@ from pathlib import Path
 import prp3
 from prp3 import sweep
 
-study = sweep.Study(
-    "servo", ("pi", "fuzzy-pi"), options={"joints": "3", "output_scaling": "normalised"}
-)
+study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
 spreads = [sweep.parse_spread(s) for s in ("plant.b1=20%", "plant.a3=20%", "plant.a2=20%")]
 spreads.append(sweep.normal("geometry.link_length", 0.0, 0.5, mode="offset"))
 
-result = sweep.run(study, spreads, samples=6, seed=2026, progress=True)
+result = sweep.run(study, spreads, samples=4, seed=2026, progress=True)
 print(result.summary())
 print(f"prp3 {result.version}, seed {result.seed}: rerun for the same bits on any machine")
 

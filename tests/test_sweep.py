@@ -339,8 +339,7 @@ def test_servo_registry_names_every_documented_group() -> None:
 
 
 def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:
-    study = sweep.Study("servo", ("pi", "fuzzy-pi"),
-                        options={"joints": "3", "output_scaling": "normalised"})
+    study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
     res = sweep.run(study, [], 1, 0)
     pi_only = sweep.run(SERVO_PI, [], 1, 0)
     # Pairing does not change the PI's run.
@@ -358,17 +357,17 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def test_cli_default_study_and_files(tmp_path: Path) -> None:
-    proc = _cli("--samples", "3", "--quiet", cwd=tmp_path)
+    proc = _cli("--samples", "2", "--quiet", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "prp3-out" / "sweep"
     for f in ("results.csv", "failures.csv", "summary.json", "distributions.png", "paired.png"):
         assert (out / f).exists(), f
     cols, samples, values = sweep.read_csv(out / "results.csv")
     assert cols[:2] == ["sample", "plant.b1"] and "pi.j3.lag_s" in cols
-    api = sweep.run(sweep.default_study(), sweep.default_spreads(), 3, 0)
+    api = sweep.run(sweep.default_study(), sweep.default_spreads(), 2, 0)
     assert np.array_equal(samples, api.samples)
     assert values[:, : api.drawn.shape[1]].tobytes() == api.drawn.tobytes()
-    flat = api.metrics.reshape(3, -1)
+    flat = api.metrics.reshape(2, -1)
     np.testing.assert_array_equal(values[:, api.drawn.shape[1]:], flat)
     meta = json.loads((out / "summary.json").read_text())
     assert meta["seed"] == 0 and meta["prp3"] == prp3.__version__

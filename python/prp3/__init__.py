@@ -62,4 +62,5 @@ __all__ = [
     "errors",
     "fuzzy",
     "paper",
+    "sweep",
 ]

@@ -9,13 +9,12 @@
 //!    geometry), sampled every [`REFERENCE_STEP_S`] and interpolated linearly;
 //! 2. joints 3 and 1 (leg 2 ≡ leg 1 on the paper's y = 0 path) are simulated with the
 //!    perturbed plant, gains, fuzzy factors, load and noise (`paper::servo::config`
-//!    otherwise: the exact closed-loop method for the PI, unless a load, noise or encoder
-//!    quantisation asks for the sampled loop, and the sampled loop at 2·10⁻⁸ s for the
-//!    fuzzy PI, whose gains come from the paper's rule base tabulated on a 301×301 grid);
+//!    otherwise: the exact closed-loop method for the PI and the trapezoidal continuous
+//!    loop for the fuzzy PI with the paper's rule base on its lookup surface; measurement
+//!    noise or encoder quantisation switch either to the sampled loop at its default step,
+//!    the only method that models them);
 //! 3. the platform error: the *perturbed* robot's forward kinematics of the joints'
 //!    actual positions against the commanded path.
-
-use std::sync::OnceLock;
 
 use super::gate::{path_from, path_parameters};
 use super::{override_nominal, Parameter, Scenario};
@@ -25,14 +24,12 @@ use crate::kinematics::{Kinematics, SpatialParams, SpatialPrp3};
 use crate::paper;
 use crate::planner::{GatePath, Profile};
 use crate::servo::{
-    Controller, Discretisation, GainSchedule, Grid, InputScaling, LoadStep, Method, OutputScaling,
-    PlantSpec, Record, Sampled, Servo, ServoConfig, SurfaceSpec,
+    Controller, GainSchedule, InputScaling, LoadStep, Method, OutputScaling, PlantSpec, Record,
+    Sampled, Servo, ServoConfig,
 };
 
 /// Step of the sampled joint reference, s (the paper preset's recording step).
 pub const REFERENCE_STEP_S: f64 = paper::servo::RECORD_STEP_S;
-/// Nodes per axis of the tabulated fuzzy surface (the fuzzy engine's default side).
-pub const SURFACE_NODES: usize = crate::fuzzy::surface::DEFAULT_SURFACE_SIDE;
 
 /// Index of the first parameter of each group in the registry.
 const PATH: usize = 0;
@@ -155,33 +152,6 @@ pub fn servo_parameters() -> Vec<Parameter> {
     p
 }
 
-/// The paper's rule base (table 2 as printed or corrected) tabulated once per process.
-fn paper_surface(variant: paper::fuzzy::Variant) -> Result<Grid> {
-    static CELLS: [OnceLock<std::result::Result<Grid, Error>>; 2] =
-        [OnceLock::new(), OnceLock::new()];
-    let slot = match variant {
-        paper::fuzzy::Variant::AsPrinted => &CELLS[0],
-        paper::fuzzy::Variant::Corrected => &CELLS[1],
-    };
-    slot.get_or_init(|| {
-        let fis = paper::fuzzy::fis(variant)?;
-        let range = paper::servo::INPUT_RANGE;
-        let failed = std::cell::RefCell::new(None);
-        let grid = Grid::tabulate(SURFACE_NODES, range, &|e, ec| {
-            let mut out = [0.0; 2];
-            if let Err(err) = fis.evaluate_into(&[e, ec], &mut out) {
-                failed.borrow_mut().get_or_insert(err);
-            }
-            (out[0], out[1])
-        });
-        match failed.into_inner() {
-            Some(err) => Err(err),
-            None => grid,
-        }
-    })
-    .clone()
-}
-
 /// The study (controllers `"pi"`, `"fuzzy-pi"`).
 pub struct ServoStudy {
     parameters: Vec<Parameter>,
@@ -190,7 +160,7 @@ pub struct ServoStudy {
     joints: Vec<usize>,
     metrics: Vec<String>,
     nominal_robot: SpatialPrp3,
-    surface: Option<Grid>,
+    corrected_rules: bool,
     input_scaling: Option<InputScaling>,
     output_scaling: Option<OutputScaling>,
     allow_unstable: bool,
@@ -303,11 +273,7 @@ impl ServoStudy {
                 )),
             })
             .collect::<Result<Vec<_>>>()?;
-        let surface = if parsed.contains(&Controller::FuzzyPi) {
-            Some(paper_surface(rules)?)
-        } else {
-            None
-        };
+        let corrected_rules = rules == paper::fuzzy::Variant::Corrected;
         let mut metrics: Vec<String> = Vec::new();
         for j in &joints {
             metrics.extend(JOINT_METRICS.iter().map(|m| format!("j{j}.{m}")));
@@ -323,14 +289,14 @@ impl ServoStudy {
             joints,
             metrics,
             nominal_robot: paper::kinematics::robot()?,
-            surface,
+            corrected_rules,
             input_scaling,
             output_scaling,
             allow_unstable,
         })
     }
 
-    fn config(&self, v: &[f64], controller: Controller, seed: u64) -> ServoConfig {
+    fn config(&self, v: &[f64], controller: Controller, seed: u64) -> Result<ServoConfig> {
         let mut c = paper::servo::config(controller);
         let g = v[PLANT];
         c.plant = PlantSpec::TransferFunction {
@@ -362,23 +328,18 @@ impl ServoStudy {
             c.fuzzy.output_scaling = x;
         }
         c.allow_unstable = self.allow_unstable;
-        let beyond_linear = c.load.is_some()
-            || c.angle_noise_deg != 0.0
+        let nonlinear_sensing = c.angle_noise_deg != 0.0
             || c.speed_noise_deg_s != 0.0
             || c.encoder_resolution_deg != 0.0;
-        if controller == Controller::Pi && beyond_linear {
-            // The exact closed-loop method covers the linear fixed-gain loop only.
+        if nonlinear_sensing {
+            // Only the sampled loop models noise and quantisation.
             c.method = Method::Sampled;
-            c.step_s = paper::servo::FUZZY_STEP_S;
-            c.discretisation = Discretisation::Zoh;
+            (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Sampled);
         }
-        // The paper's rule base, unless the servo preset brings a surface of its own.
-        if let (Some(grid), Controller::FuzzyPi, SurfaceSpec::Zero) =
-            (&self.surface, controller, &c.surface)
-        {
-            c.surface = SurfaceSpec::Grid(grid.clone());
+        if controller == Controller::FuzzyPi && self.corrected_rules {
+            c.surface = paper::servo::paper_surface(true, false)?;
         }
-        c
+        Ok(c)
     }
 
     fn actual_robot(&self, v: &[f64]) -> Result<SpatialPrp3> {
@@ -446,7 +407,7 @@ impl Scenario for ServoStudy {
         for &j in &self.joints {
             // Each joint its own noise stream; both controllers the same one (paired).
             let seed = noise_seed.wrapping_add((j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            let cfg = self.config(v, kind, seed);
+            let cfg = self.config(v, kind, seed)?;
             let q = if j == 1 { &refs[0] } else { &refs[1] };
             let reference = Sampled::new(t.clone(), q.clone())?;
             let servo = Servo::new(&cfg)?;
