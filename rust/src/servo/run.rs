@@ -284,7 +284,9 @@ impl Servo {
         )
     }
 
-    fn check(&self, schedule: &dyn GainSchedule) -> Result<()> {
+    /// The check [`Self::run`] makes first: an [`Error::Unstable`] naming the largest
+    /// stable step when the loop linearised at rest is unstable (unless `allow_unstable`).
+    pub fn check_stability(&self, schedule: &dyn GainSchedule) -> Result<()> {
         if self.config.allow_unstable {
             return Ok(());
         }
@@ -332,7 +334,7 @@ impl Servo {
         record: Record<'_>,
         cancel: &dyn Cancel,
     ) -> Result<Response> {
-        self.check(schedule)?;
+        self.check_stability(schedule)?;
         let c = &self.config;
         let t0 = reference.start();
         let t_end = t0 + c.duration_s;
@@ -838,7 +840,7 @@ pub fn simulate_joint_with(
     cancel: &dyn Cancel,
 ) -> Result<Metrics> {
     let servo = Servo::new(config)?;
-    let every = ratio(config.record_step_s, config.step_s).unwrap_or(1);
+    let every = ((config.record_step_s / config.step_s).round() as usize).max(1);
     let resp = servo.run(reference, schedule, Record::Every(every), cancel)?;
     resp.metrics(reference, config.transmission, &config.metrics)
 }
