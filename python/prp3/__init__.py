@@ -63,4 +63,5 @@ __all__ = [
     "errors",
     "fuzzy",
     "paper",
+    "sweep",
 ]
