@@ -63,6 +63,19 @@ fn spatial(c: &mut Criterion) {
             black_box(acc)
         })
     });
+    g.bench_function("forward_solutions/1000000", |b| {
+        robot.inverse_rows(&p, &mut q).expect("reachable");
+        b.iter(|| {
+            let mut acc = 0.0;
+            for row in q.chunks_exact(3) {
+                let s = robot
+                    .forward_solutions(black_box([row[0], row[1], row[2]]))
+                    .expect("assembles");
+                acc += s.assembled[0] + s.other[0];
+            }
+            black_box(acc)
+        })
+    });
     g.finish();
 
     // The servo loop's per-step call: one leg's q, q̇, q̈ at a time t (path + kinematics).

@@ -255,6 +255,24 @@ impl SpatialPrp3 {
         Ok((dx, dy, s))
     }
 
+    /// The error of a forward solution with carriage `i` on the wrong side (kept out of
+    /// line: formatting in the hot path slows forward kinematics twofold).
+    #[cold]
+    #[inline(never)]
+    fn wrong_side(&self, q: [f64; 3], p: [f64; 3], i: usize) -> Error {
+        Error::invalid(
+            "q",
+            format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+            format!(
+                "joint positions of the {} branch: carriage {} would stand {:.6} mm on the \
+                 wrong side of the platform",
+                self.params.branch.name(),
+                i + 1,
+                (q[i] - p[2]).abs()
+            ),
+        )
+    }
+
     /// True when the branch-free kernels may be trusted without the per-pose checks: no
     /// parallel limit (the kernels test reach, stroke and the serial limit themselves).
     fn fast_ok(&self) -> bool {
@@ -319,17 +337,7 @@ impl Kinematics for SpatialPrp3 {
         let p = self.forward_solutions(q)?.assembled;
         for i in 0..3 {
             if !(self.sigma * (q[i] - p[2]) > 0.0) {
-                return Err(Error::invalid(
-                    "q",
-                    format!("({}, {}, {}) mm", q[0], q[1], q[2]),
-                    format!(
-                        "joint positions of the {} branch: carriage {} would stand {:.6} mm on \
-                         the wrong side of the platform",
-                        self.params.branch.name(),
-                        i + 1,
-                        (q[i] - p[2]).abs()
-                    ),
-                ));
+                return Err(self.wrong_side(q, p, i));
             }
         }
         Ok(p)
