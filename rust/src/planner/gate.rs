@@ -137,6 +137,7 @@ impl GatePath {
     /// Overlapping segments add on any axis they share; the blend is shrunk (by bisection)
     /// until the sampled per-axis peaks of the whole path respect the limits, so the
     /// limits hold for the returned path, not just for its segments.
+    #[allow(clippy::too_many_arguments)] // the arguments of `new`, with limits for durations
     pub fn from_limits(
         profile: Profile,
         start: [f64; 3],

@@ -10,6 +10,16 @@ use crate::planner::{GatePath, Motion, Profile};
 
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
+/// The constructor arguments of a gate path, for pickling.
+type GateArgs = (
+    &'static str,
+    [f64; 3],
+    [f64; 3],
+    f64,
+    f64,
+    [f64; 3],
+    [f64; 2],
+);
 
 /// A rest-to-rest motion of a normalised profile (see `prp3.Quintic`).
 #[pyclass(name = "Motion", module = "prp3._core", frozen)]
