@@ -30,6 +30,9 @@ pub struct LayerCake {
     table: Vec<[f64; 4]>,
 }
 
+/// Largest number of sets the closed form handles (stack buffers); more use quadrature.
+pub const MAX_SETS: usize = 64;
+
 const SQRT_PI_2: f64 = 1.253_314_137_315_500_3;
 
 /// ∫₀^λ r dλ and ∫₀^λ r² dλ at the level λ whose r = √(−2 ln λ) is given (r = ∞ ↔ λ = 0).
@@ -71,6 +74,9 @@ impl LayerCake {
     /// centred inside its universe; `None` otherwise.
     pub fn for_output(var: &Variable) -> Option<LayerCake> {
         let [lo, hi] = var.range;
+        if var.terms.len() > MAX_SETS {
+            return None;
+        }
         let mut sigma = None;
         let mut centres = Vec::with_capacity(var.terms.len());
         for t in &var.terms {
@@ -88,7 +94,7 @@ impl LayerCake {
         }
         let sigma = sigma?;
         let mut table = Vec::new();
-        if centres.len() <= 64 {
+        {
             for (i, &a) in centres.iter().enumerate() {
                 table.push((a - lo) / sigma);
                 table.push((hi - a) / sigma);
@@ -140,7 +146,9 @@ impl LayerCake {
         let mut k = 0;
         let mut idx = 0;
         let mut carry: Option<(f64, (f64, f64, f64))> = None;
+        let mut ev_buf = [(0.0f64, 0u16); MAX_SETS + 2];
         while idx < k_total {
+            let ev = &mut ev_buf;
             // Join every set at this level (equal levels join together).
             let q = levels[order[idx]].min(1.0);
             while idx < k_total && levels[order[idx]].min(1.0) == q {
@@ -173,80 +181,76 @@ impl LayerCake {
             let r_bot = r_of(q_next);
             let x1 = active[0];
             let xk = active[k - 1];
-            // Breakpoints in r: gaps closing and ends reaching the universe's edges.
+            // Breakpoints in r: gaps closing and ends reaching the universe's edges. The
+            // state just above r_top, then one O(1) update per breakpoint, in order.
             let r_lo = (x1 - self.lo) / s;
             let r_hi = (self.hi - xk) / s;
-            // Walk the band in sub-intervals between breakpoints, in increasing r.
-            let mut ra = r_top;
-            let (mut lam_a, mut fa, mut ga) = match carry {
+            let mut ne = 0;
+            let (mut lo_clipped, mut hi_clipped) = (r_lo <= r_top, r_hi <= r_top);
+            if !lo_clipped && r_lo < r_bot {
+                ev[ne] = (r_lo, u16::MAX);
+                ne += 1;
+            }
+            if !hi_clipped && r_hi < r_bot {
+                ev[ne] = (r_hi, u16::MAX - 1);
+                ne += 1;
+            }
+            let (mut sg, mut sgm, mut sm, mut n_open) = (0.0, 0.0, 0.0, 0.0);
+            for i in 0..k - 1 {
+                let (a, b) = (active[i], active[i + 1]);
+                let c = (b - a) / (2.0 * s);
+                if c > r_top {
+                    let (g, mid) = (b - a, 0.5 * (a + b));
+                    sg += g;
+                    sgm += g * mid;
+                    sm += mid;
+                    n_open += 1.0;
+                    if c < r_bot {
+                        ev[ne] = (c, i as u16);
+                        ne += 1;
+                    }
+                }
+            }
+            let ev = &mut ev[..ne];
+            ev.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            let (lam_top, f_top, g_top) = match carry {
                 Some((r, v)) if r == r_top => v,
-                _ => self.fg_at(ra),
+                _ => self.fg_at(r_top),
             };
+            let (mut lam_a, mut fa, mut ga) = (lam_top, f_top, g_top);
+            let mut e = 0;
             loop {
-                // Next breakpoint above ra.
-                let mut rb = r_bot;
-                for &c in &[r_lo, r_hi] {
-                    if c > ra && c < rb {
-                        rb = c;
-                    }
-                }
-                for w in active[..k].windows(2) {
-                    let c = (w[1] - w[0]) / (2.0 * s);
-                    if c > ra && c < rb {
-                        rb = c;
-                    }
-                }
-                // Coefficients at the middle of [ra, rb].
-                let rm = if rb.is_finite() {
-                    0.5 * (ra + rb)
-                } else {
-                    ra + 1.0
-                };
-                // m = a0 + a1 r ; M = b0 + b1 r + b2 r²
-                let (mut a0, mut a1, mut b0, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
-                // Outer ends.
-                let (rl0, rl1) = if x1 - s * rm < self.lo {
-                    (self.lo, 0.0)
-                } else {
-                    (x1, -s)
-                };
-                let (rr0, rr1) = if xk + s * rm > self.hi {
-                    (self.hi, 0.0)
-                } else {
-                    (xk, s)
-                };
-                a0 += rr0 - rl0;
-                a1 += rr1 - rl1;
-                // (R² − L²)/2 with R = rr0 + rr1 r, L = rl0 + rl1 r.
-                b0 += 0.5 * (rr0 * rr0 - rl0 * rl0);
-                b1 += rr0 * rr1 - rl0 * rl1;
-                b2 += 0.5 * (rr1 * rr1 - rl1 * rl1);
-                // Open gaps (x_i + σr, x_{i+1} − σr): measure g − 2σr, moment (g − 2σr)·mid.
-                for w in active[..k].windows(2) {
-                    let g = w[1] - w[0];
-                    if g > 2.0 * s * rm {
-                        let mid = 0.5 * (w[0] + w[1]);
-                        a0 -= g;
-                        a1 += 2.0 * s;
-                        b0 -= g * mid;
-                        b1 += 2.0 * s * mid;
-                    }
-                }
+                let (rb, kind) = if e < ev.len() { ev[e] } else { (r_bot, 0) };
+                // m = a0 + a1 r ; M = b0 + b1 r + b2 r², from the ends and the open gaps.
+                let (rl0, rl1) = if lo_clipped { (self.lo, 0.0) } else { (x1, -s) };
+                let (rr0, rr1) = if hi_clipped { (self.hi, 0.0) } else { (xk, s) };
+                let a0 = rr0 - rl0 - sg;
+                let a1 = rr1 - rl1 + 2.0 * s * n_open;
+                let b0 = 0.5 * (rr0 * rr0 - rl0 * rl0) - sgm;
+                let b1 = rr0 * rr1 - rl0 * rl1 + 2.0 * s * sm;
+                let b2 = 0.5 * (rr1 * rr1 - rl1 * rl1);
                 let (lam_b, fb, gb) = self.fg_at(rb);
-                carry = Some((rb, (lam_b, fb, gb)));
                 // λ decreases as r grows: ∫_{λb}^{λa}.
-                let d0 = lam_a - lam_b;
-                let d1 = fa - fb;
-                let d2 = ga - gb;
-                m0 += a0 * d0 + a1 * d1;
-                m1 += b0 * d0 + b1 * d1 + b2 * d2;
-                if rb >= r_bot || !rb.is_finite() {
+                m0 += a0 * (lam_a - lam_b) + a1 * (fa - fb);
+                m1 += b0 * (lam_a - lam_b) + b1 * (fa - fb) + b2 * (ga - gb);
+                (lam_a, fa, ga) = (lam_b, fb, gb);
+                if e >= ev.len() {
+                    carry = Some((rb, (lam_b, fb, gb)));
                     break;
                 }
-                ra = rb;
-                lam_a = lam_b;
-                fa = fb;
-                ga = gb;
+                match kind {
+                    u16::MAX => lo_clipped = true,
+                    k if k == u16::MAX - 1 => hi_clipped = true,
+                    i => {
+                        let (a, b) = (active[i as usize], active[i as usize + 1]);
+                        let (g, mid) = (b - a, 0.5 * (a + b));
+                        sg -= g;
+                        sgm -= g * mid;
+                        sm -= mid;
+                        n_open -= 1.0;
+                    }
+                }
+                e += 1;
             }
         }
         (m0, m1)
