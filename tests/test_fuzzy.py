@@ -160,20 +160,32 @@ def test_matlab_101_point_mode() -> None:
     assert 0.3 < diff < 1.5
 
 
-def test_table_symmetry_of_the_corrected_ki() -> None:
-    """The corrected table 2 is antisymmetric under (E, EC) → (−E, −EC) wherever its
-    mirrored cells are negatives; check the surface follows the cells exactly at the
-    centres, where one rule dominates."""
-    fis = prp3.paper.fis("corrected")
-    kp, ki = fis.evaluate(np.array([[0.0, 0.0]]))[0]
-    # Row ZO, column ZO is ZO in both tables and the table around it is antisymmetric in
-    # ΔK_I for the corrected variant's centre 3×3 block: (NS NS ZO / NS ZO PS / ZO PS PS).
-    assert abs(ki) < 1e-9
-    # Mirror pairs of the centre block give opposite ΔK_I.
-    for e, ec in [(2.0, 0.0), (0.0, 2.0), (2.0, 2.0), (-2.0, 2.0), (1.3, -0.4)]:
-        a = fis.evaluate([e, ec])[1]
-        b = fis.evaluate([-e, -ec])[1]
-        assert abs(a + b) < 1e-6 or abs(e) + abs(ec) > 2.5
+def _mirrored(fis: prp3.fuzzy.Fis) -> prp3.fuzzy.Fis:
+    """The point reflection (E, EC) → (−E, −EC): every set k ↦ 8 − k on both sides."""
+    rules = [([8 - a for a in ant], [8 - c for c in con], w, conj) for ant, con, w, conj in fis.rules]
+    parts = lambda vs: [(v.name, v.range, [(s.name, s.type, list(s.params)) for s in v.sets]) for v in vs]  # noqa: E731
+    return prp3.fuzzy.Fis.build(parts(fis.inputs), parts(fis.outputs), rules)
+
+
+@pytest.mark.parametrize("variant", ["printed", "corrected"])
+def test_point_reflection_symmetry(variant: str) -> None:
+    """The sets are symmetric about 0, so reflecting the inputs is the same as reflecting
+    the rule table and negating the outputs: f_T(−E, −EC) = −f_T'(E, EC) with
+    T'(r, c) = −T(6 − r, 6 − c). Tables 1 and 2 are not themselves antisymmetric (T ≠ T'):
+    the cells that break it are counted here."""
+    fis = prp3.paper.fis(variant)
+    mirror = _mirrored(fis)
+    x = RNG.uniform(-6, 6, (500, 2))
+    np.testing.assert_allclose(fis.evaluate(-x), -mirror.evaluate(x), atol=1e-9)
+    table = {tuple(ant): con for ant, con, _, _ in fis.rules}
+    breaks = [
+        sum(table[(c, r)][j] != 8 - table[(8 - c, 8 - r)][j] for r in range(1, 8) for c in range(1, 8))
+        for j in range(2)
+    ]
+    # ΔK_P: 8 cells; ΔK_I: 2 (corrected) or 4 (printed: the typo cell and its mirror).
+    assert breaks == [8, 2 if variant == "corrected" else 4]
+    # Where the table is antisymmetric around the centre, so is the output: (0, 0) ↦ 0.
+    assert abs(prp3.paper.fis("corrected").evaluate([0.0, 0.0])[1]) < 1e-9
 
 
 def test_no_rule_fires_middle_and_raw_policy() -> None:
