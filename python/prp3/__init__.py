@@ -13,7 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, fuzzy, paper
+from . import errors, fuzzy, paper, servo, sweep
 from ._core import __version__
 from .errors import (
     DivergenceError,
@@ -33,8 +33,13 @@ from .kinematics import (
     WorkspaceSlice,
 )
 from .planner import GatePath, PointToPoint, ProfileSample, Quintic, Septic, Trajectory
+from .servo import Cascade, ServoResponse
 
 __all__ = [
+    "Cascade",
+    "ServoResponse",
+    "servo",
+    "sweep",
     "DivergenceError",
     "ForwardSolutions",
     "GatePath",
@@ -58,4 +63,5 @@ __all__ = [
     "errors",
     "fuzzy",
     "paper",
+    "sweep",
 ]

@@ -7,3 +7,4 @@ pub mod planner;
 
 pub use kinematics::{planar_params, planar_robot, robot, robot_params};
 pub use planner::{adept_gate_path, gate_path};
+pub mod servo;
