@@ -350,15 +350,24 @@ def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:
     assert s.paired["j3.rms_error_deg"].mean == d[0] and s.paired["j3.rms_error_deg"].n == 1
 
 
-def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "prp3", "sweep", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=300,
-                          env=dict(os.environ, MPLBACKEND="Agg"))
+def _cli(*args: str, cwd: Path, capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    """Run ``prp3 sweep`` in this process (the fuzzy lookup surface is built once per
+    process, so a subprocess would pay for it again)."""
+    from prp3.cli import main
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        code = main(["sweep", *args])
+    finally:
+        os.chdir(old)
+    out, err = capsys.readouterr()
+    return code, out, err
 
 
-def test_cli_default_study_and_files(tmp_path: Path) -> None:
-    proc = _cli("--samples", "2", "--quiet", cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
+def test_cli_default_study_and_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _cli("--samples", "2", "--quiet", cwd=tmp_path, capsys=capsys)
+    assert code == 0, err
     out = tmp_path / "prp3-out" / "sweep"
     for f in ("results.csv", "failures.csv", "summary.json", "distributions.png", "paired.png"):
         assert (out / f).exists(), f
@@ -373,16 +382,18 @@ def test_cli_default_study_and_files(tmp_path: Path) -> None:
     assert meta["seed"] == 0 and meta["prp3"] == prp3.__version__
 
 
-def test_cli_bad_input(tmp_path: Path) -> None:
-    bad = _cli("--study", "gate", "--spread", "path.nope=10%", "--out", "o", cwd=tmp_path)
-    assert bad.returncode == 2 and "path.nope" in bad.stderr and "path.t2" in bad.stderr
-    assert _cli("--study", "gate", "--samples", "0", cwd=tmp_path).returncode == 2
-    neg = _cli("--study", "gate", "--spread", "path.t2=normal(0.2, -1)", cwd=tmp_path)
-    assert neg.returncode == 2 and "path.t2.sd" in neg.stderr
+def test_cli_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _cli("--study", "gate", "--spread", "path.nope=10%", "--out", "o",
+                        cwd=tmp_path, capsys=capsys)
+    assert code == 2 and "path.nope" in err and "path.t2" in err
+    assert _cli("--study", "gate", "--samples", "0", cwd=tmp_path, capsys=capsys)[0] == 2
+    code, _, err = _cli("--study", "gate", "--spread", "path.t2=normal(0.2, -1)",
+                        cwd=tmp_path, capsys=capsys)
+    assert code == 2 and "path.t2.sd" in err
     start = time.monotonic()
-    far = _cli("--study", "gate", "--samples", "5", "--scheduler", "tcp://127.0.0.1:9",
-               cwd=tmp_path)
-    assert far.returncode == 1 and "cannot reach" in far.stderr
+    code, _, err = _cli("--study", "gate", "--samples", "5", "--scheduler",
+                        "tcp://127.0.0.1:9", cwd=tmp_path, capsys=capsys)
+    assert code == 1 and "cannot reach" in err
     assert time.monotonic() - start < 30
-    listing = _cli("--list-parameters", cwd=tmp_path)
-    assert listing.returncode == 0 and "plant.b1" in listing.stdout
+    code, out, _ = _cli("--list-parameters", cwd=tmp_path, capsys=capsys)
+    assert code == 0 and "plant.b1" in out

@@ -68,13 +68,17 @@ def main() -> None:
     print(f"servo PI study, {d} samples: local 2 threads {tl:.2f} s, Dask LocalCluster "
           f"2 workers x 1 thread {td:.2f} s, overhead {100 * (td / tl - 1):+.1f} %")
 
-    fz = sweep.Study("servo", ("fuzzy-pi",), options={"output_scaling": "normalised"})
+    fz = sweep.Study("servo", ("fuzzy-pi",))
     k = args.fuzzy_samples
+    # The first fuzzy run of a process tabulates the paper's lookup surface (once per
+    # process, the servo preset's cache); time it apart from the per-sample cost.
+    ts, _ = timed(lambda: sweep.run(fz, [], 1, 99, threads=1))
     tf, rf = timed(lambda: sweep.run(fz, [], k, 0, threads=1))
+    print(f"first fuzzy-PI sample of a process (builds the lookup surface): {ts:.1f} s")
     per_fuzzy = tf / k
     per_pi = t1 / n
     per = per_fuzzy + per_pi
-    print(f"fuzzy-PI run (joints 1+3, nominal, normalised reading): {per_fuzzy:.2f} s per "
+    print(f"fuzzy-PI run (joints 1+3, nominal, servo paper preset): {per_fuzzy:.2f} s per "
           f"sample on 1 core ({len(rf.failures)} failures)")
     core_h = 1e4 * per / 3600
     print(f"projection, 10^4-sample PI + fuzzy-PI paper-preset sweep: {core_h:.1f} core-hours;"
