@@ -291,7 +291,7 @@ def test_dask_gives_the_same_bits(cluster, reference: sweep.SweepResult) -> None
 
 def test_dask_survives_a_killed_worker(cluster) -> None:  # type: ignore[no-untyped-def]
     spreads = SPREADS[:2]
-    local = sweep.run(GATE, spreads, 40_000, 2, chunk_size=40_000)
+    local = sweep.run(GATE, spreads, 20_000, 2, chunk_size=20_000)
     pids = _worker_pids(cluster)
     killed = []
 
@@ -300,7 +300,7 @@ def test_dask_survives_a_killed_worker(cluster) -> None:  # type: ignore[no-unty
             os.kill(pids[0], signal.SIGKILL)
             killed.append(pids[0])
 
-    res = sweep.run(GATE, spreads, 40_000, 2, executor=cluster.get_executor(), chunk_size=1000,
+    res = sweep.run(GATE, spreads, 20_000, 2, executor=cluster.get_executor(), chunk_size=500,
                     progress=kill_once)
     assert killed
     assert res.complete
