@@ -7,6 +7,8 @@
 //! midpoints of each output (near the surface's kinks the maximum can sit elsewhere). The result is a
 //! measured maximum, not a proven bound.
 
+use rayon::prelude::*;
+
 use super::system::Fis;
 use crate::interrupt::Cancel;
 use crate::{Error, Result};
@@ -50,6 +52,49 @@ pub const MAX_SURFACE_SIDE: usize = 4001;
 /// (`tests/test_fuzzy.py::test_default_surface_error`, `rust/tests/fuzzy.rs`).
 pub const DEFAULT_SURFACE_SIDE: usize = 1101;
 
+/// Rows of a surface computed between two polls of the cancel flag.
+const ROW_BLOCK: usize = 64;
+/// Cells kept per output for the fine error search.
+const WORST: usize = 32;
+
+/// Node coordinate `i` of an `n`-point grid over `r` (the last node exactly at `r[1]`).
+fn grid(n: usize, r: [f64; 2], i: usize) -> f64 {
+    if i + 1 == n {
+        r[1]
+    } else {
+        r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64
+    }
+}
+
+/// Insert `item` into `list` (sorted by error descending, then by cell) keeping `WORST`.
+fn keep_worst(list: &mut Vec<(f64, usize, usize)>, item: (f64, usize, usize)) {
+    let key = |v: &(f64, usize, usize)| (std::cmp::Reverse(OrdF64(v.0)), v.2, v.1);
+    let pos = list.partition_point(|v| key(v) < key(&item));
+    if pos < WORST {
+        list.insert(pos, item);
+        list.truncate(WORST);
+    }
+}
+
+/// Total order on the errors (IEEE total order), for sorting.
+struct OrdF64(f64);
+impl PartialEq for OrdF64 {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+impl Eq for OrdF64 {}
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 /// Outputs of a two-input system on an `nx × ny` grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surface {
@@ -77,6 +122,21 @@ impl Surface {
         method: Interpolation,
         cancel: &dyn Cancel,
     ) -> Result<Surface> {
+        let mut s = Self::tabulate(fis, nx, ny, method, cancel)?;
+        s.max_error = s.measure_error(fis, cancel)?;
+        Ok(s)
+    }
+
+    /// Tabulate `fis` without measuring the error (`max_error` is NaN): a quarter of the
+    /// work of [`Surface::from_fis`], for callers that only need the table (the servo
+    /// loop builds its surface once per process).
+    pub fn tabulate(
+        fis: &Fis,
+        nx: usize,
+        ny: usize,
+        method: Interpolation,
+        cancel: &dyn Cancel,
+    ) -> Result<Surface> {
         if fis.n_inputs() != 2 {
             return Err(Error::invalid(
                 "fis",
@@ -96,27 +156,32 @@ impl Surface {
         let x_range = fis.spec().inputs[0].range;
         let y_range = fis.spec().inputs[1].range;
         let n_out = fis.n_outputs();
-        let grid = |n: usize, r: [f64; 2], i: usize| -> f64 {
-            if i + 1 == n {
-                r[1]
-            } else {
-                r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64
-            }
-        };
-        let mut values = vec![0.0; nx * ny * n_out];
-        let mut ws = super::infer::Workspace::new(fis);
-        for iy in 0..ny {
+        let row_len = nx * n_out;
+        let mut values = vec![0.0; ny * row_len];
+        // Rows are independent: tabulate them in parallel, a block at a time so that the
+        // calling thread can poll `cancel` (Ctrl-C) between blocks. Each node is computed
+        // alone, so the table is the same bits for any thread count.
+        let mut first_row = 0;
+        for block in values.chunks_mut(ROW_BLOCK * row_len) {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
             }
-            let y = grid(ny, y_range, iy);
-            for ix in 0..nx {
-                let x = grid(nx, x_range, ix);
-                let o = (iy * nx + ix) * n_out;
-                fis.evaluate_with(&mut ws, &[x, y], &mut values[o..o + n_out])?;
-            }
+            block
+                .par_chunks_mut(row_len)
+                .enumerate()
+                .try_for_each_init(
+                    || super::infer::Workspace::new(fis),
+                    |ws, (k, row)| -> Result<()> {
+                        let y = grid(ny, y_range, first_row + k);
+                        for (ix, out) in row.chunks_exact_mut(n_out).enumerate() {
+                            fis.evaluate_with(ws, &[grid(nx, x_range, ix), y], out)?;
+                        }
+                        Ok(())
+                    },
+                )?;
+            first_row += ROW_BLOCK;
         }
-        let mut s = Surface {
+        Ok(Surface {
             x_range,
             y_range,
             nx,
@@ -124,43 +189,73 @@ impl Surface {
             n_out,
             method,
             values,
-            max_error: vec![0.0; n_out],
+            max_error: vec![f64::NAN; n_out],
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
             inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
-        };
-        // The midpoint grid: every node, cell centre and edge midpoint. The cells around
-        // the worst midpoints are then searched on a finer 8 × 8 grid each, since near a
-        // kink of the exact surface the largest error need not sit at a midpoint.
+        })
+    }
+
+    /// The largest |surface − exact| per output: on the midpoint grid (every cell centre
+    /// and edge midpoint), then on a finer 8 × 8 grid in the cells around the worst
+    /// midpoints, since near a kink of the exact surface the largest error need not sit
+    /// at a midpoint.
+    fn measure_error(&self, fis: &Fis, cancel: &dyn Cancel) -> Result<Vec<f64>> {
+        let (nx, ny, n_out) = (self.nx, self.ny, self.n_out);
+        let (x_range, y_range) = (self.x_range, self.y_range);
         let (mx, my) = (2 * nx - 1, 2 * ny - 1);
-        let mut exact = vec![0.0; n_out];
-        let mut approx = vec![0.0; n_out];
+        // Per midpoint row: the row's largest errors and its WORST worst cells. Merged in
+        // row order with ties broken by position, so the result does not depend on the
+        // thread count.
         let mut err = vec![0.0f64; n_out];
-        const WORST: usize = 32;
-        let mut worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::with_capacity(WORST + 1); n_out];
-        for iy in 0..my {
+        let mut worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::new(); n_out];
+        let rows: Vec<usize> = (0..my).collect();
+        for block in rows.chunks(ROW_BLOCK) {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
             }
-            let y = grid(my, y_range, iy);
-            for ix in 0..mx {
-                if ix % 2 == 0 && iy % 2 == 0 {
-                    continue; // nodes are exact by construction
-                }
-                let x = grid(mx, x_range, ix);
-                fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
-                s.eval_into(x, y, &mut approx);
+            let found: Vec<Result<(Vec<f64>, Vec<Vec<(f64, usize, usize)>>)>> = block
+                .par_iter()
+                .map_init(
+                    || {
+                        (
+                            super::infer::Workspace::new(fis),
+                            vec![0.0; n_out],
+                            vec![0.0; n_out],
+                        )
+                    },
+                    |(ws, exact, approx), &iy| {
+                        let y = grid(my, y_range, iy);
+                        let mut row_err = vec![0.0f64; n_out];
+                        let mut row_worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::new(); n_out];
+                        for ix in 0..mx {
+                            if ix % 2 == 0 && iy % 2 == 0 {
+                                continue; // nodes are exact by construction
+                            }
+                            let x = grid(mx, x_range, ix);
+                            fis.evaluate_with(ws, &[x, y], exact)?;
+                            self.eval_into(x, y, approx);
+                            for k in 0..n_out {
+                                let e = (exact[k] - approx[k]).abs();
+                                row_err[k] = row_err[k].max(e);
+                                keep_worst(&mut row_worst[k], (e, ix / 2, iy / 2));
+                            }
+                        }
+                        Ok((row_err, row_worst))
+                    },
+                )
+                .collect();
+            for r in found {
+                let (row_err, row_worst) = r?;
                 for k in 0..n_out {
-                    let e = (exact[k] - approx[k]).abs();
-                    err[k] = err[k].max(e);
-                    let w = &mut worst[k];
-                    if w.len() < WORST || e > w[w.len() - 1].0 {
-                        let pos = w.partition_point(|v| v.0 >= e);
-                        w.insert(pos, (e, ix / 2, iy / 2));
-                        w.truncate(WORST);
+                    err[k] = err[k].max(row_err[k]);
+                    for &w in &row_worst[k] {
+                        keep_worst(&mut worst[k], w);
                     }
                 }
             }
         }
+        let mut ws = super::infer::Workspace::new(fis);
+        let (mut exact, mut approx) = (vec![0.0; n_out], vec![0.0; n_out]);
         for &(_, cx, cy) in worst.iter().flatten() {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
@@ -175,7 +270,7 @@ impl Surface {
                             let x = x0 + (x1 - x0) * a as f64 / 9.0;
                             let y = y0 + (y1 - y0) * b as f64 / 9.0;
                             fis.evaluate_with(&mut ws, &[x, y], &mut exact)?;
-                            s.eval_into(x, y, &mut approx);
+                            self.eval_into(x, y, &mut approx);
                             for k in 0..n_out {
                                 err[k] = err[k].max((exact[k] - approx[k]).abs());
                             }
@@ -184,8 +279,7 @@ impl Surface {
                 }
             }
         }
-        s.max_error = err;
-        Ok(s)
+        Ok(err)
     }
 
     /// Rebuild a surface from its parts (as [`Surface::to_parts`] gives them). `values`

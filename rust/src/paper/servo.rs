@@ -177,7 +177,7 @@ fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
         )?));
     }
     let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
-    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::from_fis(
+    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::tabulate(
         &system,
         n,
         n,
