@@ -422,3 +422,32 @@ fn a_batch_gives_each_lane_the_single_run_metrics() {
         assert_eq!(single.lag_s, b.lag_s);
     }
 }
+
+#[test]
+fn trapezoidal_noise_is_seeded_and_quantisation_is_bounded() {
+    let mut cfg = preset::config(Controller::FuzzyPi);
+    cfg.duration_s = 0.02;
+    cfg.encoder_resolution_deg = 360.0 / 131_072.0;
+    cfg.angle_noise_deg = 1e-3;
+    cfg.seed = 11;
+    let r = QuinticMove {
+        t0: 0.0,
+        duration: 0.02,
+        from: 0.0,
+        to: 10.0,
+        horizon: 0.02,
+    };
+    let run = |c: &ServoConfig| simulate_joint(c, &r, &Never).unwrap();
+    let a = run(&cfg);
+    let b = run(&cfg);
+    assert_eq!(a.mean_error_deg.to_bits(), b.mean_error_deg.to_bits());
+    assert_eq!(a.rms_error_deg.to_bits(), b.rms_error_deg.to_bits());
+    let mut other = cfg.clone();
+    other.seed = 12;
+    assert_ne!(a.mean_error_deg, run(&other).mean_error_deg);
+    // Tiny measurement errors barely move the tracking.
+    let mut clean = cfg.clone();
+    clean.encoder_resolution_deg = 0.0;
+    clean.angle_noise_deg = 0.0;
+    assert!((a.mean_error_deg - run(&clean).mean_error_deg).abs() < 1e-2);
+}

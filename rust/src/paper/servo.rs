@@ -40,8 +40,12 @@ pub const TRANSMISSION: f64 = 1.0;
 pub const PI_STEP_S: f64 = 1e-5;
 /// Step of the trapezoidal method for the fuzzy PI: 10⁻⁷ s, about 100 samples per period
 /// of the inner loop's oscillation (≈ 6·10⁵ rad/s); halving it changes no metric by
-/// more than 0.1 % (tested).
-pub const FUZZY_STEP_S: f64 = 1e-7;
+/// more than 0.1 % (tested). (At 10⁻⁶ s the held fuzzy gains destabilise the loop.)
+pub const TRAPEZOIDAL_STEP_S: f64 = 1e-7;
+/// A *sampled-method* step for the paper's gains: 2·10⁻⁸ s, below the ≈ 3.1·10⁻⁸ s
+/// stability limit at K_P = 40 (this constant's meaning since the first servo API; the
+/// fuzzy preset itself now uses the trapezoidal method at [`TRAPEZOIDAL_STEP_S`]).
+pub const FUZZY_STEP_S: f64 = 2e-8;
 /// Default step of the sampled method: 10⁻⁸ s. The paper's loop as a sampled controller
 /// (ZOH plant, forward-Euler integrators) is stable only below ≈ 3.1·10⁻⁸ s at K_P = 40
 /// (paper-notes §4) and ≈ 1.4·10⁻⁸ s at the fuzzy PI's gains at rest (K_P ≈ 90); prp3's
@@ -52,7 +56,7 @@ pub const SAMPLED_STEP_S: f64 = 1e-8;
 pub fn method_defaults(method: Method) -> (f64, Discretisation) {
     match method {
         Method::Exact => (PI_STEP_S, Discretisation::Foh),
-        Method::Trapezoidal => (FUZZY_STEP_S, Discretisation::Tustin),
+        Method::Trapezoidal => (TRAPEZOIDAL_STEP_S, Discretisation::Tustin),
         Method::Sampled => (SAMPLED_STEP_S, Discretisation::Zoh),
     }
 }
@@ -90,7 +94,7 @@ pub fn fuzzy_factors() -> FuzzyFactors {
 ///
 /// PI: the exact closed-loop method at [`PI_STEP_S`] with FOH (exact for the linearly
 /// interpolated joint reference). Fuzzy PI: the continuous loop by the trapezoidal rule
-/// at [`FUZZY_STEP_S`], gains updated every step (the paper simulated the continuous
+/// at [`TRAPEZOIDAL_STEP_S`], gains updated every step (the paper simulated the continuous
 /// loop in Simulink), integral form
 /// u = K_P e + K_I ∫e ([`IntegralForm::GainOutside`], eq. 7 applied to the textbook PI).
 /// The fuzzy PI schedules its gains with the printed rule tables (lookup surface).
@@ -176,13 +180,42 @@ fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
             system,
         )?));
     }
+    // Tabulated here node by node (exact inference at each node) rather than through
+    // `Surface::from_fis`, whose interpolation-error survey costs far more than the table;
+    // the fuzzy engine's tests bound that error for this system and grid.
     let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
-    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::from_fis(
-        &system,
+    let spec = system.spec();
+    let (xr, yr) = (spec.inputs[0].range, spec.inputs[1].range);
+    let n_out = system.n_outputs();
+    let node = |r: [f64; 2], i: usize| {
+        if i + 1 == n {
+            r[1]
+        } else {
+            r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64
+        }
+    };
+    // Rows in parallel (each node's value is independent: the result does not depend on
+    // the thread count).
+    use rayon::prelude::*;
+    let mut values = vec![0.0; n * n * n_out];
+    values.par_chunks_mut(n * n_out).enumerate().try_for_each(
+        |(iy, row)| -> crate::Result<()> {
+            for ix in 0..n {
+                let o = ix * n_out;
+                system.evaluate_into(&[node(xr, ix), node(yr, iy)], &mut row[o..o + n_out])?;
+            }
+            Ok(())
+        },
+    )?;
+    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::from_parts(
+        xr,
+        yr,
         n,
         n,
+        n_out,
         crate::fuzzy::Interpolation::Bilinear,
-        &crate::interrupt::Never,
+        values,
+        vec![f64::NAN; n_out],
     )?))
 }
 

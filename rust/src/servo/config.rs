@@ -179,7 +179,8 @@ pub enum Method {
     Sampled,
     /// The continuous loop by the trapezoidal rule with the gains held over each step
     /// (fuzzy gains every `fuzzy_every` steps): A-stable, no artificial damping of the
-    /// lightly damped inner loop; for the gain-scheduled continuous loop.
+    /// lightly damped inner loop; for the gain-scheduled continuous loop. Encoder
+    /// quantisation and noise are held over each step; no saturation or delay.
     Trapezoidal,
 }
 
@@ -406,9 +407,11 @@ impl ServoConfig {
                     Some("controller = fuzzy-pi")
                 } else if self.saturation.is_some() {
                     Some("saturation")
-                } else if self.encoder_resolution_deg > 0.0 {
+                } else if self.method == Method::Exact && self.encoder_resolution_deg > 0.0 {
                     Some("encoder quantisation")
-                } else if self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0 {
+                } else if self.method == Method::Exact
+                    && (self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0)
+                {
                     Some("measurement noise")
                 } else if self.computation_delay {
                     Some("computation_delay")

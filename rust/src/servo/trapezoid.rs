@@ -233,6 +233,9 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         _ => 0.0,
     };
     let bound = c.divergence_bound;
+    let quant = c.encoder_resolution_deg;
+    let noisy = c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0;
+    let mut rng = super::noise::Xoshiro256pp::new(c.seed);
     let mut out = Response::with_capacity(times.len());
     let mut wi = 0usize;
     let mut next_k = wants.first().map(|w| w.0).unwrap_or(u64::MAX);
@@ -256,7 +259,18 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
                 return Err(Error::Interrupted);
             }
         }
-        let s_in = g.kpp * r + g.kv * rd;
+        // Measurement errors (encoder quantisation, seeded noise), held over the step:
+        // they enter e = w_r − w_m as the input δe = −K_pp δθ − δw and ∫ε as −δθ.
+        let (mut dth, mut dw) = (0.0, 0.0);
+        if quant > 0.0 {
+            dth = quant * (theta / quant).round() - theta;
+        }
+        if noisy {
+            dth += c.angle_noise_deg * rng.normal();
+            dw += c.speed_noise_deg_s * rng.normal();
+        }
+        let de = -g.kpp * dth - dw;
+        let s_in = g.kpp * r + g.kv * rd + de;
         let e = ce.dot(&xs) + s_in;
         if fuzzy && fz_count == 0 {
             let ec = match f.ec_source {
@@ -307,7 +321,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         let tn = t + h;
         let qn = reference.eval(tn);
         let (rn, rdn, rddn) = (tr * qn[0], tr * qn[1], tr * qn[2]);
-        let s_n = g.kpp * rn + g.kv * rdn;
+        let s_n = g.kpp * rn + g.kv * rdn + de;
         // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
         let alpha = kp * (s_in + s_n) + g.ka * (rdd + rddn) + load(t) + load(tn);
         let beta = if inside {
@@ -315,7 +329,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         } else {
             s_in + s_n
         };
-        let gamma = r + rn;
+        let gamma = r + rn - 2.0 * dth;
         // Rank-one term p qᵀ and M⁻¹p.
         let (q_dot_x, mp, qv): (f64, SVector<f64, M>, SVector<f64, M>) = if inside {
             (ce.dot(&xs), wb * kp + wz * ki, ce)
