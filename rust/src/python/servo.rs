@@ -132,10 +132,7 @@ pub fn build_config(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<ServoConfig> {
     let ctl = controller(py, controller_name)?;
-    let drive = match opts_preset(py, options)? {
-        Some(p) => p,
-        None => false,
-    };
+    let drive = opts_preset(py, options)?.unwrap_or_default();
     let mut c = if drive {
         preset::digital_drive(ctl)
     } else {
