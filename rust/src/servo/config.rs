@@ -321,6 +321,41 @@ pub fn ratio(a: f64, b: f64) -> Option<usize> {
 }
 
 impl ServoConfig {
+    /// A copy without the fuzzy surface (which can be megabytes): what a prepared
+    /// [`super::Servo`] keeps, since its runs take the schedule as an argument.
+    pub fn without_surface(&self) -> ServoConfig {
+        ServoConfig {
+            plant: self.plant.clone(),
+            position_kp: self.position_kp,
+            position_ki: self.position_ki,
+            speed_kp: self.speed_kp,
+            speed_ki: self.speed_ki,
+            controller: self.controller,
+            fuzzy: self.fuzzy,
+            surface: SurfaceSpec::Zero,
+            integral_form: self.integral_form,
+            method: self.method,
+            step_s: self.step_s,
+            position_every: self.position_every,
+            fuzzy_every: self.fuzzy_every,
+            discretisation: self.discretisation,
+            computation_delay: self.computation_delay,
+            velocity_feedforward: self.velocity_feedforward,
+            acceleration_feedforward: self.acceleration_feedforward,
+            saturation: self.saturation,
+            load: self.load,
+            encoder_resolution_deg: self.encoder_resolution_deg,
+            angle_noise_deg: self.angle_noise_deg,
+            speed_noise_deg_s: self.speed_noise_deg_s,
+            seed: self.seed,
+            transmission: self.transmission,
+            divergence_bound: self.divergence_bound,
+            allow_unstable: self.allow_unstable,
+            duration_s: self.duration_s,
+            record_step_s: self.record_step_s,
+            metrics: self.metrics,
+        }
+    }
     /// Check every field; the error names the first one out of range.
     pub fn validate(&self) -> Result<()> {
         self.plant.realise()?;

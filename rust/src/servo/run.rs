@@ -154,13 +154,13 @@ impl Servo {
             ka: config.acceleration_feedforward,
         };
         Ok(Servo {
-            config: config.clone(),
+            config: config.without_surface(),
             plant,
             gains,
         })
     }
 
-    /// The configuration.
+    /// The configuration (without its surface: runs take the schedule as an argument).
     pub fn config(&self) -> &ServoConfig {
         &self.config
     }
