@@ -18,14 +18,8 @@ pi = prp3.paper.cascade("pi")
 res = pi.simulate(t, q_ref)  # a prp3.ServoResponse on the same times
 m = res.metrics()
 print(pi)
-print(
-    f"mean error {m['mean_error_deg']:+.4f} deg, rms {m['rms_error_deg']:.4f}, "
-    f"max {m['max_abs_error_deg']:.4f}"
-)
-print(
-    f"lag {m['lag_s'] * 1e3:.2f} ms (least squares), "
-    f"velocity-peak delay {m['velocity_peak_delay_s'] * 1e3:.2f} ms"
-)
+print(f"mean error {m['mean_error_deg']:+.4f} deg, rms {m['rms_error_deg']:.4f}, max {m['max_abs_error_deg']:.4f}")
+print(f"lag {m['lag_s'] * 1e3:.2f} ms (least squares), velocity-peak delay {m['velocity_peak_delay_s'] * 1e3:.2f} ms")
 print(
     f"adjustment time: reading 1 (from t=0) {m['adjustment_time_s']:.4f} s, "
     f"reading 2 (±2 % settling after the move) {m['settling_time_s']:.4f} s  (paper: 0.06 s)"

@@ -70,9 +70,7 @@ def np_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray) -> dict[str, float]:
     band = 0.02 * (r.max() - r.min())
     outside = np.nonzero(np.abs(e) > band)[0]
     out["adjustment_time_s"] = (
-        np.nan
-        if outside.size and outside[-1] == len(t) - 1
-        else (t[outside[-1] + 1] - t[0] if outside.size else 0.0)
+        np.nan if outside.size and outside[-1] == len(t) - 1 else (t[outside[-1] + 1] - t[0] if outside.size else 0.0)
     )
     return out
 
@@ -134,9 +132,7 @@ def test_discretisation_matches_scipy_cont2discrete(method: str) -> None:
     dt = 1e-5
     phi, g0, g1 = prp3.servo.discretise(a, b, dt, method)
     sc_method = {"zoh": "zoh", "foh": "foh", "tustin": "bilinear"}[method]
-    ad, bd, cd, dd, _ = signal.cont2discrete(
-        (a, b.reshape(-1, 1), c.reshape(1, -1), [[d]]), dt, method=sc_method
-    )
+    ad, bd, cd, dd, _ = signal.cont2discrete((a, b.reshape(-1, 1), c.reshape(1, -1), [[d]]), dt, method=sc_method)
     # Convert prp3's (Φ, Γ₀, Γ₁) to scipy's state convention.
     if method == "zoh":
         bd_mine, dd_mine = g0, np.zeros((1, 1))

@@ -143,10 +143,7 @@ def fuzzy(repeat: int, horizon: float) -> None:
     dmax = np.max(np.abs(res.output[k0 : k0 + tt.size] - y_ct))
     t_prp3 = best_of(lambda: cascade.simulate(tfull, quintic(tfull)), repeat)
     per_03 = t_ct * 0.3 / horizon
-    print(
-        f"fuzzy-PI loop; python-control Radau over [0.05, {0.05 + horizon:.3f}] s, "
-        f"max |Δθ| there = {dmax:.2e} deg"
-    )
+    print(f"fuzzy-PI loop; python-control Radau over [0.05, {0.05 + horizon:.3f}] s, max |Δθ| there = {dmax:.2e} deg")
     print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.1f} s per 0.3 s (extrapolated)")
     print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s   ({per_03 / t_prp3:.0f}x faster)")
 
