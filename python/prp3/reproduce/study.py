@@ -251,6 +251,20 @@ READINGS: tuple[Reading, ...] = (
         {"simulation": {"hold_s": 0.2}},
     ),
     Reading(
+        "digital_drive",
+        "beyond the paper: a realistic digital drive (20 kHz speed loop, retuned PI, |u| ≤ 1, 17-bit encoder)",
+        {"servo": {"preset": "digital-drive"}},
+        ("pi",),
+        beyond=True,
+    ),
+    Reading(
+        "digital_drive_feedforward",
+        "beyond the paper: the digital drive with velocity feedforward (k_v = 1)",
+        {"servo": {"preset": "digital-drive", "velocity_feedforward": 1.0}},
+        ("pi",),
+        beyond=True,
+    ),
+    Reading(
         "pi_velocity_feedforward",
         "beyond the paper: PI with velocity feedforward (k_v = 1)",
         {"servo": {"velocity_feedforward": 1.0}},
