@@ -27,9 +27,7 @@ print(f"without overlaps: {stop.duration:.3f} s")
 
 # A path sized from per-axis limits instead of durations.
 fast = prp3.GatePath.from_limits(path.start, path.end, v_max=3000.0, a_max=30_000.0, blend=0.5)
-print(
-    f"from limits (3 m/s, 30 m/s^2): durations {np.round(fast.durations, 4)} s, total {fast.duration:.4f} s"
-)
+print(f"from limits (3 m/s, 30 m/s^2): durations {np.round(fast.durations, 4)} s, total {fast.duration:.4f} s")
 
 try:
     from prp3.plot.planner import gate_figures

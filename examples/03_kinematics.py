@@ -23,10 +23,7 @@ print("strokes (mm):", np.round(np.ptp(jt.q, axis=0), 2))
 print("peak |q_dot| (m/s):", np.round(np.abs(jt.q_dot).max(axis=0) / 1000, 3))
 print("peak |q_ddot| (m/s^2):", np.round(np.abs(jt.q_ddot).max(axis=0) / 1000, 1))
 print("legs 1 and 2 equal on y = 0:", np.allclose(jt.q[:, 0], jt.q[:, 1], atol=1e-9))
-print(
-    f"motor angles use {jt.transmission_deg_per_mm} deg/mm; leg 3 spans "
-    f"{np.ptp(jt.motor_angle[:, 2]):.2f} deg"
-)
+print(f"motor angles use {jt.transmission_deg_per_mm} deg/mm; leg 3 spans {np.ptp(jt.motor_angle[:, 2]):.2f} deg")
 
 back = robot.forward(jt.q)
 print("forward(inverse(p)) - p, max |error|:", float(np.abs(back - traj.position).max()), "mm")

@@ -26,14 +26,21 @@ if __name__ == "__main__":
     local = sweep.run(study, spreads, samples=16, seed=7)
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            remote = sweep.run(study, spreads, samples=16, seed=7,
-                               executor=client.get_executor(), chunk_size=4,
-                               checkpoint=out / "checkpoint")
+            remote = sweep.run(
+                study,
+                spreads,
+                samples=16,
+                seed=7,
+                executor=client.get_executor(),
+                chunk_size=4,
+                checkpoint=out / "checkpoint",
+            )
     same = local.metrics.tobytes() == remote.metrics.tobytes()
     print(f"Dask and local runs bit-identical: {same}")
     assert same and np.array_equal(local.samples, remote.samples)
     # Rerunning with the same checkpoint does no work: every sample is already there.
-    again = sweep.run(study, spreads, samples=16, seed=7, checkpoint=out / "checkpoint",
-                      progress=lambda done, total: None)
+    again = sweep.run(
+        study, spreads, samples=16, seed=7, checkpoint=out / "checkpoint", progress=lambda done, total: None
+    )
     assert again.metrics.tobytes() == local.metrics.tobytes()
     print(again.summary(baseline="pi", contender="pi").per_controller["pi"]["j3.lag_s"])

@@ -175,9 +175,7 @@ def test_transmission_is_named_and_applied_once() -> None:
     d = jt.to_dict()
     assert d["transmission_deg_per_mm"] == 2.0 and "motor_angle" in d
     # The joint values do not depend on the factor.
-    np.testing.assert_array_equal(
-        jt.q, prp3.paper.robot().joint_trajectory(prp3.paper.gate_path().sample(n=11)).q
-    )
+    np.testing.assert_array_equal(jt.q, prp3.paper.robot().joint_trajectory(prp3.paper.gate_path().sample(n=11)).q)
 
 
 def test_singularity_measures_where_the_closed_forms_say() -> None:
@@ -284,9 +282,7 @@ def test_workspace_slice_matches_single_calls() -> None:
         ref = ik_numpy(np.c_[ws.u, 0 * ws.u, 0 * ws.u - 450])
     np.testing.assert_array_equal(ws.reachable[0], np.isfinite(ref).all(1))
     assert 0 < ws.reachable[0].sum() < 31
-    planar = prp3.paper.planar_robot().workspace_slice(
-        "xy", at=10.0, u_range=(-100, 100), v_range=(-100, 100), n=11
-    )
+    planar = prp3.paper.planar_robot().workspace_slice("xy", at=10.0, u_range=(-100, 100), v_range=(-100, 100), n=11)
     assert planar.fixed == ("phi (deg)", 10.0)
 
 

@@ -21,7 +21,11 @@ FIGS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig12", "fig13", "fig14
 def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, MPLBACKEND="Agg")
     return subprocess.run(
-        [sys.executable, "-m", "prp3", "reproduce", *args], cwd=cwd, env=env, capture_output=True, text=True,
+        [sys.executable, "-m", "prp3", "reproduce", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
         timeout=900,
     )
 

@@ -48,8 +48,7 @@ def reference() -> sweep.SweepResult:
 
 def test_threads_and_chunks_give_the_same_bits(reference: sweep.SweepResult) -> None:
     for threads, chunk in [(2, 600), (2, 1), (1, 7), (3, 64), (None, None)]:
-        same_bits(reference, sweep.run(GATE, SPREADS, 600, 12345, threads=threads,
-                                       chunk_size=chunk))
+        same_bits(reference, sweep.run(GATE, SPREADS, 600, 12345, threads=threads, chunk_size=chunk))
     assert reference.complete and reference.version == prp3.__version__
 
 
@@ -83,8 +82,7 @@ def test_metrics_are_the_planners_on_the_drawn_values(reference: sweep.SweepResu
     for i in (3, 500):
         t1, lift, t3, t2, lower = (reference.drawn[i][k] for k in (2, 1, 3, 0, 4))
         for c, profile in enumerate(("quintic", "septic")):
-            path = prp3.GatePath((305, 0, -450), (-305, 0, -450), lift, lower, (t1, t2, t3),
-                                 (0.05, 0.05), profile)
+            path = prp3.GatePath((305, 0, -450), (-305, 0, -450), lift, lower, (t1, t2, t3), (0.05, 0.05), profile)
             v, a = path.peaks(2001)
             m = reference.metrics[i, c]
             assert m[0] == path.duration
@@ -167,8 +165,7 @@ def test_checkpoint_resume_and_refusal(reference: sweep.SweepResult, tmp_path: P
             raise KeyboardInterrupt
 
     with pytest.raises(sweep.SweepInterrupted) as e:
-        sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck,
-                  progress=stop_after_first_chunk)
+        sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck, progress=stop_after_first_chunk)
     partial = e.value.result
     assert 100 <= len(partial.samples) < 600 and not partial.complete
     k = len(partial.samples)
@@ -176,8 +173,7 @@ def test_checkpoint_resume_and_refusal(reference: sweep.SweepResult, tmp_path: P
     assert len(list(ck.glob("chunk-*.json"))) >= 1
     # Resume: only the missing samples run, and the whole equals an uninterrupted run.
     seen = []
-    resumed = sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck,
-                        progress=lambda d, t: seen.append(d))
+    resumed = sweep.run(GATE, SPREADS, 600, 12345, chunk_size=100, checkpoint=ck, progress=lambda d, t: seen.append(d))
     same_bits(reference, resumed)
     assert seen[0] > k  # the first report already counts the checkpointed samples
     # Growing the sweep reuses the first 600 samples.
@@ -224,8 +220,7 @@ def test_scenario_file(tmp_path: Path) -> None:
     )
     study, spreads, settings = sweep.load_scenario(f)
     assert study.nominal == {"path.lift": 30.0} and settings == {"samples": 20, "seed": 5}
-    assert [str(p) for p in spreads] == [
-        "path.t2*=uniform(0.9, 1.1)", "path.lower+=uniform(-1.0, 1.0)"]
+    assert [str(p) for p in spreads] == ["path.t2*=uniform(0.9, 1.1)", "path.lower+=uniform(-1.0, 1.0)"]
     f.write_text('study = "gate"\nbogus = 1\n')
     with pytest.raises(ValueError, match="bogus"):
         sweep.load_scenario(f)
@@ -233,9 +228,24 @@ def test_scenario_file(tmp_path: Path) -> None:
 
 def test_sigint_stops_within_a_second_and_keeps_samples(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "prp3", "sweep", "--study", "gate", "--samples", "3000000",
-           "--chunk-size", "3000000", "--threads", "1", "--out", str(out), "--quiet",
-           "--no-plots"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "prp3",
+        "sweep",
+        "--study",
+        "gate",
+        "--samples",
+        "3000000",
+        "--chunk-size",
+        "3000000",
+        "--threads",
+        "1",
+        "--out",
+        str(out),
+        "--quiet",
+        "--no-plots",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # Wait until the sweep is under way (the header is printed before the work starts).
     assert proc.stdout is not None
@@ -254,8 +264,7 @@ def test_sigint_stops_within_a_second_and_keeps_samples(tmp_path: Path) -> None:
     # The kept rows are exactly what those samples give when run again.
     study, spreads = sweep.default_study("gate"), sweep.default_spreads("gate")
     pick = samples[:: max(1, len(samples) // 500)].tolist()
-    s, drawn, metrics, _, _ = prp3._core.sweep_run(
-        study._core_args(), [p._core_args() for p in spreads], 0, pick, 1)
+    s, drawn, metrics, _, _ = prp3._core.sweep_run(study._core_args(), [p._core_args() for p in spreads], 0, pick, 1)
     keep = np.isin(samples, pick)
     assert np.array_equal(s, pick)
     assert values[keep].tobytes() == np.hstack([drawn, metrics]).tobytes()
@@ -277,10 +286,16 @@ def _worker_pids(client: object) -> list[int]:
 @pytest.fixture(scope="module")
 def cluster():  # type: ignore[no-untyped-def]
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-        silence_logs=40,
-    ) as c, distributed.Client(c) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=40,
+        ) as c,
+        distributed.Client(c) as client,
+    ):
         yield client
 
 
@@ -300,8 +315,7 @@ def test_dask_survives_a_killed_worker(cluster) -> None:  # type: ignore[no-unty
             os.kill(pids[0], signal.SIGKILL)
             killed.append(pids[0])
 
-    res = sweep.run(GATE, spreads, 20_000, 2, executor=cluster.get_executor(), chunk_size=500,
-                    progress=kill_once)
+    res = sweep.run(GATE, spreads, 20_000, 2, executor=cluster.get_executor(), chunk_size=500, progress=kill_once)
     assert killed
     assert res.complete
     same_bits(local, res)
@@ -321,16 +335,27 @@ def test_servo_sweep_same_bits_locally_and_on_dask(cluster) -> None:  # type: ig
     a = sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, threads=1, chunk_size=6)
     assert a.metric_names[0] == "j3.mean_error_deg" and len(a.samples) == 6
     same_bits(a, sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, threads=2, chunk_size=1))
-    same_bits(a, sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, executor=cluster.get_executor(),
-                           chunk_size=2))
+    same_bits(a, sweep.run(SERVO_PI, SERVO_SPREADS, 6, 3, executor=cluster.get_executor(), chunk_size=2))
 
 
 def test_servo_registry_names_every_documented_group() -> None:
     names = {p.name for p in sweep.Study("servo", ("pi",)).parameters}
-    for n in ("plant.b1", "plant.a4", "plant.gain", "load.value", "noise.angle_deg",
-              "encoder.resolution_deg", "geometry.link_length", "geometry.rail_radius",
-              "geometry.leg1_angle_deg", "gain.speed_kp", "fuzzy.k_e", "fuzzy.k_up",
-              "path.t2", "path.lift"):
+    for n in (
+        "plant.b1",
+        "plant.a4",
+        "plant.gain",
+        "load.value",
+        "noise.angle_deg",
+        "encoder.resolution_deg",
+        "geometry.link_length",
+        "geometry.rail_radius",
+        "geometry.leg1_angle_deg",
+        "gain.speed_kp",
+        "fuzzy.k_e",
+        "fuzzy.k_up",
+        "path.t2",
+        "path.lift",
+    ):
         assert n in names
     with pytest.raises(ValueError, match="output_scaling"):
         sweep.Study("servo", ("fuzzy-pi",), options={"output_scaling": "cubic"}).describe()
@@ -377,22 +402,21 @@ def test_cli_default_study_and_files(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert np.array_equal(samples, api.samples)
     assert values[:, : api.drawn.shape[1]].tobytes() == api.drawn.tobytes()
     flat = api.metrics.reshape(2, -1)
-    np.testing.assert_array_equal(values[:, api.drawn.shape[1]:], flat)
+    np.testing.assert_array_equal(values[:, api.drawn.shape[1] :], flat)
     meta = json.loads((out / "summary.json").read_text())
     assert meta["seed"] == 0 and meta["prp3"] == prp3.__version__
 
 
 def test_cli_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = _cli("--study", "gate", "--spread", "path.nope=10%", "--out", "o",
-                        cwd=tmp_path, capsys=capsys)
+    code, _, err = _cli("--study", "gate", "--spread", "path.nope=10%", "--out", "o", cwd=tmp_path, capsys=capsys)
     assert code == 2 and "path.nope" in err and "path.t2" in err
     assert _cli("--study", "gate", "--samples", "0", cwd=tmp_path, capsys=capsys)[0] == 2
-    code, _, err = _cli("--study", "gate", "--spread", "path.t2=normal(0.2, -1)",
-                        cwd=tmp_path, capsys=capsys)
+    code, _, err = _cli("--study", "gate", "--spread", "path.t2=normal(0.2, -1)", cwd=tmp_path, capsys=capsys)
     assert code == 2 and "path.t2.sd" in err
     start = time.monotonic()
-    code, _, err = _cli("--study", "gate", "--samples", "5", "--scheduler",
-                        "tcp://127.0.0.1:9", cwd=tmp_path, capsys=capsys)
+    code, _, err = _cli(
+        "--study", "gate", "--samples", "5", "--scheduler", "tcp://127.0.0.1:9", cwd=tmp_path, capsys=capsys
+    )
     assert code == 1 and "cannot reach" in err
     assert time.monotonic() - start < 30
     code, out, _ = _cli("--list-parameters", cwd=tmp_path, capsys=capsys)

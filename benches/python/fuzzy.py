@@ -84,8 +84,7 @@ def fuzzylite_system(fis: prp3.fuzzy.Fis) -> Callable[[np.ndarray], object]:
         name="paper",
         input_variables=[var(fl.InputVariable, v) for v in fis.inputs],
         output_variables=[
-            var(fl.OutputVariable, v, aggregation=fl.Maximum(), defuzzifier=fl.Centroid(1000))
-            for v in fis.outputs
+            var(fl.OutputVariable, v, aggregation=fl.Maximum(), defuzzifier=fl.Centroid(1000)) for v in fis.outputs
         ],
         rule_blocks=[
             fl.RuleBlock(

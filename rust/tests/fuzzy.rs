@@ -483,7 +483,7 @@ proptest! {
             let p = pos % text.len().max(1);
             match op {
                 0 => { text.remove(p.min(text.len().saturating_sub(1))); }
-                1 => { for (k, b) in s.bytes().enumerate() { text.insert(p + k.min(0), b); } }
+                1 => { for (k, b) in s.bytes().enumerate() { let at = (p + k).min(text.len()); text.insert(at, b); } }
                 _ => { let chunk: Vec<u8> = text[p..(p + 12).min(text.len())].to_vec(); for _ in 0..3 { text.splice(p..p, chunk.iter().cloned()); } }
             }
         }

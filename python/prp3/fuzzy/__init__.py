@@ -155,10 +155,7 @@ class Fis:
                     )
                     for n, r, sets in outputs
                 ],
-                [
-                    ([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj))
-                    for ant, con, w, conj in rules
-                ],
+                [([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj)) for ant, con, w, conj in rules],
             )
         )
 
@@ -194,9 +191,7 @@ class Fis:
 
     @staticmethod
     def _vars(vs: list[Any]) -> tuple[Variable, ...]:
-        return tuple(
-            Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs
-        )
+        return tuple(Variable(n, (r[0], r[1]), tuple(Set(s, t, tuple(p)) for s, t, p in sets)) for n, r, sets in vs)
 
     @property
     def inputs(self) -> tuple[Variable, ...]:

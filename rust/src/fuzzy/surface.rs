@@ -56,6 +56,8 @@ pub const DEFAULT_SURFACE_SIDE: usize = 1101;
 const ROW_BLOCK: usize = 64;
 /// Cells kept per output for the fine error search.
 const WORST: usize = 32;
+/// (error, cell x, cell y), worst first.
+type Worst = Vec<(f64, usize, usize)>;
 
 /// Node coordinate `i` of an `n`-point grid over `r` (the last node exactly at `r[1]`).
 fn grid(n: usize, r: [f64; 2], i: usize) -> f64 {
@@ -67,7 +69,7 @@ fn grid(n: usize, r: [f64; 2], i: usize) -> f64 {
 }
 
 /// Insert `item` into `list` (sorted by error descending, then by cell) keeping `WORST`.
-fn keep_worst(list: &mut Vec<(f64, usize, usize)>, item: (f64, usize, usize)) {
+fn keep_worst(list: &mut Worst, item: (f64, usize, usize)) {
     let key = |v: &(f64, usize, usize)| (std::cmp::Reverse(OrdF64(v.0)), v.2, v.1);
     let pos = list.partition_point(|v| key(v) < key(&item));
     if pos < WORST {
@@ -207,13 +209,13 @@ impl Surface {
         // row order with ties broken by position, so the result does not depend on the
         // thread count.
         let mut err = vec![0.0f64; n_out];
-        let mut worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::new(); n_out];
+        let mut worst: Vec<Worst> = vec![Vec::new(); n_out];
         let rows: Vec<usize> = (0..my).collect();
         for block in rows.chunks(ROW_BLOCK) {
             if cancel.cancelled() {
                 return Err(Error::Interrupted);
             }
-            let found: Vec<Result<(Vec<f64>, Vec<Vec<(f64, usize, usize)>>)>> = block
+            let found: Vec<Result<(Vec<f64>, Vec<Worst>)>> = block
                 .par_iter()
                 .map_init(
                     || {
@@ -226,7 +228,7 @@ impl Surface {
                     |(ws, exact, approx), &iy| {
                         let y = grid(my, y_range, iy);
                         let mut row_err = vec![0.0f64; n_out];
-                        let mut row_worst: Vec<Vec<(f64, usize, usize)>> = vec![Vec::new(); n_out];
+                        let mut row_worst: Vec<Worst> = vec![Vec::new(); n_out];
                         for ix in 0..mx {
                             if ix % 2 == 0 && iy % 2 == 0 {
                                 continue; // nodes are exact by construction

@@ -232,17 +232,7 @@ impl PyGatePath {
         })?;
         Ok((matrix(py, p, 3)?, matrix(py, v, 3)?, matrix(py, a, 3)?))
     }
-    fn __getnewargs__(
-        &self,
-    ) -> (
-        &'static str,
-        [f64; 3],
-        [f64; 3],
-        f64,
-        f64,
-        [f64; 3],
-        [f64; 2],
-    ) {
+    fn __getnewargs__(&self) -> GateArgs {
         let g = &self.inner;
         (
             g.profile().name(),
