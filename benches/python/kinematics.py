@@ -9,26 +9,15 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
-from collections.abc import Callable
 
 import numpy as np
 
 import prp3
+from _timing import best_of
 
 RHO = 275.0 / math.sqrt(3.0) - 38.0
 ANG = np.radians([120.0, 240.0, 0.0])
 FOOT = RHO * np.c_[np.cos(ANG), np.sin(ANG)]  # (3, 2): rail foot moved in by r
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def numpy_inverse(p: np.ndarray) -> np.ndarray:

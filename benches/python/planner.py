@@ -9,22 +9,11 @@ installed). Same work, same run; printed as ratios. Usage:
 from __future__ import annotations
 
 import argparse
-import time
-from collections.abc import Callable
 
 import numpy as np
 
 import prp3
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from _timing import best_of
 
 
 def numpy_gate(path: prp3.GatePath, t: np.ndarray) -> tuple[np.ndarray, ...]:

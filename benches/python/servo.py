@@ -18,27 +18,17 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from collections.abc import Callable
 
 import numpy as np
 from scipy import signal
 from scipy.linalg import matrix_balance
 
 import prp3
+from _timing import best_of
 from prp3 import _core
 
 NUM = [13.1345, 5.909]
 DEN = [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0]
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def quintic(t: np.ndarray) -> np.ndarray:
