@@ -74,6 +74,32 @@ fn lookup(c: &mut Criterion) {
             })
         });
     }
+    // The servo loop's access pattern: successive (E, EC) move little between updates, so
+    // the table rows it reads stay in cache. A smooth Lissajous path over the universes.
+    let s = Surface::from_fis(
+        &f,
+        prp3::fuzzy::DEFAULT_SURFACE_SIDE,
+        prp3::fuzzy::DEFAULT_SURFACE_SIDE,
+        Interpolation::Bilinear,
+        &Never,
+    )
+    .unwrap();
+    let path: Vec<[f64; 2]> = (0..100_000)
+        .map(|i| {
+            let t = i as f64 * 1e-4;
+            [6.0 * (7.0 * t).sin(), 6.0 * (11.0 * t).cos()]
+        })
+        .collect();
+    g.bench_function("bilinear_default_smooth_path", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for x in &path {
+                let [p, i] = s.eval(black_box(x[0]), black_box(x[1]));
+                acc += p + i;
+            }
+            black_box(acc)
+        })
+    });
     g.finish();
 }
 
