@@ -54,14 +54,20 @@ def response_figure(resp: ServoResponse, kind: str = "tracking", ax: Any = None)
     return fig
 
 
+#: Line styles of successive curves (solid, dashed, dotted).
+_STYLES = ("-", "--", ":")
+
+
 def tracking_figure(responses: Mapping[str, ServoResponse], leg: int = 3, ax: Any = None) -> Figure:
     """Reference and outputs of several controllers for one joint: the paper's Fig. 12
     (leg 3) or Fig. 13 (leg 1). ``responses`` maps a label to a response."""
     fig, ax = _fig_ax(ax)
     first = next(iter(responses.values()))
     ax.plot(first.t, first.reference, "k--", label="reference")
-    for name, r in responses.items():
-        ax.plot(r.t, r.output, label=name)
+    # Later curves dashed and thinner: curves that coincide (the fuzzy PI under the preset's
+    # reading tracks like the PI) must both stay visible.
+    for i, (name, r) in enumerate(responses.items()):
+        ax.plot(r.t, r.output, _STYLES[i % len(_STYLES)], lw=2.2 - 0.6 * (i % 3), label=name)
     ax.set_xlabel("t (s)")
     ax.set_ylabel(f"joint {leg} angle (deg)")
     ax.set_title(f"{_FIG.get(leg, 'Figs. 12–13')}: tracking of joint {leg}")
@@ -72,8 +78,8 @@ def tracking_figure(responses: Mapping[str, ServoResponse], leg: int = 3, ax: An
 def error_figure(responses: Mapping[str, ServoResponse], ax: Any = None) -> Figure:
     """Tracking errors of several (controller, joint) runs: the paper's Fig. 14."""
     fig, ax = _fig_ax(ax)
-    for name, r in responses.items():
-        ax.plot(r.t, r.error, label=name)
+    for i, (name, r) in enumerate(responses.items()):
+        ax.plot(r.t, r.error, _STYLES[i % len(_STYLES)], lw=2.2 - 0.6 * (i % 2), label=name)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("tracking error θ − r (deg)")
     ax.set_title("Fig. 14: tracking error of each joint")
