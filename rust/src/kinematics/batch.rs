@@ -56,26 +56,8 @@ pub fn joint_rates<K: Kinematics + ?Sized>(
     q_ddot: &mut [f64],
     cancel: &dyn Cancel,
 ) -> Result<()> {
-    let n = rows_of("pose", pose.len())?;
-    super::check_rows(
-        n,
-        &[
-            ("pose_dot", pose_dot.len()),
-            ("pose_ddot", pose_ddot.len()),
-            ("q", q.len()),
-            ("q_dot", q_dot.len()),
-            ("q_ddot", q_ddot.len()),
-        ],
-    )?;
-    if let Some(t) = t {
-        if t.len() != n {
-            return Err(Error::invalid(
-                "t",
-                format!("{} times", t.len()),
-                format!("one time per sample ({n})"),
-            ));
-        }
-    }
+    rows_of("pose", pose.len())?;
+    super::check_rate_rows(t, pose, [pose_dot, pose_ddot], [&*q, &*q_dot, &*q_ddot])?;
     let m = 3 * CHUNK;
     let chunks = pose
         .chunks(m)

@@ -288,6 +288,38 @@ pub(crate) fn check_rows(n: usize, bufs: &[(&str, usize)]) -> Result<()> {
     Ok(())
 }
 
+/// Check the buffers of a rates call: `pose`, its two derivatives and the three outputs
+/// all (N, 3) row-major, and `t` (when given) N times. Returns N.
+pub(crate) fn check_rate_rows(
+    t: Option<&[f64]>,
+    pose: &[f64],
+    pose_rates: [&[f64]; 2],
+    outputs: [&[f64]; 3],
+) -> Result<usize> {
+    let n = pose.len() / 3;
+    check_rows(
+        n,
+        &[
+            ("pose", pose.len()),
+            ("pose_dot", pose_rates[0].len()),
+            ("pose_ddot", pose_rates[1].len()),
+            ("q", outputs[0].len()),
+            ("q_dot", outputs[1].len()),
+            ("q_ddot", outputs[2].len()),
+        ],
+    )?;
+    if let Some(t) = t {
+        if t.len() != n {
+            return Err(Error::invalid(
+                "t",
+                format!("{} times", t.len()),
+                format!("one time per sample ({n})"),
+            ));
+        }
+    }
+    Ok(n)
+}
+
 #[inline(always)]
 pub(crate) fn row(buf: &[f64], i: usize) -> [f64; 3] {
     [buf[3 * i], buf[3 * i + 1], buf[3 * i + 2]]
@@ -382,27 +414,7 @@ pub trait Kinematics: Send + Sync {
         q_dot: &mut [f64],
         q_ddot: &mut [f64],
     ) -> Result<()> {
-        let n = pose.len() / 3;
-        check_rows(
-            n,
-            &[
-                ("pose", pose.len()),
-                ("pose_dot", pose_dot.len()),
-                ("pose_ddot", pose_ddot.len()),
-                ("q", q.len()),
-                ("q_dot", q_dot.len()),
-                ("q_ddot", q_ddot.len()),
-            ],
-        )?;
-        if let Some(t) = t {
-            if t.len() != n {
-                return Err(Error::invalid(
-                    "t",
-                    format!("{} times", t.len()),
-                    format!("one time per sample ({n})"),
-                ));
-            }
-        }
+        let n = check_rate_rows(t, pose, [pose_dot, pose_ddot], [q, q_dot, q_ddot])?;
         for i in 0..n {
             let r = self
                 .joint_rates(row(pose, i), row(pose_dot, i), row(pose_ddot, i))

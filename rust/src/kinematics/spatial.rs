@@ -401,27 +401,7 @@ impl Kinematics for SpatialPrp3 {
         q_dot: &mut [f64],
         q_ddot: &mut [f64],
     ) -> Result<()> {
-        let n = pose.len() / 3;
-        check_rows(
-            n,
-            &[
-                ("pose", pose.len()),
-                ("pose_dot", pose_dot.len()),
-                ("pose_ddot", pose_ddot.len()),
-                ("q", q.len()),
-                ("q_dot", q_dot.len()),
-                ("q_ddot", q_ddot.len()),
-            ],
-        )?;
-        if let Some(t) = t {
-            if t.len() != n {
-                return Err(Error::invalid(
-                    "t",
-                    format!("{} times", t.len()),
-                    format!("one time per sample ({n})"),
-                ));
-            }
-        }
+        let n = super::check_rate_rows(t, pose, [pose_dot, pose_ddot], [q, q_dot, q_ddot])?;
         if self.fast_ok() && self.rates_kernel(pose, pose_dot, pose_ddot, q, q_dot, q_ddot) {
             return Ok(());
         }
