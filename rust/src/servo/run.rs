@@ -140,6 +140,59 @@ pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f6
     }
 }
 
+/// The rate ec of the speed error the fuzzy PI reads: the model's exact d/dt, or a
+/// backward difference over one fuzzy update interval `hf` (what a drive computes).
+pub(crate) struct ErrorRate {
+    prev: f64,
+}
+
+impl ErrorRate {
+    pub(crate) fn new() -> Self {
+        ErrorRate { prev: f64::NAN }
+    }
+
+    /// ec at this update; `analytic` is evaluated only under [`EcSource::Analytic`].
+    #[inline(always)]
+    pub(crate) fn next(
+        &mut self,
+        source: EcSource,
+        e: f64,
+        hf: f64,
+        analytic: impl FnOnce() -> f64,
+    ) -> f64 {
+        match source {
+            EcSource::Analytic => analytic(),
+            EcSource::Difference => {
+                let ec = if self.prev.is_nan() {
+                    0.0
+                } else {
+                    (e - self.prev) / hf
+                };
+                self.prev = e;
+                ec
+            }
+        }
+    }
+}
+
+/// K_P, K_I of eq. 7: the rest gains plus the schedule's ΔK_P, ΔK_I at (e, ec), under
+/// the config's readings of the quantisation and proportionality factors.
+#[inline(always)]
+pub(crate) fn scheduled_gains(
+    f: &super::config::FuzzyFactors,
+    schedule: &dyn GainSchedule,
+    e: f64,
+    ec: f64,
+    kp0: f64,
+    ki0: f64,
+) -> (f64, f64) {
+    let (up, ui) = schedule.outputs(reading_in(f, e, f.k_e), reading_in(f, ec, f.k_ec));
+    (
+        kp0 + reading_out(f, up, f.k_up),
+        ki0 + reading_out(f, ui, f.k_ui),
+    )
+}
+
 impl Servo {
     /// Validate `config` and realise its plant.
     pub fn new(config: &ServoConfig) -> Result<Self> {
@@ -669,7 +722,7 @@ fn sampled<const N: usize>(
     let mut wr = 0.0;
     let (mut r, mut rd, mut rdd) = (tr * q0[0], 0.0, 0.0);
     let (mut kp, mut ki) = (g.kp, g.ki);
-    let mut e_prev_fuzzy = f64::NAN;
+    let mut ec_state = ErrorRate::new();
     let mut rng = Xoshiro256pp::new(c.seed);
     let noisy = c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0;
     let quant = c.encoder_resolution_deg;
@@ -723,28 +776,15 @@ fn sampled<const N: usize>(
         pos_count -= 1;
         let e = wr - w_m;
         if fuzzy && fz_count == 0 {
-            let ec = match f.ec_source {
-                EcSource::Analytic => {
-                    // d/dt (w_r − w) of the continuous model at this instant.
-                    let mut wdot = cwb * uprev;
-                    for j in 0..N {
-                        wdot += cwa[j] * x[j];
-                    }
-                    g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+            let ec = ec_state.next(f.ec_source, e, hf, || {
+                // d/dt (w_r − w) of the continuous model at this instant.
+                let mut wdot = cwb * uprev;
+                for j in 0..N {
+                    wdot += cwa[j] * x[j];
                 }
-                EcSource::Difference => {
-                    let ec = if e_prev_fuzzy.is_nan() {
-                        0.0
-                    } else {
-                        (e - e_prev_fuzzy) / hf
-                    };
-                    e_prev_fuzzy = e;
-                    ec
-                }
-            };
-            let (up, ui) = schedule.outputs(reading_in(&f, e, f.k_e), reading_in(&f, ec, f.k_ec));
-            kp = g.kp + reading_out(&f, up, f.k_up);
-            ki = g.ki + reading_out(&f, ui, f.k_ui);
+                g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+            });
+            (kp, ki) = scheduled_gains(&f, schedule, e, ec, g.kp, g.ki);
             fz_count = c.fuzzy_every;
         }
         if fuzzy {

@@ -18,9 +18,9 @@
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use super::config::{Controller, EcSource, IntegralForm};
+use super::config::{Controller, IntegralForm};
 use super::reference::Reference;
-use super::run::{diverged, reading_in, reading_out, Response, Sample, Servo, FIELDS};
+use super::run::{diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, FIELDS};
 use super::schedule::GainSchedule;
 use crate::error::{Error, Result};
 use crate::interrupt::Cancel;
@@ -242,7 +242,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     let mut snap: Sample = [0.0; FIELDS];
     let mut q = reference.eval(t0);
     let mut uprev = u0;
-    let mut e_prev = f64::NAN;
+    let mut ec_state = ErrorRate::new();
     let (mut kp, mut ki) = (kp0, ki0);
     let mut fz_count = 0usize;
     let hf = h * c.fuzzy_every as f64;
@@ -273,27 +273,14 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         let s_in = g.kpp * r + g.kv * rd + de;
         let e = ce.dot(&xs) + s_in;
         if fuzzy && fz_count == 0 {
-            let ec = match f.ec_source {
-                EcSource::Analytic => {
-                    let mut wdot = cwb * uprev;
-                    for j in 0..N {
-                        wdot += cwa[j] * xs[j];
-                    }
-                    g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+            let ec = ec_state.next(f.ec_source, e, hf, || {
+                let mut wdot = cwb * uprev;
+                for j in 0..N {
+                    wdot += cwa[j] * xs[j];
                 }
-                EcSource::Difference => {
-                    let ec = if e_prev.is_nan() {
-                        0.0
-                    } else {
-                        (e - e_prev) / hf
-                    };
-                    e_prev = e;
-                    ec
-                }
-            };
-            let (up, ui) = schedule.outputs(reading_in(&f, e, f.k_e), reading_in(&f, ec, f.k_ec));
-            kp = kp0 + reading_out(&f, up, f.k_up);
-            ki = ki0 + reading_out(&f, ui, f.k_ui);
+                g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+            });
+            (kp, ki) = scheduled_gains(&f, schedule, e, ec, kp0, ki0);
             fz_count = c.fuzzy_every;
         }
         if fuzzy {
