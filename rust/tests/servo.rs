@@ -451,3 +451,26 @@ fn trapezoidal_noise_is_seeded_and_quantisation_is_bounded() {
     clean.angle_noise_deg = 0.0;
     assert!((a.mean_error_deg - run(&clean).mean_error_deg).abs() < 1e-2);
 }
+
+/// `Reference::position` is `eval(t)[0]` to the bit for the paper's leg paths, inside
+/// the table, at its nodes and clipped outside it (the exact PI reads only positions).
+#[test]
+fn leg_path_position_is_eval_q() {
+    use prp3::servo::Reference;
+    for leg in 1..=3 {
+        let path = prp3::paper::servo::joint_reference(leg).unwrap();
+        let (a, b) = (path.start(), path.end());
+        for i in 0..=20_000 {
+            let t = a - 0.01 + (b - a + 0.02) * i as f64 / 20_000.0;
+            assert_eq!(
+                path.position(t).to_bits(),
+                path.eval(t)[0].to_bits(),
+                "t = {t}"
+            );
+        }
+        for k in 0..=100 {
+            let t = a + (b - a) * k as f64 / 100.0;
+            assert_eq!(path.position(t).to_bits(), path.eval(t)[0].to_bits());
+        }
+    }
+}

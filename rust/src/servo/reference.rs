@@ -7,6 +7,11 @@ use crate::error::{Error, Result};
 pub trait Reference: Sync {
     /// (q, q̇, q̈) at time `t` s.
     fn eval(&self, t: f64) -> [f64; 3];
+    /// q at time `t` s alone (what a loop without feedforward reads); override when it is
+    /// cheaper than [`Reference::eval`].
+    fn position(&self, t: f64) -> f64 {
+        self.eval(t)[0]
+    }
     /// First time the reference is defined, s.
     fn start(&self) -> f64;
     /// Last time the reference is defined, s.
@@ -220,16 +225,26 @@ impl LegPath {
     }
 }
 
+impl LegPath {
+    /// The node interval k (0 ≤ k < n) holding `t` and the fraction s ∈ [0, 1] in it;
+    /// times outside the table clip to its ends. Needs at least two nodes.
+    #[inline]
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let n = self.q.len() - 1;
+        let x = ((t - self.t0) / self.h).clamp(0.0, n as f64);
+        let k = (x as usize).min(n - 1);
+        (k, x - k as f64)
+    }
+}
+
 impl Reference for LegPath {
     #[inline]
     fn eval(&self, t: f64) -> [f64; 3] {
         let n = self.q.len() - 1;
-        let x = ((t - self.t0) / self.h).clamp(0.0, n as f64);
-        let k = (x as usize).min(n.saturating_sub(1));
         if n == 0 {
             return [self.q[0], self.qd[0], self.qdd[0]];
         }
-        let s = x - k as f64;
+        let (k, s) = self.locate(t);
         let (p0, p1) = (self.q[k], self.q[k + 1]);
         let (m0, m1) = (self.qd[k] * self.h, self.qd[k + 1] * self.h);
         let s2 = s * s;
@@ -245,6 +260,22 @@ impl Reference for LegPath {
             / self.h;
         let ddq = self.qdd[k] + s * (self.qdd[k + 1] - self.qdd[k]);
         [q, dq, ddq]
+    }
+    #[inline]
+    fn position(&self, t: f64) -> f64 {
+        if self.q.len() == 1 {
+            return self.q[0];
+        }
+        let (k, s) = self.locate(t);
+        let (p0, p1) = (self.q[k], self.q[k + 1]);
+        let (m0, m1) = (self.qd[k] * self.h, self.qd[k + 1] * self.h);
+        let s2 = s * s;
+        let s3 = s2 * s;
+        // The same expression as `eval`'s q, so both give the same bits.
+        (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (-2.0 * s3 + 3.0 * s2) * p1
+            + (s3 - s2) * m1
     }
     fn start(&self) -> f64 {
         self.t0

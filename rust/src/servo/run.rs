@@ -477,6 +477,85 @@ pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {
 /// Φ, Γ₀, Γ₁ of the closed loop over one step.
 type Disc<const M: usize> = (SMatrix<f64, M, M>, SMatrix<f64, M, 4>, SMatrix<f64, M, 4>);
 
+/// The inputs (r, ṙ, r̈, load) the closed loop reads: r always; ṙ, r̈ with feedforward;
+/// the load when one is set. For the paper's PI that is r alone, which also lets the
+/// reference be evaluated for its position only.
+fn used_inputs(c: &ServoConfig, g: &Gains) -> Vec<usize> {
+    (0..4)
+        .filter(|&k| match k {
+            0 => true,
+            1 => g.kv != 0.0,
+            2 => g.ka != 0.0,
+            _ => c.load.is_some(),
+        })
+        .collect()
+}
+
+/// One exact step X⁺ = Φ X + Γ₀ v + Γ₁ v⁺ on plain arrays, over the used inputs only.
+/// Φ is stored by columns so that Φ X is a sum of scaled columns (SIMD across rows),
+/// summed pairwise to halve the dependency chain from X to X⁺.
+#[derive(Clone)]
+struct ExactStep<const M: usize> {
+    phi_cols: [[f64; M]; M],
+    g0: [[f64; M]; 4],
+    g1: [[f64; M]; 4],
+    used: [usize; 4],
+    n_used: usize,
+}
+
+impl<const M: usize> ExactStep<M> {
+    fn new(d: &Disc<M>, used: &[usize]) -> Self {
+        let (phi, g0, g1) = d;
+        let mut u = [0usize; 4];
+        u[..used.len()].copy_from_slice(used);
+        ExactStep {
+            phi_cols: std::array::from_fn(|j| std::array::from_fn(|i| phi[(i, j)])),
+            g0: std::array::from_fn(|k| std::array::from_fn(|i| g0[(i, k)])),
+            g1: std::array::from_fn(|k| std::array::from_fn(|i| g1[(i, k)])),
+            used: u,
+            n_used: used.len(),
+        }
+    }
+
+    /// Σ_k cols[k] · v[k] over the used inputs (r alone, k = 0, for a loop without
+    /// feedforward or load: the common case, written out).
+    #[inline(always)]
+    fn input_term(&self, cols: &[[f64; M]; 4], v: &[f64; 4]) -> [f64; M] {
+        if self.n_used == 1 {
+            return std::array::from_fn(|i| cols[0][i] * v[0]);
+        }
+        let mut acc = [0.0; M];
+        for &k in &self.used[..self.n_used] {
+            for i in 0..M {
+                acc[i] += cols[k][i] * v[k];
+            }
+        }
+        acc
+    }
+
+    #[inline(always)]
+    fn gamma0_times(&self, v: &[f64; 4]) -> [f64; M] {
+        self.input_term(&self.g0, v)
+    }
+
+    /// Advance `x` by one step; returns Γ₀ v⁺ for the next step.
+    #[inline(always)]
+    fn advance(&self, x: &mut [f64; M], g0v: &[f64; M], vn: &[f64; 4]) -> [f64; M] {
+        let mut even = *g0v;
+        let mut odd = self.input_term(&self.g1, vn);
+        for j in 0..M {
+            let acc = if j % 2 == 0 { &mut even } else { &mut odd };
+            for i in 0..M {
+                acc[i] += self.phi_cols[j][i] * x[j];
+            }
+        }
+        for i in 0..M {
+            x[i] = even[i] + odd[i];
+        }
+        self.gamma0_times(vn)
+    }
+}
+
 /// The exact method: the closed linear loop X' = A X + B v discretised with the chosen
 /// hold (FOH: exact for a reference linear between grid points), stepping onto every
 /// recorded time in equal substeps no longer than the configured step.
@@ -492,23 +571,25 @@ fn exact<const N: usize, const M: usize>(
     let tr = c.transmission;
     let (acl, bcl) = closed_loop(p, &g);
     let t0 = reference.start();
-    let mut disc_cache: Vec<(f64, Disc<M>)> = Vec::new();
-    let mut disc = |h: f64| -> Result<Disc<M>> {
+    let used = used_inputs(c, &g);
+    let mut disc_cache: Vec<(f64, ExactStep<M>)> = Vec::new();
+    let mut disc = |h: f64| -> Result<ExactStep<M>> {
         if let Some(hit) = disc_cache
             .iter()
             .find(|(hh, ..)| (hh - h).abs() <= 1e-12 * h)
         {
-            return Ok(hit.1);
+            return Ok(hit.1.clone());
         }
         let d = discretise(&acl, &bcl, h, c.discretisation)?;
         let phi = SMatrix::<f64, M, M>::from_iterator(d.phi.iter().copied());
         let g0 = SMatrix::<f64, M, 4>::from_iterator(d.gamma0.iter().copied());
         let g1 = SMatrix::<f64, M, 4>::from_iterator(d.gamma1.iter().copied());
+        let step = ExactStep::new(&(phi, g0, g1), &used);
         if disc_cache.len() >= 8 {
             disc_cache.remove(0);
         }
-        disc_cache.push((h, (phi, g0, g1)));
-        Ok((phi, g0, g1))
+        disc_cache.push((h, step.clone()));
+        Ok(step)
     };
     let mut cth = SVector::<f64, N>::zeros();
     let mut cw = SVector::<f64, N>::zeros();
@@ -543,14 +624,21 @@ fn exact<const N: usize, const M: usize>(
         Some(l) if t >= l.time_s => l.value,
         _ => 0.0,
     };
-    let input = |t: f64| -> SVector<f64, 4> {
-        let q = reference.eval(t);
-        SVector::<f64, 4>::new(tr * q[0], tr * q[1], tr * q[2], load(t))
+    let rates = used.iter().any(|&k| k == 1 || k == 2);
+    let input = |t: f64| -> [f64; 4] {
+        if rates {
+            let q = reference.eval(t);
+            [tr * q[0], tr * q[1], tr * q[2], load(t)]
+        } else {
+            [tr * reference.position(t), 0.0, 0.0, load(t)]
+        }
     };
-    let sample = |t: f64, xs: &SVector<f64, M>, v: &SVector<f64, 4>| -> Sample {
-        let x = xs.fixed_rows::<N>(0);
-        let theta = cth.dot(&x);
-        let w = cw.dot(&x);
+    let sample = |t: f64, xs: &[f64; M], v: &[f64; 4]| -> Sample {
+        let (mut theta, mut w) = (0.0, 0.0);
+        for j in 0..N {
+            theta += cth[j] * xs[j];
+            w += cw[j] * xs[j];
+        }
         let wr = g.kpp * (v[0] - theta) + g.kpi * xs[N] + g.kv * v[1];
         let e = wr - w;
         let u = g.kp * e + g.ki * xs[N + 1] + g.ka * v[2];
@@ -559,19 +647,42 @@ fn exact<const N: usize, const M: usize>(
     let mut out = Response::with_capacity(times.len());
     let mut t = t0;
     let mut v = input(t0);
+    let mut xs: [f64; M] = std::array::from_fn(|i| xs[i]);
     let mut steps: u64 = 0;
     let mut since_check: u64 = 0;
+    // The step in use (recorded times on the step grid all reuse it).
+    let mut current: Option<(f64, ExactStep<M>)> = None;
+    let mut g0v = [0.0; M];
     for &target in times {
         let span = target - t;
         if span > 1e-12 * c.step_s.max(target.abs()) {
             let m = (span / c.step_s - 1e-9).ceil().max(1.0);
-            let h = span / m;
-            let (phi, g0, g1) = disc(h)?;
+            // On the step grid (within a millionth of a step: the rounding of the
+            // recorded times, not a different step) the step is exactly `step_s`, so one
+            // discretisation serves the whole run.
+            let h = if (span - m * c.step_s).abs() <= 1e-6 * c.step_s {
+                c.step_s
+            } else {
+                span / m
+            };
+            if current
+                .as_ref()
+                .is_none_or(|(hc, _)| (hc - h).abs() > 1e-12 * h)
+            {
+                let step = disc(h)?;
+                // Γ₀ v of the step's start, then carried from each step's Γ₀ v⁺.
+                g0v = step.gamma0_times(&v);
+                current = Some((h, step));
+            }
+            let step = match &current {
+                Some((_, s)) => s,
+                None => unreachable!("set just above"),
+            };
             let m = m as u64;
             for i in 1..=m {
                 let tn = if i == m { target } else { t + i as f64 * h };
                 let vn = input(tn);
-                xs = phi * xs + g0 * v + g1 * vn;
+                g0v = step.advance(&mut xs, &g0v, &vn);
                 v = vn;
             }
             steps += m;
