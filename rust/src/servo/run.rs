@@ -667,7 +667,7 @@ fn exact<const N: usize, const M: usize>(
             };
             if current
                 .as_ref()
-                .is_none_or(|(hc, _)| (hc - h).abs() > 1e-12 * h)
+                .map_or(true, |(hc, _)| (hc - h).abs() > 1e-12 * h)
             {
                 let step = disc(h)?;
                 // Γ₀ v of the step's start, then carried from each step's Γ₀ v⁺.
