@@ -182,14 +182,15 @@ impl Reference for QuinticMove {
 /// Built from the closed form (planner → kinematics) and checked reachable at every node
 /// of a 10⁻⁵ s grid; evaluated by cubic Hermite interpolation of (q, q̇) between those
 /// nodes (q̈ linear), which costs a few ns instead of a kinematic solve per step. The
-/// interpolation error is below h⁴/384 · max|q⁗| ≈ 10⁻¹⁴ mm on the paper's path.
+/// interpolation error is below h⁴/384 · max|q⁗| ≈ 10⁻¹⁴ mm on the paper's path. Each
+/// interval stores its cubic's Taylor coefficients and q̈ at both ends, one 48-byte
+/// record, so an evaluation reads one record and runs two short Horner chains.
 #[derive(Debug, Clone)]
 pub struct LegPath {
     t0: f64,
     h: f64,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    /// Per interval k: q(s) = c₀ + s(c₁ + s(c₂ + s c₃)) for s ∈ [0, 1], q̈ at s = 0, 1.
+    cells: Vec<[f64; 6]>,
 }
 
 /// Node spacing of [`LegPath`], s.
@@ -204,83 +205,62 @@ impl LegPath {
         let n = ((d / LEG_PATH_STEP_S).ceil() as usize).max(1);
         crate::error::sample_count("path nodes", n + 1)?;
         let h = d / n as f64;
-        let (mut q, mut qd, mut qdd) = (
-            Vec::with_capacity(n + 1),
-            Vec::with_capacity(n + 1),
-            Vec::with_capacity(n + 1),
-        );
+        let mut nodes = Vec::with_capacity(n + 1);
         for i in 0..=n {
             let j = leg.joint(i as f64 * h)?;
-            q.push(j.q);
-            qd.push(j.q_dot);
-            qdd.push(j.q_ddot);
+            nodes.push([j.q, j.q_dot, j.q_ddot]);
         }
-        Ok(LegPath {
-            t0: 0.0,
-            h,
-            q,
-            qd,
-            qdd,
-        })
+        Ok(Self::from_nodes(0.0, h, &nodes))
     }
-}
 
-impl LegPath {
-    /// The node interval k (0 ≤ k < n) holding `t` and the fraction s ∈ [0, 1] in it;
-    /// times outside the table clip to its ends. Needs at least two nodes.
+    /// From (q, q̇, q̈) at the nodes t₀ + i·h (at least two nodes).
+    fn from_nodes(t0: f64, h: f64, nodes: &[[f64; 3]]) -> Self {
+        let cells = nodes
+            .windows(2)
+            .map(|w| {
+                let (p0, p1) = (w[0][0], w[1][0]);
+                let (m0, m1) = (w[0][1] * h, w[1][1] * h);
+                // The Hermite cubic in powers of s.
+                let c2 = 3.0 * (p1 - p0) - 2.0 * m0 - m1;
+                let c3 = 2.0 * (p0 - p1) + m0 + m1;
+                [p0, m0, c2, c3, w[0][2], w[1][2]]
+            })
+            .collect();
+        LegPath { t0, h, cells }
+    }
+
+    /// The interval k holding `t` and the fraction s ∈ [0, 1] in it; times outside the
+    /// table (and NaN) clip to its ends.
     #[inline]
-    fn locate(&self, t: f64) -> (usize, f64) {
-        let n = self.q.len() - 1;
-        let x = ((t - self.t0) / self.h).clamp(0.0, n as f64);
+    fn locate(&self, t: f64) -> (&[f64; 6], f64) {
+        let n = self.cells.len();
+        let x = (t - self.t0) / self.h;
+        let x = if x > 0.0 { x } else { 0.0 }; // NaN → 0
+        let x = if x < n as f64 { x } else { n as f64 };
         let k = (x as usize).min(n - 1);
-        (k, x - k as f64)
+        (&self.cells[k], x - k as f64)
     }
 }
 
 impl Reference for LegPath {
     #[inline]
     fn eval(&self, t: f64) -> [f64; 3] {
-        let n = self.q.len() - 1;
-        if n == 0 {
-            return [self.q[0], self.qd[0], self.qdd[0]];
-        }
-        let (k, s) = self.locate(t);
-        let (p0, p1) = (self.q[k], self.q[k + 1]);
-        let (m0, m1) = (self.qd[k] * self.h, self.qd[k + 1] * self.h);
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let q = (2.0 * s3 - 3.0 * s2 + 1.0) * p0
-            + (s3 - 2.0 * s2 + s) * m0
-            + (-2.0 * s3 + 3.0 * s2) * p1
-            + (s3 - s2) * m1;
-        let dq = ((6.0 * s2 - 6.0 * s) * p0
-            + (3.0 * s2 - 4.0 * s + 1.0) * m0
-            + (-6.0 * s2 + 6.0 * s) * p1
-            + (3.0 * s2 - 2.0 * s) * m1)
-            / self.h;
-        let ddq = self.qdd[k] + s * (self.qdd[k + 1] - self.qdd[k]);
+        let (c, s) = self.locate(t);
+        let q = c[0] + s * (c[1] + s * (c[2] + s * c[3]));
+        let dq = (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3]))) / self.h;
+        let ddq = c[4] + s * (c[5] - c[4]);
         [q, dq, ddq]
     }
     #[inline]
     fn position(&self, t: f64) -> f64 {
-        if self.q.len() == 1 {
-            return self.q[0];
-        }
-        let (k, s) = self.locate(t);
-        let (p0, p1) = (self.q[k], self.q[k + 1]);
-        let (m0, m1) = (self.qd[k] * self.h, self.qd[k + 1] * self.h);
-        let s2 = s * s;
-        let s3 = s2 * s;
         // The same expression as `eval`'s q, so both give the same bits.
-        (2.0 * s3 - 3.0 * s2 + 1.0) * p0
-            + (s3 - 2.0 * s2 + s) * m0
-            + (-2.0 * s3 + 3.0 * s2) * p1
-            + (s3 - s2) * m1
+        let (c, s) = self.locate(t);
+        c[0] + s * (c[1] + s * (c[2] + s * c[3]))
     }
     fn start(&self) -> f64 {
         self.t0
     }
     fn end(&self) -> f64 {
-        self.t0 + self.h * (self.q.len() - 1) as f64
+        self.t0 + self.h * self.cells.len() as f64
     }
 }

@@ -11,8 +11,13 @@
 //! (gain outside the integral: p = B, q = K_P c_e + K_I e_z; gain inside: p = K_P B + K_I e_z,
 //! q = c_e, where e = c_e·X + s is the speed error). One step solves
 //! (I − h/2 A) X⁺ = (I + h/2 A) X + h/2 (f + f⁺) by Sherman–Morrison on the fixed
-//! M = I − h/2 A_f, whose inverse is computed once: about 100 multiply-adds a step.
-//! The gains come from (e, ec) at the start of each step (ec exact from the model).
+//! M = I − h/2 A_f, whose inverse is computed once. Written out, the step is
+//! X⁺ = y₀ + T₁ M⁻¹B + T₂ M⁻¹e_z with y₀ = N X + (h/2) γ M⁻¹e_∫ε, N = M⁻¹(I + h/2 A_f):
+//! the gains enter only the two scalars T₁, T₂. So y₀ (the 6 × 6 product) runs in
+//! parallel with the chain X → e → lookup → gains → T, and c_e·y₀ comes from the row
+//! c_eᵀN without waiting for y₀: about 80 multiply-adds a step, and a dependency chain
+//! from one step to the next of a few dozen operations instead of four dot products in
+//! a row. The gains come from (e, ec) at the start of each step (ec exact from the model).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -39,6 +44,11 @@ pub struct Setup<const N: usize, const M: usize> {
     pub wb: SVector<f64, M>,
     pub wz: SVector<f64, M>,
     pub wzp: SVector<f64, M>,
+    /// c_eᵀ N, and c_e·M⁻¹B, c_e·M⁻¹e_z, c_e·M⁻¹e_∫ε.
+    pub cen: SVector<f64, M>,
+    pub cewb: f64,
+    pub cewz: f64,
+    pub cewzp: f64,
     pub hh: f64,
     pub xs: SVector<f64, M>,
     pub u0: f64,
@@ -143,6 +153,8 @@ pub fn setup<const N: usize, const M: usize>(
     let wb = minv * bx;
     let wz = minv * ez;
     let wzp = minv * ezp;
+    let cen = nmat.transpose() * ce;
+    let (cewb, cewz, cewzp) = (ce.dot(&wb), ce.dot(&wz), ce.dot(&wzp));
 
     let q0 = reference.eval(t0);
     let (x0, u0) = p.rest(tr * q0[0]).ok_or_else(|| {
@@ -184,11 +196,54 @@ pub fn setup<const N: usize, const M: usize>(
         wb,
         wz,
         wzp,
+        cen,
+        cewb,
+        cewz,
+        cewzp,
         hh,
         xs,
         u0,
         iz,
     })
+}
+
+/// a·b summed pairwise (half the dependency chain of a running sum).
+#[inline(always)]
+pub fn dot<const M: usize>(a: &[f64; M], b: &[f64; M]) -> f64 {
+    let (mut even, mut odd) = (0.0, 0.0);
+    for i in 0..M {
+        if i % 2 == 0 {
+            even += a[i] * b[i];
+        } else {
+            odd += a[i] * b[i];
+        }
+    }
+    even + odd
+}
+
+/// N x for N stored by columns, with two partial sums (SIMD across rows).
+#[inline(always)]
+pub fn matvec<const M: usize>(cols: &[[f64; M]; M], x: &[f64; M]) -> [f64; M] {
+    let (mut even, mut odd) = ([0.0; M], [0.0; M]);
+    for j in 0..M {
+        let acc = if j % 2 == 0 { &mut even } else { &mut odd };
+        for i in 0..M {
+            acc[i] += cols[j][i] * x[j];
+        }
+    }
+    std::array::from_fn(|i| even[i] + odd[i])
+}
+
+/// A vector as a plain array.
+#[inline]
+pub fn arr<const M: usize>(v: &SVector<f64, M>) -> [f64; M] {
+    std::array::from_fn(|i| v[i])
+}
+
+/// A matrix as plain columns.
+#[inline]
+pub fn columns<const M: usize>(m: &SMatrix<f64, M, M>) -> [[f64; M]; M] {
+    std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]))
 }
 
 /// Run the trapezoidal method for a plant of order N (M = N + 2 loop states).
@@ -217,11 +272,28 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         wb,
         wz,
         wzp,
+        cen,
+        cewb,
+        cewz,
+        cewzp,
         hh,
-        mut xs,
+        xs,
         u0,
         iz,
     } = setup::<N, M>(servo, schedule, reference)?;
+    let (ce, cth, cw, cwa, wb, wz, wzp, cen) = (
+        arr(&ce),
+        arr(&cth),
+        arr(&cw),
+        arr(&cwa),
+        arr(&wb),
+        arr(&wz),
+        arr(&wzp),
+        arr(&cen),
+    );
+    let ncols = columns(&nmat);
+    let mut xs = arr(&xs);
+    let dz = d[iz];
     let (kp0, ki0) = (g.kp, g.ki);
     let t0 = reference.start();
     let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
@@ -249,8 +321,8 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
-        let theta = cth.dot(&xs);
-        let w = cw.dot(&xs);
+        let theta = dot(&cth, &xs);
+        let w = dot(&cw, &xs);
         if k & 1023 == 0 {
             if theta.is_nan() || theta.abs() > bound || !xs.iter().all(|v| v.is_finite()) {
                 return Err(diverged(t, theta, bound));
@@ -271,13 +343,11 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         }
         let de = -g.kpp * dth - dw;
         let s_in = g.kpp * r + g.kv * rd + de;
-        let e = ce.dot(&xs) + s_in;
+        let cex = dot(&ce, &xs);
+        let e = cex + s_in;
         if fuzzy && fz_count == 0 {
             let ec = ec_state.next(f.ec_source, e, hf, || {
-                let mut wdot = cwb * uprev;
-                for j in 0..N {
-                    wdot += cwa[j] * xs[j];
-                }
+                let wdot = cwb * uprev + dot(&cwa, &xs);
                 g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
             });
             (kp, ki) = scheduled_gains(&f, schedule, e, ec, kp0, ki0);
@@ -286,7 +356,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         if fuzzy {
             fz_count -= 1;
         }
-        let z = d[iz] * xs[iz];
+        let z = dz * xs[iz];
         let u = kp * e + if inside { z } else { ki * z } + g.ka * rdd;
         uprev = u;
         if k == next_k {
@@ -310,24 +380,34 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         let (rn, rdn, rddn) = (tr * qn[0], tr * qn[1], tr * qn[2]);
         let s_n = g.kpp * rn + g.kv * rdn + de;
         // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
-        let alpha = kp * (s_in + s_n) + g.ka * (rdd + rddn) + load(t) + load(tn);
-        let beta = if inside {
-            ki * (s_in + s_n)
-        } else {
-            s_in + s_n
-        };
+        let ss = s_in + s_n;
+        let alpha = kp * ss + g.ka * (rdd + rddn) + load(t) + load(tn);
         let gamma = r + rn - 2.0 * dth;
-        // Rank-one term p qᵀ and M⁻¹p.
-        let (q_dot_x, mp, qv): (f64, SVector<f64, M>, SVector<f64, M>) = if inside {
-            (ce.dot(&xs), wb * kp + wz * ki, ce)
+        // The gain-free part y₀ = N X + (h/2) γ M⁻¹e_∫ε, and c_e·y₀ straight from X.
+        let nx = matvec(&ncols, &xs);
+        let hg = hh * gamma;
+        let y0: [f64; M] = std::array::from_fn(|i| nx[i] + wzp[i] * hg);
+        let cey0 = dot(&cen, &xs) + cewzp * hg;
+        // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
+        let (t1, t2) = if inside {
+            // p = K_P B + K_I e_z, q = c_e.
+            let a = hh * (alpha + kp * cex);
+            let b = hh * (ki * ss + ki * cex);
+            let cey = cey0 + cewb * a + cewz * b;
+            let fac = hh * cey / (1.0 - hh * (kp * cewb + ki * cewz));
+            (a + kp * fac, b + ki * fac)
         } else {
-            let mut qv = ce * kp;
-            qv[iz] += ki * d[iz];
-            (qv.dot(&xs), wb, qv)
+            // p = B, q = K_P c_e + K_I d_z e_z.
+            let dk = ki * dz;
+            let a = hh * (kp * cex + dk * xs[iz] + alpha);
+            let b = hh * ss;
+            let qwb = kp * cewb + dk * wb[iz];
+            let qy = kp * cey0 + dk * y0[iz] + qwb * a + (kp * cewz + dk * wz[iz]) * b;
+            (a + hh * qy / (1.0 - hh * qwb), b)
         };
-        let y = nmat * xs + mp * (hh * q_dot_x) + (wb * alpha + wz * beta + wzp * gamma) * hh;
-        let denom = 1.0 - hh * qv.dot(&mp);
-        xs = y + mp * (hh * qv.dot(&y) / denom);
+        for i in 0..M {
+            xs[i] = y0[i] + wb[i] * t1 + wz[i] * t2;
+        }
         q = qn;
     }
     if out.t.len() != times.len() {
