@@ -61,7 +61,9 @@ def np_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray) -> dict[str, float]:
         c = np.mean((y[m] - np.interp(t[m] - tau, t, r)) ** 2)
         if c < cost:
             best, cost = tau, c
-    for tau in taus[(taus >= best - 1e-3 - 1e-12) & (taus <= best + 1e-3 + 1e-12)]:
+    # Every candidate within ±3 ms of the coarse best: wider than any search step of
+    # prp3's coarse-to-fine scan, so this checks that the scan finds the fine minimum.
+    for tau in taus[(taus >= best - 3e-3 - 1e-12) & (taus <= best + 3e-3 + 1e-12)]:
         m = t - t[0] >= tau - 1e-12
         c = np.mean((y[m] - np.interp(t[m] - tau, t, r)) ** 2)
         if c < cost:

@@ -474,3 +474,50 @@ fn leg_path_position_is_eval_q() {
         }
     }
 }
+
+/// The lag search finds a known delay y(t) = r(t − τ₀) to the resolution, whether the
+/// samples sit on the lag grid (table lookups) or between its points (interpolation),
+/// and wherever τ₀ falls between the coarse scan's points.
+#[test]
+fn lag_search_recovers_a_known_delay_on_and_off_the_grid() {
+    use prp3::servo::{FnReference, MetricOptions, Response};
+    let r = |t: f64| {
+        let s = (t / 0.2).clamp(0.0, 1.0);
+        100.0 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+    };
+    let reference = FnReference {
+        f: move |t| [r(t), 0.0, 0.0],
+        start: 0.0,
+        end: 0.3,
+    };
+    for tau0 in [0.0, 0.00731, 0.01234, 0.03099, 0.0555] {
+        for offset in [0.0, 0.37e-5] {
+            let n = 3001;
+            let t: Vec<f64> = (0..n)
+                .map(|i| (i as f64 * 1e-4 + offset).min(0.3))
+                .collect();
+            let mut resp = Response::default();
+            resp.reference = t.iter().map(|&ti| r(ti)).collect();
+            resp.output = t.iter().map(|&ti| r(ti - tau0)).collect();
+            resp.error = resp
+                .output
+                .iter()
+                .zip(&resp.reference)
+                .map(|(y, r)| y - r)
+                .collect();
+            resp.speed = vec![0.0; n];
+            resp.u = vec![0.0; n];
+            resp.kp = vec![0.0; n];
+            resp.ki = vec![0.0; n];
+            resp.t = t;
+            let m = resp
+                .metrics(&reference, 1.0, &MetricOptions::default())
+                .unwrap();
+            assert!(
+                (m.lag_s - tau0).abs() <= 0.5e-5 + 1e-12,
+                "τ₀ = {tau0}, offset = {offset}: lag {}",
+                m.lag_s
+            );
+        }
+    }
+}

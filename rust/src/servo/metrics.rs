@@ -7,7 +7,8 @@
 //!   trapezoidal rule on the recorded samples; `max_abs_error_deg` = maxᵢ |eᵢ|.
 //! - `lag_s`: the τ ∈ [0, lag_max] minimising J(τ) = mean over the samples with
 //!   tᵢ − τ ≥ t₀ of (y(tᵢ) − r(tᵢ − τ))², on a grid of `lag_resolution` (0.01 ms): a
-//!   1 ms scan, then every candidate within ±1 ms of its best. `lag_rms_deg` = √J(lag).
+//!   1 ms scan, then a 0.1 ms scan within ±1 ms of its best, then every candidate within
+//!   ±0.1 ms of that (J is smooth in τ: r is C²). `lag_rms_deg` = √J(lag).
 //! - `velocity_peak_delay_s`: time of the peak |w| minus time of the peak |ṙ|.
 //! - The band is `band` × stroke (stroke = max r − min r; 2 % by default).
 //!   `adjustment_time_s` ("starts to track", reading 1): the first time after which |e|
@@ -124,30 +125,57 @@ pub fn compute(
 
     // Lag: the reference on a uniform grid of the lag resolution, then a scan.
     let delta = o.lag_resolution_s;
-    let nf = (big_t / delta).floor() as usize + 1;
+    // (A run ending a rounding error short of a grid point still covers that point.)
+    let nf = (big_t / delta + 1e-9).floor() as usize + 1;
     crate::error::sample_count("lag grid", nf)?;
     let rf: Vec<f64> = (0..nf)
         .map(|j| transmission * reference.eval(t0 + j as f64 * delta)[0])
         .collect();
     let pos: Vec<f64> = t.iter().map(|&ti| (ti - t0) / delta).collect();
+    // Samples on the lag grid (recorded every k-th multiple of the resolution, the
+    // common case) need no interpolation: r(tᵢ − τ) is a table entry.
+    let on_grid: Option<Vec<usize>> = pos
+        .iter()
+        .map(|&p| {
+            let k = p.round();
+            ((p - k).abs() <= 1e-9 * k.max(1.0) && k >= 0.0 && (k as usize) < nf)
+                .then_some(k as usize)
+        })
+        .collect();
     let cost = |j: usize| -> f64 {
         let (mut s, mut cnt) = (0.0, 0usize);
-        for i in 0..n {
-            let x = pos[i] - j as f64;
-            if x < -1e-9 {
-                continue;
+        if let Some(idx) = &on_grid {
+            // Times increase, so the samples with tᵢ − τ ≥ t₀ are a suffix; four partial
+            // sums break the add chain.
+            let first = idx.partition_point(|&k| k < j);
+            let mut acc = [0.0; 4];
+            let (ks, ys) = (&idx[first..], &y[first..]);
+            for (kc, yc) in ks.chunks(4).zip(ys.chunks(4)) {
+                for (a, (&k, &yi)) in acc.iter_mut().zip(kc.iter().zip(yc)) {
+                    let d = yi - rf[k - j];
+                    *a += d * d;
+                }
             }
-            let x = x.max(0.0);
-            let k = (x.floor() as usize).min(nf - 1);
-            let fr = x - k as f64;
-            let rv = if k + 1 < nf {
-                rf[k] + fr * (rf[k + 1] - rf[k])
-            } else {
-                rf[nf - 1]
-            };
-            let d = y[i] - rv;
-            s += d * d;
-            cnt += 1;
+            s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+            cnt = ks.len();
+        } else {
+            for i in 0..n {
+                let x = pos[i] - j as f64;
+                if x < -1e-9 {
+                    continue;
+                }
+                let x = x.max(0.0);
+                let k = (x.floor() as usize).min(nf - 1);
+                let fr = x - k as f64;
+                let rv = if k + 1 < nf {
+                    rf[k] + fr * (rf[k + 1] - rf[k])
+                } else {
+                    rf[nf - 1]
+                };
+                let d = y[i] - rv;
+                s += d * d;
+                cnt += 1;
+            }
         }
         if cnt == 0 {
             f64::INFINITY
@@ -156,23 +184,28 @@ pub fn compute(
         }
     };
     let jmax = ((o.lag_max_s / delta).round() as usize).min(nf.saturating_sub(2));
+    // Coarse to fine: 1 ms, 0.1 ms, then the resolution, each around the last best.
     let coarse = ((1e-3 / delta).round() as usize).max(1);
     let mut best = (0usize, cost(0));
-    let mut j = coarse;
-    while j <= jmax {
-        let c = cost(j);
-        if c < best.1 {
-            best = (j, c);
+    let scan = |lo: usize, hi: usize, stride: usize, best: &mut (usize, f64)| {
+        let mut j = lo;
+        while j <= hi {
+            if j != best.0 {
+                let c = cost(j);
+                if c < best.1 || (c == best.1 && j < best.0) {
+                    *best = (j, c);
+                }
+            }
+            j += stride;
         }
-        j += coarse;
-    }
-    let lo = best.0.saturating_sub(coarse);
-    let hi = (best.0 + coarse).min(jmax);
-    for j in lo..=hi {
-        let c = cost(j);
-        if c < best.1 {
-            best = (j, c);
-        }
+    };
+    scan(0, jmax, coarse, &mut best);
+    let mut stride = coarse;
+    while stride > 1 {
+        let next = (stride / 10).max(1);
+        let (lo, hi) = (best.0.saturating_sub(stride), (best.0 + stride).min(jmax));
+        scan(lo, hi, next, &mut best);
+        stride = next;
     }
     let lag = best.0 as f64 * delta;
 
