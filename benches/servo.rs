@@ -2,7 +2,7 @@
 //! ≤ 1 ms); one step of the fuzzy-PI cascade on the paper's plant (trapezoidal method,
 //! and the sampled method), per step; 8 samples advanced together (structure of arrays),
 //! per system-step; and a hand-written tight loop of the same trapezoidal arithmetic for
-//! the ratio.
+//! the ratio. Run on an idle machine: the figures are per step, a few dozen ns.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use prp3::interrupt::Never;
@@ -75,7 +75,7 @@ fn fuzzy_step(c: &mut Criterion) {
 }
 
 /// The trapezoidal fuzzy-PI step written out on plain arrays: the same arithmetic as
-/// the library's kernel (outputs, analytic ec, lookup, Sherman–Morrison step) without
+/// the library's kernel (outputs, analytic ec, lookup, the two-scalar step) without
 /// recording, checks or generic plumbing.
 fn tight_loop(servo: &Servo, sch: &dyn GainSchedule, r: &QuinticMove) -> f64 {
     const M: usize = 6;
@@ -86,11 +86,12 @@ fn tight_loop(servo: &Servo, sch: &dyn GainSchedule, r: &QuinticMove) -> f64 {
     let (hh, iz, dz) = (st.hh, st.iz, st.d[st.iz]);
     let n: [[f64; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| st.nmat[(i, j)]));
     let v = |x: &nalgebra::SVector<f64, M>| -> [f64; M] { std::array::from_fn(|i| x[i]) };
-    let (ce, cth, cw, cwa, wb, wz, wzp) = (
+    let (ce, cth, cw, cwa, cen, wb, wz, wzp) = (
         v(&st.ce),
         v(&st.cth),
         v(&st.cw),
         v(&st.cwa),
+        v(&st.cen),
         v(&st.wb),
         v(&st.wz),
         v(&st.wzp),
@@ -101,48 +102,42 @@ fn tight_loop(servo: &Servo, sch: &dyn GainSchedule, r: &QuinticMove) -> f64 {
     let mut q = r.eval(0.0);
     for k in 0..STEPS {
         let t = k as f64 * h;
-        let (mut th, mut w, mut e, mut wd) = (0.0, 0.0, 0.0, 0.0);
+        let (mut th, mut w, mut cex, mut wd, mut cenx) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for i in 0..M {
             th += cth[i] * x[i];
             w += cw[i] * x[i];
-            e += ce[i] * x[i];
+            cex += ce[i] * x[i];
             wd += cwa[i] * x[i];
+            cenx += cen[i] * x[i];
         }
         let rr = q[0];
         let s_in = g.kpp * rr;
-        e += s_in;
-        let ec = g.kpp * (q[1] - w) + g.kpi * (rr - th) - wd - st.cwb * uprev;
+        let e = cex + s_in;
+        let ec = g.kpp * (q[1] - w) + g.kpi * (rr - th) - (wd + st.cwb * uprev);
         let (up, ui) = sch.outputs((e * f.k_e).clamp(-6.0, 6.0), (ec * f.k_ec).clamp(-6.0, 6.0));
         let kp = g.kp + f.k_up * up / 60.0;
         let ki = g.ki + f.k_ui * ui / 60.0;
         uprev = kp * e + ki * dz * x[iz];
         let qn = r.eval(t + h);
-        let s_n = g.kpp * qn[0];
-        let alpha = kp * (s_in + s_n);
-        let beta = s_in + s_n;
-        let gamma = rr + qn[0];
-        let (mut qx, mut qmp) = (0.0, 0.0);
-        let mut qv = [0.0; M];
+        let ss = s_in + g.kpp * qn[0];
+        let hg = hh * (rr + qn[0]);
+        let mut y0 = [0.0; M];
         for i in 0..M {
-            qv[i] = kp * ce[i];
-        }
-        qv[iz] += ki * dz;
-        for i in 0..M {
-            qx += qv[i] * x[i];
-            qmp += qv[i] * wb[i];
-        }
-        let mut y = [0.0; M];
-        for i in 0..M {
-            let mut acc = wb[i] * (hh * (qx + alpha)) + hh * (wz[i] * beta + wzp[i] * gamma);
+            let mut acc = wzp[i] * hg;
             for j in 0..M {
                 acc += n[i][j] * x[j];
             }
-            y[i] = acc;
+            y0[i] = acc;
         }
-        let qy: f64 = (0..M).map(|i| qv[i] * y[i]).sum();
-        let fac = hh * qy / (1.0 - hh * qmp);
+        let cey0 = cenx + st.cewzp * hg;
+        let dk = ki * dz;
+        let a = hh * (kp * cex + dk * x[iz] + kp * ss);
+        let b = hh * ss;
+        let qwb = kp * st.cewb + dk * wb[iz];
+        let qy = kp * cey0 + dk * y0[iz] + qwb * a + (kp * st.cewz + dk * wz[iz]) * b;
+        let t1 = a + hh * qy / (1.0 - hh * qwb);
         for i in 0..M {
-            x[i] = y[i] + wb[i] * fac;
+            x[i] = y0[i] + wb[i] * t1 + wz[i] * b;
         }
         q = qn;
     }

@@ -396,7 +396,7 @@ fn the_tabulated_leg_reference_matches_the_closed_form() {
 }
 
 #[test]
-fn a_batch_gives_each_lane_the_single_run_metrics() {
+fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
     let base = preset::config(Controller::FuzzyPi);
     let mut configs = vec![];
     for i in 0..10 {
@@ -412,14 +412,9 @@ fn a_batch_gives_each_lane_the_single_run_metrics() {
     assert_eq!(batch.len(), 10);
     for (c, b) in configs.iter().zip(&batch) {
         let single = simulate_joint(c, &r, &Never).unwrap();
-        for (x, y) in [
-            (single.mean_error_deg, b.mean_error_deg),
-            (single.rms_error_deg, b.rms_error_deg),
-            (single.kp_max, b.kp_max),
-        ] {
-            assert!(rel(x, y) < 1e-9, "{x} vs {y}");
-        }
-        assert_eq!(single.lag_s, b.lag_s);
+        // The same operations in the same order: the same bits, whatever SIMD the CPU
+        // gives the batch. (Debug prints every f64 exactly, and NaN as NaN.)
+        assert_eq!(format!("{single:?}"), format!("{b:?}"));
     }
 }
 

@@ -1,8 +1,12 @@
 //! Several Monte Carlo samples advanced together: the trapezoidal method on up to
 //! [`LANES`] configurations at once, structure-of-arrays (every constant and state is
 //! an array over lanes), so the per-step arithmetic runs lane-parallel (SIMD) and only
-//! the fuzzy lookup is per lane. Same results as [`super::Servo::run`] lane by lane, to
-//! rounding (the operations are the same, the order of a few sums differs).
+//! the fuzzy lookup is per lane. Each lane runs the same operations in the same order
+//! as [`super::Servo::run`]'s trapezoidal step, so its results are those of a single run
+//! bit for bit. The step is compiled twice, for the baseline CPU and with AVX-512 (or
+//! AVX2) chosen at run time: one vector instruction then covers all lanes. There is no
+//! fused multiply-add in either (Rust never contracts a·b + c), so the bits do not
+//! depend on the CPU.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -101,6 +105,64 @@ fn run_lanes<const N: usize, const M: usize>(
     schedule: &dyn GainSchedule,
     cancel: &dyn Cancel,
 ) -> Result<Vec<Metrics>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            return unsafe { lanes_avx512::<N, M>(servos, reference, schedule, cancel) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { lanes_avx2::<N, M>(servos, reference, schedule, cancel) };
+        }
+    }
+    lanes::<N, M>(servos, reference, schedule, cancel)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn lanes_avx512<const N: usize, const M: usize>(
+    servos: &[Servo],
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Metrics>> {
+    lanes::<N, M>(servos, reference, schedule, cancel)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lanes_avx2<const N: usize, const M: usize>(
+    servos: &[Servo],
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Metrics>> {
+    lanes::<N, M>(servos, reference, schedule, cancel)
+}
+
+type Lanes = [f64; LANES];
+
+/// Σᵢ a[i]·x[i] per lane, in the scalar step's order (even and odd terms apart).
+#[inline(always)]
+fn dot_lanes<const M: usize>(a: &[Lanes; M], x: &[Lanes; M]) -> Lanes {
+    let (mut even, mut odd) = ([0.0; LANES], [0.0; LANES]);
+    for i in 0..M {
+        let acc = if i % 2 == 0 { &mut even } else { &mut odd };
+        for l in 0..LANES {
+            acc[l] += a[i][l] * x[i][l];
+        }
+    }
+    std::array::from_fn(|l| even[l] + odd[l])
+}
+
+#[inline(always)]
+fn lanes<const N: usize, const M: usize>(
+    servos: &[Servo],
+    reference: &dyn Reference,
+    schedule: &dyn GainSchedule,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Metrics>> {
     let used = servos.len();
     let c0 = servos[0].config();
     for s in servos {
@@ -108,11 +170,13 @@ fn run_lanes<const N: usize, const M: usize>(
     }
     // Structure-of-arrays constants; unused lanes copy lane 0 and are ignored.
     let z = [0.0; LANES];
-    let (mut ce, mut cth, mut cw, mut cwa) = ([z; M], [z; M], [z; M], [z; M]);
+    let (mut ce, mut cth, mut cw, mut cwa, mut cen) = ([z; M], [z; M], [z; M], [z; M], [z; M]);
     let (mut wb, mut wz, mut wzp, mut xs) = ([z; M], [z; M], [z; M], [z; M]);
-    let mut nmat = [[z; M]; M];
+    // N by columns: ncols[j][i] = N[i][j].
+    let mut ncols = [[z; M]; M];
     let (mut cwb, mut dz, mut kpp, mut kpi, mut kp0, mut ki0) = (z, z, z, z, z, z);
     let (mut ke, mut kec, mut kup, mut kui, mut tr, mut uprev) = (z, z, z, z, z, z);
+    let (mut cewb, mut cewz, mut cewzp) = (z, z, z);
     let mut hh = 0.0;
     for l in 0..LANES {
         let s = &servos[l.min(used - 1)];
@@ -124,14 +188,16 @@ fn run_lanes<const N: usize, const M: usize>(
             cth[i][l] = st.cth[i];
             cw[i][l] = st.cw[i];
             cwa[i][l] = st.cwa[i];
+            cen[i][l] = st.cen[i];
             wb[i][l] = st.wb[i];
             wz[i][l] = st.wz[i];
             wzp[i][l] = st.wzp[i];
             xs[i][l] = st.xs[i];
             for j in 0..M {
-                nmat[i][j][l] = st.nmat[(i, j)];
+                ncols[j][i][l] = st.nmat[(i, j)];
             }
         }
+        (cewb[l], cewz[l], cewzp[l]) = (st.cewb, st.cewz, st.cewzp);
         cwb[l] = st.cwb;
         dz[l] = st.d[st.iz];
         uprev[l] = st.u0;
@@ -158,22 +224,12 @@ fn run_lanes<const N: usize, const M: usize>(
     let mut fz_count = 0usize;
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
-        let (mut theta, mut w, mut e, mut wdot) = (z, z, z, z);
-        for i in 0..M {
-            for l in 0..LANES {
-                theta[l] += cth[i][l] * xs[i][l];
-                w[l] += cw[i][l] * xs[i][l];
-                e[l] += ce[i][l] * xs[i][l];
-                wdot[l] += cwa[i][l] * xs[i][l];
-            }
-        }
-        let mut r = z;
-        let mut s_in = z;
-        for l in 0..LANES {
-            r[l] = tr[l] * q[0];
-            s_in[l] = kpp[l] * r[l];
-            e[l] += s_in[l];
-        }
+        let theta = dot_lanes(&cth, &xs);
+        let w = dot_lanes(&cw, &xs);
+        let cex = dot_lanes(&ce, &xs);
+        let r: Lanes = std::array::from_fn(|l| tr[l] * q[0]);
+        let s_in: Lanes = std::array::from_fn(|l| kpp[l] * r[l]);
+        let e: Lanes = std::array::from_fn(|l| cex[l] + s_in[l]);
         if k & 1023 == 0 {
             for l in 0..used {
                 if theta[l].is_nan() || theta[l].abs() > bound {
@@ -185,10 +241,11 @@ fn run_lanes<const N: usize, const M: usize>(
             }
         }
         if fuzzy && fz_count == 0 {
+            let cwax = dot_lanes(&cwa, &xs);
             for l in 0..LANES {
                 let rd = tr[l] * q[1];
-                let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l])
-                    - (wdot[l] + cwb[l] * uprev[l]);
+                let wdot = cwb[l] * uprev[l] + cwax[l];
+                let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
                 let (up, ui) =
                     schedule.outputs(reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
                 kp[l] = kp0[l] + reading_out(&f, up, kup[l]);
@@ -199,10 +256,7 @@ fn run_lanes<const N: usize, const M: usize>(
         if fuzzy {
             fz_count -= 1;
         }
-        let mut u = z;
-        for l in 0..LANES {
-            u[l] = kp[l] * e[l] + ki[l] * dz[l] * xs[iz][l];
-        }
+        let u: Lanes = std::array::from_fn(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
         uprev = u;
         if k % every == 0 || k == n_steps {
             for (l, rs) in resp.iter_mut().enumerate() {
@@ -223,50 +277,44 @@ fn run_lanes<const N: usize, const M: usize>(
             break;
         }
         let qn = reference.eval(t + h);
-        // Rank-one term: p = B (wb = M⁻¹B), q = K_P c_e + K_I e_z.
-        let (mut qx, mut qmp) = (z, z);
-        let mut alpha = z;
-        let mut beta = z;
-        let mut gamma = z;
+        // The scalar step's gain-outside branch (see `trapezoid`), lane by lane.
+        let (mut nx_even, mut nx_odd) = ([z; M], [z; M]);
+        for j in 0..M {
+            let acc = if j % 2 == 0 {
+                &mut nx_even
+            } else {
+                &mut nx_odd
+            };
+            for i in 0..M {
+                for l in 0..LANES {
+                    acc[i][l] += ncols[j][i][l] * xs[j][l];
+                }
+            }
+        }
+        let cenx = dot_lanes(&cen, &xs);
+        let mut y0 = [z; M];
+        let (mut t1, mut t2) = (z, z);
         for l in 0..LANES {
             let rn = tr[l] * qn[0];
-            let s_n = kpp[l] * rn;
-            alpha[l] = kp[l] * (s_in[l] + s_n);
-            beta[l] = s_in[l] + s_n;
-            gamma[l] = r[l] + rn;
-        }
-        for i in 0..M {
-            for l in 0..LANES {
-                let qi = kp[l] * ce[i][l] + if i == iz { ki[l] * dz[l] } else { 0.0 };
-                qx[l] += qi * xs[i][l];
-                qmp[l] += qi * wb[i][l];
+            let ss = s_in[l] + kpp[l] * rn;
+            let alpha = kp[l] * ss;
+            let hg = hh * (r[l] + rn);
+            for i in 0..M {
+                y0[i][l] = (nx_even[i][l] + nx_odd[i][l]) + wzp[i][l] * hg;
             }
-        }
-        let mut y = [z; M];
-        for i in 0..M {
-            for l in 0..LANES {
-                let mut acc = wb[i][l] * (hh * (qx[l] + alpha[l]))
-                    + hh * (wz[i][l] * beta[l] + wzp[i][l] * gamma[l]);
-                for j in 0..M {
-                    acc += nmat[i][j][l] * xs[j][l];
-                }
-                y[i][l] = acc;
-            }
-        }
-        let mut qy = z;
-        for i in 0..M {
-            for l in 0..LANES {
-                let qi = kp[l] * ce[i][l] + if i == iz { ki[l] * dz[l] } else { 0.0 };
-                qy[l] += qi * y[i][l];
-            }
-        }
-        let mut fac = z;
-        for l in 0..LANES {
-            fac[l] = hh * qy[l] / (1.0 - hh * qmp[l]);
+            let cey0 = cenx[l] + cewzp[l] * hg;
+            let dk = ki[l] * dz[l];
+            let a = hh * (kp[l] * cex[l] + dk * xs[iz][l] + alpha);
+            let b = hh * ss;
+            let qwb = kp[l] * cewb[l] + dk * wb[iz][l];
+            let qy =
+                kp[l] * cey0 + dk * y0[iz][l] + qwb * a + (kp[l] * cewz[l] + dk * wz[iz][l]) * b;
+            t1[l] = a + hh * qy / (1.0 - hh * qwb);
+            t2[l] = b;
         }
         for i in 0..M {
             for l in 0..LANES {
-                xs[i][l] = y[i][l] + wb[i][l] * fac[l];
+                xs[i][l] = y0[i][l] + wb[i][l] * t1[l] + wz[i][l] * t2[l];
             }
         }
         q = qn;
