@@ -4,13 +4,17 @@
    against scipy ``lsim`` of the same closed loop (balanced realisation built here).
 2. The fuzzy-PI cascade: prp3's trapezoidal method (0.3 s) against python-control
    ``nlsys`` + ``input_output_response`` (Radau, rtol 1e-6) of the same continuous loop
-   with the same lookup surface, run over a short horizon (``--horizon``, default 0.03 s)
-   and extrapolated linearly to 0.3 s (the solver's work grows with simulated time as
-   the reference moves the whole run; the extrapolation is stated, not measured).
+   with the same lookup surface. The loop rests until the move starts at 0.05 s, so
+   python-control starts there from rest; the default ``--horizon 0.25`` runs it to
+   0.3 s, the whole run, measured (a shorter horizon is extrapolated linearly, and says so).
+3. The same loop as python-control's *discrete* nonlinear system at the sampled loop's
+   stable step (2·10⁻⁸ s, ZOH plant, rectangle integrators): ``--discrete-steps`` steps
+   (default 2000) timed and extrapolated to the 1.5·10⁷ steps of a 0.3 s run (running it
+   would take hours; the extrapolation is stated).
 
 Usage::
 
-    python benches/python/servo.py [--repeat 5] [--horizon 0.03]
+    python benches/python/servo.py [--repeat 5] [--horizon 0.25] [--discrete-steps 2000]
 """
 
 from __future__ import annotations
@@ -65,7 +69,7 @@ def linear(repeat: int) -> None:
     print(f"  prp3 exact        {t_prp3 * 1e3:9.2f} ms   ({t_scipy / t_prp3:.0f}x faster)")
 
 
-def fuzzy(repeat: int, horizon: float) -> None:
+def fuzzy(repeat: int, horizon: float) -> float:
     import control as ct
 
     e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
@@ -126,26 +130,76 @@ def fuzzy(repeat: int, horizon: float) -> None:
     t0 = time.perf_counter()
     y_ct = run_ct()
     t_ct = time.perf_counter() - t0
+    full = abs(0.05 + horizon - 0.3) < 1e-12
     cascade = prp3.paper.cascade("fuzzy-pi")
     tfull = np.linspace(0.0, 0.3, 30001)
     res = cascade.simulate(tfull, quintic(tfull))
     k0 = 5000
     dmax = np.max(np.abs(res.output[k0 : k0 + tt.size] - y_ct))
     t_prp3 = best_of(lambda: cascade.simulate(tfull, quintic(tfull)), repeat)
-    per_03 = t_ct * 0.3 / horizon
+    per_03 = t_ct if full else t_ct * 0.3 / horizon
+    how = "measured: the whole move, the loop rests before 0.05 s" if full else "extrapolated"
     print(f"fuzzy-PI loop; python-control Radau over [0.05, {0.05 + horizon:.3f}] s, max |Δθ| there = {dmax:.2e} deg")
-    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.1f} s per 0.3 s (extrapolated)")
+    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.1f} s per 0.3 s ({how})")
     print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s   ({per_03 / t_prp3:.0f}x faster)")
+    return t_prp3
+
+
+def discrete(steps: int, t_prp3: float) -> None:
+    """python-control's discrete nonlinear interconnect of the same loop at 2·10⁻⁸ s."""
+    import control as ct
+
+    e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
+    from scipy.interpolate import RegularGridInterpolator
+
+    up_i = RegularGridInterpolator((ec_nodes, e_nodes), up_tab)
+    ui_i = RegularGridInterpolator((ec_nodes, e_nodes), ui_tab)
+    a, b, c, _ = signal.tf2ss(NUM, DEN)
+    a, b, c = balanced(a, b, c)
+    dt = 2e-8
+    ad, bd, *_ = signal.cont2discrete((a, b, c, np.zeros((1, 1))), dt, method="zoh")
+    bd, c = bd.ravel(), c.ravel()
+    cw = c @ a
+    kpp, kpi, kp0, ki0 = 28.0, 1.8, 40.0, 3.0
+    ke, kec, kup, kui = 0.003, 0.0001, 23.0, 0.8
+
+    def updfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
+        xp, zp, zs, e_prev = x[:4], x[4], x[5], x[6]
+        q = float(u[0])
+        th, w = c @ xp, cw @ xp
+        e = kpp * (q - th) + kpi * zp - w
+        E = np.clip(ke * e, -6, 6)
+        EC = np.clip(kec * (e - e_prev) / dt, -6, 6)
+        kp = kp0 + kup * float(up_i((EC, E))) / 60.0
+        ki = ki0 + kui * float(ui_i((EC, E))) / 60.0
+        uu = kp * e + ki * zs
+        return np.concatenate([ad @ xp + bd * uu, [zp + dt * (q - th), zs + dt * e, e]])
+
+    def outfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
+        return np.array([c @ x[:4]])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=1, outputs=1, states=7, dt=dt, name="fuzzy_pi_discrete")
+    tt = 0.05 + np.arange(steps) * dt
+    t0 = time.perf_counter()
+    ct.input_output_response(sys, tt, quintic(tt), np.zeros(7))
+    t_ct = time.perf_counter() - t0
+    per_step = t_ct / steps
+    n_run = round(0.3 / dt)
+    print(f"fuzzy-PI loop; python-control discrete nlsys at {dt:.0e} s, {steps} steps timed")
+    print(f"  python-control    {per_step * 1e3:9.3f} ms per step -> {per_step * n_run:.0f} s per 0.3 s (extrapolated)")
+    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s   ({per_step * n_run / t_prp3:.0f}x faster)")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--horizon", type=float, default=0.03)
+    ap.add_argument("--horizon", type=float, default=0.25)
+    ap.add_argument("--discrete-steps", type=int, default=2000)
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     linear(args.repeat)
-    fuzzy(args.repeat, args.horizon)
+    t_prp3 = fuzzy(args.repeat, args.horizon)
+    discrete(args.discrete_steps, t_prp3)
 
 
 if __name__ == "__main__":
