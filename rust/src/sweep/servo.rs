@@ -7,7 +7,8 @@
 //! 1. the commanded path is the (perturbed) gate path; the joint references come from
 //!    the *nominal* robot's inverse kinematics (the controller plans with the nominal
 //!    geometry), sampled every [`REFERENCE_STEP_S`] and interpolated linearly;
-//! 2. joints 3 and 1 (leg 2 ≡ leg 1 on the paper's y = 0 path) are simulated with the
+//! 2. joints 3 and 1 (leg 2 ≡ leg 1 on the paper's y = 0 path, so leg 2 is simulated
+//!    only when measurement noise gives it its own realisation) are simulated with the
 //!    perturbed plant, gains, fuzzy factors, load and noise (`paper::servo::config`
 //!    otherwise: the exact closed-loop method for the PI and the trapezoidal continuous
 //!    loop for the fuzzy PI with the paper's rule base on its lookup surface; measurement
@@ -404,16 +405,21 @@ impl Scenario for ServoStudy {
         let (t, refs) = self.references(&path, duration)?;
         let mut out = Vec::with_capacity(self.metrics.len());
         let mut outputs: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
-        for &j in &self.joints {
-            // Each joint its own noise stream; both controllers the same one (paired).
-            let seed = noise_seed.wrapping_add((j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            let cfg = self.config(v, kind, seed)?;
-            let q = if j == 1 { &refs[0] } else { &refs[1] };
+        // Each joint its own noise stream; both controllers the same one (paired).
+        let seed_of =
+            |j: usize| noise_seed.wrapping_add((j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let simulate = |j: usize| -> Result<(ServoConfig, Sampled, crate::servo::Response)> {
+            let cfg = self.config(v, kind, seed_of(j))?;
+            let q = if j == 3 { &refs[1] } else { &refs[0] };
             let reference = Sampled::new(t.clone(), q.clone())?;
             let servo = Servo::new(&cfg)?;
             let schedule: &dyn GainSchedule = cfg.surface.schedule();
             let every = crate::servo::config::ratio(cfg.record_step_s, cfg.step_s).unwrap_or(1);
             let resp = servo.run(&reference, schedule, Record::Every(every), cancel)?;
+            Ok((cfg, reference, resp))
+        };
+        for &j in &self.joints {
+            let (cfg, reference, resp) = simulate(j)?;
             let m = resp.metrics(&reference, cfg.transmission, &cfg.metrics)?;
             out.extend([
                 m.mean_error_deg,
@@ -428,14 +434,23 @@ impl Scenario for ServoStudy {
             outputs.push((j, resp.t, joint));
         }
         if let [(1, t1, q1), (3, t3, q3)] = outputs.as_slice() {
-            if t1.len() != t3.len() {
+            // Leg 2 follows leg 1's reference with leg 1's plant, so its response is leg
+            // 1's, unless measurement noise gives it its own realisation: then simulate it.
+            let noisy = self.config(v, kind, 0)?;
+            let q2 = if noisy.angle_noise_deg > 0.0 || noisy.speed_noise_deg_s > 0.0 {
+                let (cfg, _, resp) = simulate(2)?;
+                resp.output.iter().map(|th| th / cfg.transmission).collect()
+            } else {
+                q1.clone()
+            };
+            if t1.len() != t3.len() || q2.len() != t1.len() {
                 return Err(Error::Io(
                     "internal error: joints recorded on different grids".into(),
                 ));
             }
             let (mut worst, mut sq) = (0.0f64, 0.0f64);
             for k in 0..t1.len() {
-                let q = [q1[k], q1[k], q3[k]];
+                let q = [q1[k], q2[k], q3[k]];
                 let p = actual
                     .forward(q)
                     .map_err(|e| crate::kinematics::at_sample(e, k, Some(t1[k])))?;
