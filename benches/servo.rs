@@ -115,8 +115,8 @@ fn tight_loop(servo: &Servo, sch: &dyn GainSchedule, r: &QuinticMove) -> f64 {
         let e = cex + s_in;
         let ec = g.kpp * (q[1] - w) + g.kpi * (rr - th) - (wd + st.cwb * uprev);
         let (up, ui) = sch.outputs((e * f.k_e).clamp(-6.0, 6.0), (ec * f.k_ec).clamp(-6.0, 6.0));
-        let kp = g.kp + f.k_up * up / 60.0;
-        let ki = g.ki + f.k_ui * ui / 60.0;
+        let kp = g.kp + (f.k_up / 60.0) * up;
+        let ki = g.ki + (f.k_ui / 60.0) * ui;
         uprev = kp * e + ki * dz * x[iz];
         let qn = r.eval(t + h);
         let ss = s_in + g.kpp * qn[0];

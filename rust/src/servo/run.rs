@@ -134,9 +134,11 @@ pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64
 }
 
 pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
+    // The factor first: it does not depend on u, so the division is off the chain from
+    // one step's speed error to the next step's gains.
     match f.output_scaling {
         OutputScaling::Raw => k * u,
-        OutputScaling::Normalised => k * u / f.output_range,
+        OutputScaling::Normalised => (k / f.output_range) * u,
     }
 }
 
