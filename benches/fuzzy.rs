@@ -51,22 +51,33 @@ fn exact(c: &mut Criterion) {
 fn lookup(c: &mut Criterion) {
     let f = fis(Variant::AsPrinted).expect("paper preset");
     let xs = points(100_000);
+    // The servo loop's access pattern: successive (E, EC) move little between updates, so
+    // the table rows it reads stay in cache. A smooth Lissajous path over the universes.
+    let path: Vec<[f64; 2]> = (0..100_000)
+        .map(|i| {
+            let t = i as f64 * 1e-4;
+            [6.0 * (7.0 * t).sin(), 6.0 * (11.0 * t).cos()]
+        })
+        .collect();
+    // The table alone (no error survey): the lookup's speed does not depend on it.
+    let table = |n: usize, m: Interpolation| Surface::tabulate(&f, n, n, m, &Never).unwrap();
+    let side = prp3::fuzzy::DEFAULT_SURFACE_SIDE;
+    let default = table(side, Interpolation::Bilinear);
+    let s301 = table(301, Interpolation::Bilinear);
+    let c301 = table(301, Interpolation::Bicubic);
     let mut g = c.benchmark_group("paper_surface");
     g.throughput(Throughput::Elements(xs.len() as u64));
-    for (name, n, m) in [
-        (
-            "bilinear_default",
-            prp3::fuzzy::DEFAULT_SURFACE_SIDE,
-            Interpolation::Bilinear,
-        ),
-        ("bilinear_301", 301, Interpolation::Bilinear),
-        ("bicubic_301", 301, Interpolation::Bicubic),
+    // One point at a time (`Surface::eval`, both outputs).
+    for (name, s, pts) in [
+        ("bilinear_default", &default, &xs),
+        ("bilinear_301", &s301, &xs),
+        ("bicubic_301", &c301, &xs),
+        ("bilinear_default_smooth_path", &default, &path),
     ] {
-        let s = Surface::from_fis(&f, n, n, m, &Never).unwrap();
         g.bench_function(name, |b| {
             b.iter(|| {
                 let mut acc = 0.0;
-                for x in &xs {
+                for x in pts {
                     let [p, i] = s.eval(black_box(x[0]), black_box(x[1]));
                     acc += p + i;
                 }
@@ -74,32 +85,23 @@ fn lookup(c: &mut Criterion) {
             })
         });
     }
-    // The servo loop's access pattern: successive (E, EC) move little between updates, so
-    // the table rows it reads stay in cache. A smooth Lissajous path over the universes.
-    let s = Surface::from_fis(
-        &f,
-        prp3::fuzzy::DEFAULT_SURFACE_SIDE,
-        prp3::fuzzy::DEFAULT_SURFACE_SIDE,
-        Interpolation::Bilinear,
-        &Never,
-    )
-    .unwrap();
-    let path: Vec<[f64; 2]> = (0..100_000)
-        .map(|i| {
-            let t = i as f64 * 1e-4;
-            [6.0 * (7.0 * t).sin(), 6.0 * (11.0 * t).cos()]
-        })
-        .collect();
-    g.bench_function("bilinear_default_smooth_path", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for x in &path {
-                let [p, i] = s.eval(black_box(x[0]), black_box(x[1]));
-                acc += p + i;
-            }
-            black_box(acc)
-        })
-    });
+    // Arrays of points (`Surface::eval_batch`, both outputs interleaved).
+    for (name, s, pts) in [
+        ("bilinear_default_batch", &default, &xs),
+        ("bilinear_301_batch", &s301, &xs),
+        ("bilinear_default_smooth_path_batch", &default, &path),
+        ("bilinear_301_smooth_path_batch", &s301, &path),
+    ] {
+        let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p[0], p[1])).unzip();
+        let mut out = vec![0.0; 2 * px.len()];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                s.eval_batch(black_box(&px), black_box(&py), &mut out)
+                    .unwrap();
+                black_box(&out);
+            })
+        });
+    }
     g.finish();
 }
 

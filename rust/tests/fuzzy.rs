@@ -658,3 +658,128 @@ proptest! {
         }
     }
 }
+
+/// A deterministic xorshift stream in [0, 1) (no RNG dependency).
+struct Stream(u64);
+impl Stream {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A synthetic surface: arbitrary node values, so every output and cell differs.
+fn synthetic_surface(nx: usize, ny: usize, no: usize, m: Interpolation) -> Surface {
+    let mut st = Stream(0x9e37_79b9_7f4a_7c15 ^ (nx * 31 + ny * 7 + no) as u64);
+    let values: Vec<f64> = (0..nx * ny * no)
+        .map(|_| 200.0 * st.next() - 100.0)
+        .collect();
+    Surface::from_parts(
+        [-6.0, 6.0],
+        [-2.5, 4.0],
+        nx,
+        ny,
+        no,
+        m,
+        values,
+        vec![0.0; no],
+    )
+    .unwrap()
+}
+
+/// Points: random inside and around the universes, the edges and nodes, ±∞, NaN.
+fn probe_points(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut st = Stream(12345);
+    let special = [
+        -6.0,
+        6.0,
+        -2.5,
+        4.0,
+        0.0,
+        -6.000_000_000_000_001,
+        5.999_999_999_999_999,
+        1e300,
+        -1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        -0.0,
+        f64::MIN_POSITIVE,
+    ];
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for &a in &special {
+        for &b in &special {
+            xs.push(a);
+            ys.push(b);
+        }
+    }
+    while xs.len() < n {
+        xs.push(-9.0 + 18.0 * st.next());
+        ys.push(-5.0 + 12.0 * st.next());
+    }
+    (xs, ys)
+}
+
+#[test]
+fn bilinear_eval_is_the_documented_arithmetic() {
+    // Independent reference: clamp to the grid (NaN to the lower edge), the cell, then
+    // t = v00 + fx (v10 − v00), u = v01 + fx (v11 − v01), t + fy (u − t): bit for bit.
+    let (nx, ny, no) = (37, 23, 2);
+    let s = synthetic_surface(nx, ny, no, Interpolation::Bilinear);
+    let v = s.values();
+    let axis = |p: f64, lo: f64, hi: f64, n: usize| {
+        let u = ((p - lo) * ((n - 1) as f64 / (hi - lo))).clamp(0.0, (n - 1) as f64);
+        let u = if u.is_nan() { 0.0 } else { u };
+        let i = (u.floor() as usize).min(n - 2);
+        (i, u - i as f64)
+    };
+    let (xs, ys) = probe_points(5000);
+    for (&x, &y) in xs.iter().zip(&ys) {
+        let (ix, fx) = axis(x, -6.0, 6.0, nx);
+        let (iy, fy) = axis(y, -2.5, 4.0, ny);
+        let at = |i: usize, j: usize, k: usize| v[(j * nx + i) * no + k];
+        let want = |k: usize| {
+            let t = at(ix, iy, k) + fx * (at(ix + 1, iy, k) - at(ix, iy, k));
+            let u = at(ix, iy + 1, k) + fx * (at(ix + 1, iy + 1, k) - at(ix, iy + 1, k));
+            t + fy * (u - t)
+        };
+        let got = s.eval(x, y);
+        for (k, g) in got.iter().enumerate() {
+            assert_eq!(g.to_bits(), want(k).to_bits(), "({x}, {y}) output {k}");
+            assert_eq!(s.eval_output(k, x, y).to_bits(), want(k).to_bits());
+        }
+    }
+}
+
+#[test]
+fn eval_batch_gives_the_bits_of_eval() {
+    let (xs, ys) = probe_points(3001); // not a multiple of the batch's chunk
+    for (nx, ny, no, m) in [
+        (41, 29, 2, Interpolation::Bilinear),
+        (5, 2, 1, Interpolation::Bilinear),
+        (17, 19, 3, Interpolation::Bilinear),
+        (2, 2, 4, Interpolation::Bilinear),
+        (13, 11, 2, Interpolation::Bicubic),
+    ] {
+        let s = synthetic_surface(nx, ny, no, m);
+        let mut out = vec![f64::NAN; xs.len() * no];
+        s.eval_batch(&xs, &ys, &mut out).unwrap();
+        let mut one = vec![0.0; no];
+        for (i, (&x, &y)) in xs.iter().zip(&ys).enumerate() {
+            s.eval_into(x, y, &mut one);
+            for k in 0..no {
+                assert_eq!(
+                    out[i * no + k].to_bits(),
+                    one[k].to_bits(),
+                    "{nx}×{ny}×{no} {m:?} at ({x}, {y}) output {k}"
+                );
+            }
+        }
+        // Mismatched buffers are an error, not a panic.
+        assert!(s.eval_batch(&xs, &ys[1..], &mut out).is_err());
+        assert!(s.eval_batch(&xs, &ys, &mut out[1..]).is_err());
+        assert!(s.eval_batch(&[], &[], &mut []).is_ok());
+    }
+}

@@ -368,13 +368,44 @@ impl Surface {
         &self.max_error
     }
 
-    #[inline]
+    /// Cell and fraction of `v` on an `n`-node axis starting at `lo` with `inv` nodes per
+    /// unit. Clipped to the grid; NaN goes to the lower edge instead of
+    /// indexing out (the comparisons are false for NaN). The same values as
+    /// `clamp(0, n − 1)` followed by NaN → 0, written so that the compiler can vectorise it.
+    #[inline(always)]
     fn locate(v: f64, lo: f64, inv: f64, n: usize) -> (usize, f64) {
-        // Clipped to the grid; NaN goes to the lower edge instead of indexing out.
-        let u = ((v - lo) * inv).clamp(0.0, (n - 1) as f64);
-        let u = if u.is_nan() { 0.0 } else { u };
-        let i = (u as usize).min(n - 2);
+        let umax = (n - 1) as f64;
+        let u = (v - lo) * inv;
+        let u = if u > 0.0 { u } else { 0.0 };
+        let u = if u < umax { u } else { umax };
+        // SAFETY: u is finite and in [0, umax] with umax = n − 1 ≤ MAX_SURFACE_SIDE − 1, so
+        // it truncates to a u32 without overflow.
+        let i = unsafe { u.to_int_unchecked::<u32>() } as usize;
+        // The last node belongs to the last cell (fraction 1).
+        let i = i.min(n - 2);
         (i, u - i as f64)
+    }
+
+    /// Bilinear value of outputs `k0` and `k1` (< n_out) at (x, y).
+    #[inline(always)]
+    fn bilinear2(&self, k0: usize, k1: usize, x: f64, y: f64) -> [f64; 2] {
+        let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
+        let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
+        let n = self.n_out;
+        let b = (iy * self.nx + ix) * n;
+        let r = b + self.nx * n;
+        let v = self.values.as_ptr();
+        let lerp = |k: usize| {
+            // SAFETY: ix ≤ nx − 2, iy ≤ ny − 2 and k < n (locate, callers), so the largest
+            // index r + n + k < ((ny − 2)·nx + nx − 2)·n + nx·n + 2n = nx·ny·n, which is
+            // `values.len()` (checked by `tabulate` and `from_parts`).
+            unsafe {
+                let t = *v.add(b + k) + fx * (*v.add(b + n + k) - *v.add(b + k));
+                let u = *v.add(r + k) + fx * (*v.add(r + n + k) - *v.add(r + k));
+                t + fy * (u - t)
+            }
+        };
+        [lerp(k0), lerp(k1)]
     }
 
     /// Outputs 0 and 1 at (x, y) — for the paper's system (ΔK_P, ΔK_I) at (E, EC). Inputs
@@ -383,22 +414,7 @@ impl Surface {
     pub fn eval(&self, x: f64, y: f64) -> [f64; 2] {
         let k1 = if self.n_out > 1 { 1 } else { 0 };
         match self.method {
-            Interpolation::Bilinear => {
-                let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
-                let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
-                let n = self.n_out;
-                let b = (iy * self.nx + ix) * n;
-                let r = b + self.nx * n;
-                // One bounds check per row: both nodes of a row in one slice.
-                let top = &self.values[b..b + 2 * n];
-                let bot = &self.values[r..r + 2 * n];
-                let lerp = |k: usize| {
-                    let t = top[k] + fx * (top[n + k] - top[k]);
-                    let u = bot[k] + fx * (bot[n + k] - bot[k]);
-                    t + fy * (u - t)
-                };
-                [lerp(0), lerp(k1)]
-            }
+            Interpolation::Bilinear => self.bilinear2(0, k1, x, y),
             Interpolation::Bicubic => [self.cubic(0, x, y), self.cubic(k1, x, y)],
         }
     }
@@ -408,17 +424,7 @@ impl Surface {
     pub fn eval_output(&self, k: usize, x: f64, y: f64) -> f64 {
         let k = k.min(self.n_out - 1);
         match self.method {
-            Interpolation::Bilinear => {
-                let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
-                let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
-                let n = self.n_out;
-                let b = (iy * self.nx + ix) * n + k;
-                let r = b + self.nx * n;
-                let v = &self.values;
-                let top = v[b] + fx * (v[b + n] - v[b]);
-                let bot = v[r] + fx * (v[r + n] - v[r]);
-                top + fy * (bot - top)
-            }
+            Interpolation::Bilinear => self.bilinear2(k, k, x, y)[0],
             Interpolation::Bicubic => self.cubic(k, x, y),
         }
     }
@@ -428,6 +434,156 @@ impl Surface {
         for (k, o) in out.iter_mut().enumerate().take(self.n_out) {
             *o = self.eval_output(k, x, y);
         }
+    }
+
+    /// Every output at the points (`xs[i]`, `ys[i]`) into `out`, row-major
+    /// (N × n_outputs): the same bits as [`Surface::eval_into`] point by point. The
+    /// bilinear method runs a loop the compiler vectorises, compiled for AVX-512 or AVX2
+    /// and chosen at run time when the CPU has them (wheels target baseline x86-64).
+    pub fn eval_batch(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) -> Result<()> {
+        let (n, no) = (xs.len(), self.n_out);
+        if ys.len() != n || out.len() != n * no {
+            return Err(Error::invalid(
+                "eval_batch buffers",
+                format!("{} x, {} y, {} outputs", n, ys.len(), out.len()),
+                format!("as many y as x ({n}) and {} outputs (N × {no})", n * no),
+            ));
+        }
+        if self.method == Interpolation::Bicubic {
+            for ((x, y), o) in xs.iter().zip(ys).zip(out.chunks_exact_mut(no)) {
+                self.eval_into(*x, *y, o);
+            }
+            return Ok(());
+        }
+        let isa = Isa::detect();
+        if no == 2 {
+            // The paper's case: both outputs stored as pairs straight from the vector loop.
+            self.pairs(isa, xs, ys, out);
+            return Ok(());
+        }
+        // Two outputs per pass into cache-resident buffers, then interleaved into `out`.
+        const CHUNK: usize = 512;
+        let (mut b0, mut b1) = ([0.0; CHUNK], [0.0; CHUNK]);
+        for ((xc, yc), oc) in xs
+            .chunks(CHUNK)
+            .zip(ys.chunks(CHUNK))
+            .zip(out.chunks_mut(CHUNK * no))
+        {
+            let m = xc.len();
+            for k0 in (0..no).step_by(2) {
+                let k1 = (k0 + 1).min(no - 1);
+                self.bilinear_chunk(isa, k0, k1, xc, yc, &mut b0[..m], &mut b1[..m]);
+                for ((o, p), q) in oc.chunks_exact_mut(no).zip(&b0[..m]).zip(&b1[..m]) {
+                    o[k0] = *p;
+                    o[k1] = *q;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Outputs `k0` and `k1` (< n_out) at the points (xs, ys) into `o0` and `o1` (all of
+    /// one length).
+    #[allow(clippy::too_many_arguments)]
+    fn bilinear_chunk(
+        &self,
+        isa: Isa,
+        k0: usize,
+        k1: usize,
+        xs: &[f64],
+        ys: &[f64],
+        o0: &mut [f64],
+        o1: &mut [f64],
+    ) {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
+            Isa::Avx512 => unsafe { self.chunk_avx512(k0, k1, xs, ys, o0, o1) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Isa::Avx2 => unsafe { self.chunk_avx2(k0, k1, xs, ys, o0, o1) },
+            Isa::Baseline => self.chunk_plain(k0, k1, xs, ys, o0, o1),
+        }
+    }
+
+    /// Outputs 0 and 1 at the points (xs, ys) into `out` as pairs (n_out = 2, `out` twice
+    /// as long as `xs` and `ys`).
+    fn pairs(&self, isa: Isa, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
+            Isa::Avx512 => unsafe { self.pairs_avx512(xs, ys, out) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Isa::Avx2 => unsafe { self.pairs_avx2(xs, ys, out) },
+            Isa::Baseline => self.pairs_plain(xs, ys, out),
+        }
+    }
+
+    #[inline(always)]
+    fn pairs_plain(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        let n = xs.len().min(ys.len()).min(out.len() / 2);
+        let (xs, ys, out) = (&xs[..n], &ys[..n], &mut out[..2 * n]);
+        for i in 0..n {
+            [out[2 * i], out[2 * i + 1]] = self.bilinear2(0, 1, xs[i], ys[i]);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
+    unsafe fn pairs_avx512(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        self.pairs_plain(xs, ys, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn pairs_avx2(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        self.pairs_plain(xs, ys, out)
+    }
+
+    #[inline(always)]
+    fn chunk_plain(
+        &self,
+        k0: usize,
+        k1: usize,
+        xs: &[f64],
+        ys: &[f64],
+        o0: &mut [f64],
+        o1: &mut [f64],
+    ) {
+        for (((x, y), a), b) in xs.iter().zip(ys).zip(o0.iter_mut()).zip(o1.iter_mut()) {
+            [*a, *b] = self.bilinear2(k0, k1, *x, *y);
+        }
+    }
+
+    // No FMA contraction happens in Rust (a·b + c stays two roundings), so these give the
+    // scalar path's bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
+    unsafe fn chunk_avx512(
+        &self,
+        k0: usize,
+        k1: usize,
+        xs: &[f64],
+        ys: &[f64],
+        o0: &mut [f64],
+        o1: &mut [f64],
+    ) {
+        self.chunk_plain(k0, k1, xs, ys, o0, o1)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn chunk_avx2(
+        &self,
+        k0: usize,
+        k1: usize,
+        xs: &[f64],
+        ys: &[f64],
+        o0: &mut [f64],
+        o1: &mut [f64],
+    ) {
+        self.chunk_plain(k0, k1, xs, ys, o0, o1)
     }
 
     fn cubic(&self, k: usize, x: f64, y: f64) -> f64 {
@@ -448,6 +604,35 @@ impl Surface {
             acc += wyj * row;
         }
         acc
+    }
+}
+
+/// The widest vector instructions the batch lookup may use on this CPU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    Baseline,
+}
+
+impl Isa {
+    fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx512f")
+                && is_x86_feature_detected!("avx512vl")
+                && is_x86_feature_detected!("avx512dq")
+                && is_x86_feature_detected!("fma")
+            {
+                return Isa::Avx512;
+            }
+            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Baseline
     }
 }
 

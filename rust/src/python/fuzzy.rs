@@ -406,8 +406,9 @@ impl PySurface {
         let no = s.shape().2;
         let out = run(py, || {
             let n = sample_count("inputs", x.len() / 2)?;
-            let mut out = vec![0.0; n * no];
-            for (p, o) in x.chunks_exact(2).zip(out.chunks_exact_mut(no)) {
+            // Split into x and y (checking them) for the vectorised batch lookup.
+            let (mut xs, mut ys) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            for p in x.chunks_exact(2) {
                 if !(p[0].is_finite() && p[1].is_finite()) {
                     return Err(Error::invalid(
                         "inputs",
@@ -415,8 +416,11 @@ impl PySurface {
                         "finite numbers",
                     ));
                 }
-                s.eval_into(p[0], p[1], o);
+                xs.push(p[0]);
+                ys.push(p[1]);
             }
+            let mut out = vec![0.0; n * no];
+            s.eval_batch(&xs, &ys, &mut out)?;
             Ok(out)
         })?;
         matrix(py, out, no)
