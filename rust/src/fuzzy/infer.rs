@@ -23,8 +23,7 @@ pub struct Workspace {
     mu: Vec<f64>,
     w: Vec<f64>,
     level: Vec<f64>,
-    order: Vec<usize>,
-    active: Vec<f64>,
+    kernel: super::kernel::Scratch,
     samples: Vec<f64>,
     panels: Vec<f64>,
 }
@@ -49,10 +48,6 @@ impl Workspace {
         grow(&mut self.mu, fis.n_input_terms);
         grow(&mut self.w, fis.spec.rules.len());
         grow(&mut self.level, max_terms);
-        grow(&mut self.active, max_terms);
-        if self.order.len() < max_terms {
-            self.order.resize(max_terms, 0);
-        }
         if let Resolution::Points(n) = fis.spec.resolution {
             grow(&mut self.samples, n);
         }
@@ -143,6 +138,20 @@ impl Fis {
                 format!("{} (one per output)", spec.outputs.len()),
             ));
         }
+        if let Some(k) = &self.kernel {
+            return k.evaluate(self, &mut ws.kernel, x, out);
+        }
+        self.evaluate_generic(ws, x, out)
+    }
+
+    /// The general evaluation (every system; the kernel's reference in its tests).
+    pub(crate) fn evaluate_generic(
+        &self,
+        ws: &mut Workspace,
+        x: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        let spec = &self.spec;
         ws.fit(self);
         // Fuzzify.
         for (i, var) in spec.inputs.iter().enumerate() {
@@ -280,9 +289,7 @@ impl Fis {
                 Defuzz::Centroid => {
                     let closed = max_agg && spec.implication == Implication::Min;
                     let (m0, m1) = match (closed, &self.closed_form[j]) {
-                        (true, Some(lc)) => {
-                            lc.moments(levels, &mut ws.order[..nt], &mut ws.active[..nt])
-                        }
+                        (true, Some(lc)) => lc.moments(levels),
                         _ => {
                             panels(var, &mut ws.panels);
                             adaptive_moments(&agg, &ws.panels)

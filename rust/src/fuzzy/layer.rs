@@ -26,8 +26,17 @@ pub struct LayerCake {
     pub centres: Vec<f64>,
     /// (r, λ, ∫r dλ, ∫r² dλ) at every breakpoint that depends on the sets alone (ends
     /// reaching the universe's edges, pairs of intervals meeting), sorted by r: the
-    /// evaluation looks them up instead of calling exp and erfc.
+    /// evaluation reads them instead of calling exp and erfc.
     table: Vec<[f64; 4]>,
+    /// Each set's rank in centre order (ties by index).
+    rank: Vec<u8>,
+    /// The centres by rank.
+    sorted: Vec<f64>,
+    /// Per rank: the table entry where its interval reaches `lo` / `hi`.
+    lo_at: Vec<u16>,
+    hi_at: Vec<u16>,
+    /// For ranks a < b, `gap_at[a·n + b]`: the table entry where their intervals meet.
+    gap_at: Vec<u16>,
 }
 
 /// Largest number of sets the closed form handles (stack buffers); more use quadrature.
@@ -47,8 +56,9 @@ fn fg(r: f64) -> (f64, f64, f64) {
     (lam, f, g)
 }
 
+/// r = √(−2 ln λ) of a level (∞ at 0, 0 at 1 and above).
 #[inline]
-fn r_of(level: f64) -> f64 {
+pub(crate) fn r_of(level: f64) -> f64 {
     if level <= 0.0 {
         f64::INFINITY
     } else if level >= 1.0 {
@@ -58,18 +68,31 @@ fn r_of(level: f64) -> f64 {
     }
 }
 
-impl LayerCake {
-    #[inline]
-    fn fg_at(&self, r: f64) -> (f64, f64, f64) {
-        match self.table.binary_search_by(|e| e[0].total_cmp(&r)) {
-            Ok(i) => {
-                let e = self.table[i];
-                (e[1], e[2], e[3])
-            }
-            Err(_) => fg(r),
-        }
-    }
+/// A breakpoint inside a band: its r, its table entry, and what happens there.
+#[derive(Clone, Copy)]
+struct Event {
+    r: f64,
+    at: u16,
+    /// `LO_EDGE`, `HI_EDGE`, or the position of the gap (between active[i] and
+    /// active[i + 1]) that closes.
+    kind: u16,
+}
+const LO_EDGE: u16 = u16::MAX;
 
+/// Insert an event into `ev[..ne]`, kept sorted by r (a handful of events).
+#[inline]
+fn insert(ev: &mut [Event], ne: &mut usize, r: f64, at: u16, kind: u16) {
+    let mut j = *ne;
+    while j > 0 && ev[j - 1].r > r {
+        ev[j] = ev[j - 1];
+        j -= 1;
+    }
+    ev[j] = Event { r, at, kind };
+    *ne += 1;
+}
+const HI_EDGE: u16 = u16::MAX - 1;
+
+impl LayerCake {
     /// The integrator for `var`, when its sets are gaussians of one σ (to 1e-12 relative)
     /// centred inside its universe; `None` otherwise.
     pub fn for_output(var: &Variable) -> Option<LayerCake> {
@@ -93,21 +116,40 @@ impl LayerCake {
             }
         }
         let sigma = sigma?;
-        let mut table = Vec::new();
-        {
-            for (i, &a) in centres.iter().enumerate() {
-                table.push((a - lo) / sigma);
-                table.push((hi - a) / sigma);
-                for &b in &centres[i + 1..] {
-                    table.push((a.max(b) - a.min(b)) / (2.0 * sigma));
-                }
+        let n = centres.len();
+        let mut by_centre: Vec<usize> = (0..n).collect();
+        by_centre.sort_by(|&a, &b| centres[a].total_cmp(&centres[b]).then(a.cmp(&b)));
+        let sorted: Vec<f64> = by_centre.iter().map(|&t| centres[t]).collect();
+        let mut rank = vec![0u8; n];
+        for (i, &t) in by_centre.iter().enumerate() {
+            rank[t] = i as u8;
+        }
+        // The breakpoints, computed exactly as `moments` meets them.
+        let edge_lo = |a: f64| (a - lo) / sigma;
+        let edge_hi = |a: f64| (hi - a) / sigma;
+        let gap = |a: f64, b: f64| (b - a) / (2.0 * sigma);
+        let mut rs = Vec::new();
+        for (i, &a) in sorted.iter().enumerate() {
+            rs.push(edge_lo(a));
+            rs.push(edge_hi(a));
+            for &b in &sorted[i + 1..] {
+                rs.push(gap(a, b));
             }
         }
-        table.sort_by(|a, b| a.total_cmp(b));
-        table.dedup();
-        let table = table
-            .into_iter()
-            .map(|r| {
+        rs.sort_by(|a, b| a.total_cmp(b));
+        rs.dedup();
+        let at = |r: f64| rs.binary_search_by(|e| e.total_cmp(&r)).unwrap_or(0) as u16;
+        let lo_at = sorted.iter().map(|&a| at(edge_lo(a))).collect();
+        let hi_at = sorted.iter().map(|&a| at(edge_hi(a))).collect();
+        let mut gap_at = vec![0u16; n * n];
+        for a in 0..n {
+            for b in a + 1..n {
+                gap_at[a * n + b] = at(gap(sorted[a], sorted[b]));
+            }
+        }
+        let table = rs
+            .iter()
+            .map(|&r| {
                 let (l, f, g) = fg(r);
                 [r, l, f, g]
             })
@@ -118,41 +160,84 @@ impl LayerCake {
             hi,
             centres,
             table,
+            rank,
+            sorted,
+            lo_at,
+            hi_at,
+            gap_at,
         })
     }
 
     /// (∫ f, ∫ y f) over [lo, hi] for the sets clipped at `levels` (entries ≤ 0 are
-    /// inactive). `order` and `active` are scratch of the sets' count.
-    pub fn moments(&self, levels: &[f64], order: &mut [usize], active: &mut [f64]) -> (f64, f64) {
-        let centres = &self.centres;
-        let n = centres.len().min(levels.len());
+    /// inactive).
+    pub fn moments(&self, levels: &[f64]) -> (f64, f64) {
+        let n = self.centres.len().min(levels.len());
+        let mut r = [0.0f64; MAX_SETS];
+        for (r, &l) in r.iter_mut().zip(&levels[..n]) {
+            *r = r_of(l);
+        }
+        let r = &r[..n];
+        self.moments_at(&levels[..n], r, |t| {
+            libm::erfc(r[t] * std::f64::consts::FRAC_1_SQRT_2)
+        })
+    }
+
+    /// [`LayerCake::moments`] with each set's level λ and its r = √(−2 ln λ) given (the
+    /// specialised kernel knows r without a logarithm), and `erfc_at(t)` =
+    /// erfc(r[t]/√2) (so that a caller can share it between outputs).
+    pub(crate) fn moments_at(
+        &self,
+        levels: &[f64],
+        r: &[f64],
+        mut erfc_at: impl FnMut(usize) -> f64,
+    ) -> (f64, f64) {
+        let n = self.centres.len().min(levels.len()).min(r.len());
         // Sets by descending level (insertion sort: a handful of sets).
+        let mut order = [0u8; MAX_SETS];
+        let mut qs = [0.0f64; MAX_SETS];
         let mut k_total = 0;
-        for t in 0..n {
-            let q = levels[t].min(1.0);
+        for (t, &l) in levels[..n].iter().enumerate() {
+            let q = l.min(1.0);
             if q > 0.0 {
                 let mut i = k_total;
-                while i > 0 && levels[order[i - 1]].min(1.0) < q {
+                while i > 0 && qs[i - 1] < q {
                     order[i] = order[i - 1];
+                    qs[i] = qs[i - 1];
                     i -= 1;
                 }
-                order[i] = t;
+                order[i] = t as u8;
+                qs[i] = q;
                 k_total += 1;
             }
         }
+        if k_total == 0 {
+            return (0.0, 0.0);
+        }
         let s = self.sigma;
+        let nc = self.sorted.len();
+        let width = self.hi - self.lo;
+        // (λ, ∫₀^λ r dλ, ∫₀^λ r² dλ) at a set's level: λ is known, no exp.
+        let mut at_level = |t: usize, q: f64| -> (f64, f64, f64) {
+            let rt = r[t];
+            (q, q * rt + SQRT_PI_2 * erfc_at(t), q * (2.0 + rt * rt))
+        };
         let (mut m0, mut m1) = (0.0, 0.0);
-        // `active` holds the centres of the sets joined so far, sorted ascending.
+        // The ranks of the sets joined so far, ascending (so their centres ascend).
+        let mut active = [0u8; MAX_SETS];
         let mut k = 0;
         let mut idx = 0;
-        let mut carry: Option<(f64, (f64, f64, f64))> = None;
-        let mut ev_buf = [(0.0f64, 0u16); MAX_SETS + 2];
+        let mut ev = [Event {
+            r: 0.0,
+            at: 0,
+            kind: 0,
+        }; MAX_SETS + 2];
+        let mut top = at_level(order[0] as usize, qs[0]);
         while idx < k_total {
-            let ev = &mut ev_buf;
             // Join every set at this level (equal levels join together).
-            let q = levels[order[idx]].min(1.0);
-            while idx < k_total && levels[order[idx]].min(1.0) == q {
-                let c = centres[order[idx]];
+            let q = qs[idx];
+            let r_top = r[order[idx] as usize];
+            while idx < k_total && qs[idx] == q {
+                let c = self.rank[order[idx] as usize];
                 let mut i = k;
                 while i > 0 && active[i - 1] > c {
                     active[i] = active[i - 1];
@@ -162,65 +247,62 @@ impl LayerCake {
                 k += 1;
                 idx += 1;
             }
-            let mut q_next = if idx < k_total {
-                levels[order[idx]].min(1.0)
-            } else {
-                0.0
-            };
-            // Below the level q_next everything left adds at most q_next·w to ∫f and moves
+            // Below the next level everything left adds at most q_next·w to ∫f and moves
             // the centroid by at most q_next·w²/∫f: once that is under 1e-13·w (w = the
             // universe's width), integrate the rest in one band down to λ = 0 — the sets
             // still to join change the result by less than 1e-13 of the range.
-            let width = self.hi - self.lo;
-            if q_next > 0.0 && m0 > 0.0 && q_next * width <= 1e-13 * m0 {
-                q_next = 0.0;
-                idx = k_total;
-            }
+            let last = idx >= k_total || (m0 > 0.0 && qs[idx] * width <= 1e-13 * m0);
             // The band λ ∈ (q_next, q]  ↔  r ∈ [r_top, r_bot).
-            let r_top = r_of(q);
-            let r_bot = r_of(q_next);
-            let x1 = active[0];
-            let xk = active[k - 1];
+            let r_bot = if last {
+                f64::INFINITY
+            } else {
+                r[order[idx] as usize]
+            };
+            let (a1, ak) = (active[0] as usize, active[k - 1] as usize);
+            let (x1, xk) = (self.sorted[a1], self.sorted[ak]);
             // Breakpoints in r: gaps closing and ends reaching the universe's edges. The
             // state just above r_top, then one O(1) update per breakpoint, in order.
-            let r_lo = (x1 - self.lo) / s;
-            let r_hi = (self.hi - xk) / s;
             let mut ne = 0;
+            let (lo_at, hi_at) = (self.lo_at[a1], self.hi_at[ak]);
+            let (r_lo, r_hi) = (self.table[lo_at as usize][0], self.table[hi_at as usize][0]);
             let (mut lo_clipped, mut hi_clipped) = (r_lo <= r_top, r_hi <= r_top);
             if !lo_clipped && r_lo < r_bot {
-                ev[ne] = (r_lo, u16::MAX);
-                ne += 1;
+                insert(&mut ev, &mut ne, r_lo, lo_at, LO_EDGE);
             }
             if !hi_clipped && r_hi < r_bot {
-                ev[ne] = (r_hi, u16::MAX - 1);
-                ne += 1;
+                insert(&mut ev, &mut ne, r_hi, hi_at, HI_EDGE);
             }
             let (mut sg, mut sgm, mut sm, mut n_open) = (0.0, 0.0, 0.0, 0.0);
             for i in 0..k - 1 {
-                let (a, b) = (active[i], active[i + 1]);
-                let c = (b - a) / (2.0 * s);
+                let (ra, rb) = (active[i] as usize, active[i + 1] as usize);
+                let at = self.gap_at[ra * nc + rb];
+                let c = self.table[at as usize][0];
                 if c > r_top {
+                    let (a, b) = (self.sorted[ra], self.sorted[rb]);
                     let (g, mid) = (b - a, 0.5 * (a + b));
                     sg += g;
                     sgm += g * mid;
                     sm += mid;
                     n_open += 1.0;
                     if c < r_bot {
-                        ev[ne] = (c, i as u16);
-                        ne += 1;
+                        insert(&mut ev, &mut ne, c, at, i as u16);
                     }
                 }
             }
-            let ev = &mut ev[..ne];
-            ev.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            let (lam_top, f_top, g_top) = match carry {
-                Some((r, v)) if r == r_top => v,
-                _ => self.fg_at(r_top),
+            let bottom = if last {
+                (0.0, 0.0, 0.0)
+            } else {
+                at_level(order[idx] as usize, qs[idx])
             };
-            let (mut lam_a, mut fa, mut ga) = (lam_top, f_top, g_top);
+            let (mut lam_a, mut fa, mut ga) = top;
             let mut e = 0;
             loop {
-                let (rb, kind) = if e < ev.len() { ev[e] } else { (r_bot, 0) };
+                let (lam_b, fb, gb) = if e < ne {
+                    let t = &self.table[ev[e].at as usize];
+                    (t[1], t[2], t[3])
+                } else {
+                    bottom
+                };
                 // m = a0 + a1 r ; M = b0 + b1 r + b2 r², from the ends and the open gaps.
                 let (rl0, rl1) = if lo_clipped { (self.lo, 0.0) } else { (x1, -s) };
                 let (rr0, rr1) = if hi_clipped { (self.hi, 0.0) } else { (xk, s) };
@@ -229,20 +311,21 @@ impl LayerCake {
                 let b0 = 0.5 * (rr0 * rr0 - rl0 * rl0) - sgm;
                 let b1 = rr0 * rr1 - rl0 * rl1 + 2.0 * s * sm;
                 let b2 = 0.5 * (rr1 * rr1 - rl1 * rl1);
-                let (lam_b, fb, gb) = self.fg_at(rb);
                 // λ decreases as r grows: ∫_{λb}^{λa}.
                 m0 += a0 * (lam_a - lam_b) + a1 * (fa - fb);
                 m1 += b0 * (lam_a - lam_b) + b1 * (fa - fb) + b2 * (ga - gb);
                 (lam_a, fa, ga) = (lam_b, fb, gb);
-                if e >= ev.len() {
-                    carry = Some((rb, (lam_b, fb, gb)));
+                if e >= ne {
                     break;
                 }
-                match kind {
-                    u16::MAX => lo_clipped = true,
-                    k if k == u16::MAX - 1 => hi_clipped = true,
+                match ev[e].kind {
+                    LO_EDGE => lo_clipped = true,
+                    HI_EDGE => hi_clipped = true,
                     i => {
-                        let (a, b) = (active[i as usize], active[i as usize + 1]);
+                        let (a, b) = (
+                            self.sorted[active[i as usize] as usize],
+                            self.sorted[active[i as usize + 1] as usize],
+                        );
                         let (g, mid) = (b - a, 0.5 * (a + b));
                         sg -= g;
                         sgm -= g * mid;
@@ -251,6 +334,10 @@ impl LayerCake {
                     }
                 }
                 e += 1;
+            }
+            top = bottom;
+            if last {
+                break;
             }
         }
         (m0, m1)

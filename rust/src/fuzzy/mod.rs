@@ -10,6 +10,7 @@
 pub mod fcl;
 pub mod fisfile;
 pub mod infer;
+mod kernel;
 pub mod layer;
 pub mod mf;
 pub mod surface;

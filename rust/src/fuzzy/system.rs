@@ -1,6 +1,7 @@
 //! The description of a fuzzy inference system ([`FisSpec`], plain data as a file holds
 //! it) and its validated, ready-to-evaluate form ([`Fis`]).
 
+use super::kernel::Kernel;
 use super::layer::LayerCake;
 use super::mf::Mf;
 use crate::{Error, Result};
@@ -197,6 +198,9 @@ pub struct Fis {
     pub(crate) literal_start: Vec<u32>,
     /// Per output, the (rule, 0-based set) pairs that set it.
     pub(crate) consequents: Vec<Vec<(u32, u32)>>,
+    /// The specialised exact evaluation, when the system is of its class (boxed: a `Fis`
+    /// is embedded by value elsewhere).
+    pub(crate) kernel: Option<Box<Kernel>>,
 }
 
 fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
@@ -390,6 +394,7 @@ impl Fis {
                 }
             }
         }
+        let kernel = Kernel::for_system(&spec, &closed_form).map(Box::new);
         Ok(Fis {
             spec,
             input_offset,
@@ -398,6 +403,7 @@ impl Fis {
             literals,
             literal_start,
             consequents,
+            kernel,
         })
     }
 
