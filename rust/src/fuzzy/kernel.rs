@@ -9,11 +9,11 @@
 //! The kernel therefore works on z² until the end: no exp per input set, no exp per rule,
 //! and the level's r = √(−2 ln λ) of the layer cake is √(z² − 2 ln w) (w the rule's
 //! weight) with no logarithm. Only the memberships that become levels are exponentiated,
-//! and erfc(r/√2) of the layer cake is shared by the outputs whose level comes from the
+//! and the layer cake's erfc term is shared by the outputs whose level comes from the
 //! same input set. The result equals the generic path's to rounding
 //! (`rust/tests/fuzzy.rs::kernel_matches_generic_path`).
 
-use super::layer::{LayerCake, MAX_SETS};
+use super::layer::{tail, LayerCake, MAX_SETS, SMALL};
 use super::mf::Mf;
 use super::system::{
     Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, OutOfRange, Resolution,
@@ -39,16 +39,21 @@ pub(crate) struct Kernel {
     /// Per rule: its weight and −2 ln(weight) (0 for weight 1, ∞ for 0).
     weight: Vec<f64>,
     nlw: Vec<f64>,
+    /// Per output, per rule: the 0-based set it sets, or `UNSET`.
+    set_of: Vec<Vec<u8>>,
 }
+
+const UNSET: u8 = u8::MAX;
 
 /// Per-thread buffers of the kernel (inside [`super::infer::Workspace`]).
 #[derive(Debug, Default, Clone)]
 pub(crate) struct Scratch {
     /// Per input set, z²; one more slot holding 0.
     z2: Vec<f64>,
-    /// Per input set, exp(−z²/2) and erfc(|z|/√2) once computed (NaN before).
+    /// Per input set, exp(−z²/2) and the layer cake's `tail` at it once computed (NaN
+    /// before).
     mu: Vec<f64>,
-    erfc: Vec<f64>,
+    tail: Vec<f64>,
     /// Per rule: the smallest-membership antecedent's z² + (−2 ln w), and that set.
     e: Vec<f64>,
     src: Vec<u32>,
@@ -108,7 +113,19 @@ impl Kernel {
                 f64::INFINITY
             });
         }
+        let set_of = (0..spec.outputs.len())
+            .map(|j| {
+                spec.rules
+                    .iter()
+                    .map(|rule| match rule.consequent[j] {
+                        k if k > 0 && (k as usize) <= MAX_SETS => (k - 1) as u8,
+                        _ => UNSET,
+                    })
+                    .collect()
+            })
+            .collect();
         Some(Kernel {
+            set_of,
             saturate: spec.out_of_range == OutOfRange::Saturate,
             inputs,
             mean,
@@ -133,7 +150,7 @@ impl Kernel {
         if ws.z2.len() < nm + 1 || ws.e.len() < nr {
             ws.z2.resize(nm + 1, 0.0);
             ws.mu.resize(nm + 1, f64::NAN);
-            ws.erfc.resize(nm + 1, f64::NAN);
+            ws.tail.resize(nm + 1, f64::NAN);
             ws.e.resize(nr, 0.0);
             ws.src.resize(nr, 0);
         }
@@ -163,93 +180,130 @@ impl Kernel {
         }
         ws.z2[nm] = 0.0;
         ws.mu[..=nm].fill(f64::NAN);
-        ws.erfc[..=nm].fill(f64::NAN);
+        ws.tail[..=nm].fill(f64::NAN);
         // Rules: the antecedent of largest z² (smallest membership) decides.
         let z2 = &ws.z2[..=nm];
-        let rules = self.lits.chunks_exact(self.stride.max(1));
-        for (((lits, &nlw), e), src) in rules
-            .zip(&self.nlw)
-            .zip(ws.e.iter_mut())
-            .zip(ws.src.iter_mut())
-        {
-            let (mut m, mut s) = (0.0f64, nm as u32);
-            for &l in lits {
-                let q = z2[l as usize];
-                if q > m {
-                    m = q;
-                    s = l;
-                }
+        debug_assert!(self.lits.iter().all(|&l| (l as usize) <= nm));
+        let pad = nm as u32;
+        if self.stride == 2 {
+            // Two inputs (the paper's case): no inner loop.
+            for (((l, &nlw), e), src) in self
+                .lits
+                .chunks_exact(2)
+                .zip(&self.nlw)
+                .zip(ws.e.iter_mut())
+                .zip(ws.src.iter_mut())
+            {
+                // SAFETY: every entry of `lits` is below nm + 1 (`for_system`: set indices
+                // of the inputs, or the padding slot nm) and `z2` has nm + 1 entries.
+                let (a, b) = unsafe {
+                    (
+                        *z2.get_unchecked(l[0] as usize),
+                        *z2.get_unchecked(l[1] as usize),
+                    )
+                };
+                // The larger z² decides (when both are 0 either gives μ = 1, r = 0).
+                let (m, s) = if b > a { (b, l[1]) } else { (a, l[0]) };
+                *e = m + nlw;
+                *src = s;
             }
-            *e = m + nlw;
-            *src = s;
-        }
-        let spec = &fis.spec;
-        for (j, o) in out.iter_mut().enumerate() {
-            let var = &spec.outputs[j];
-            let middle = 0.5 * (var.range[0] + var.range[1]);
-            let Some(lc) = &fis.closed_form[j] else {
-                *o = middle;
-                continue;
-            };
-            let nt = var.terms.len().min(MAX_SETS);
-            // Per set: the rule of smallest e (largest level).
-            let mut best = [f64::INFINITY; MAX_SETS];
-            let mut by = [NONE; MAX_SETS];
-            for &(r, t) in &fis.consequents[j] {
-                let (r, t) = (r as usize, t as usize);
-                if ws.e[r] < best[t] {
-                    best[t] = ws.e[r];
-                    by[t] = r as u32;
-                }
-            }
-            let mut level = [0.0f64; MAX_SETS];
-            let mut rr = [0.0f64; MAX_SETS];
-            let mut key = [NONE; MAX_SETS];
-            let mut any = false;
-            for t in 0..nt {
-                if by[t] == NONE {
-                    continue;
-                }
-                let r = by[t] as usize;
-                let m = ws.src[r] as usize;
-                if ws.mu[m].is_nan() {
-                    ws.mu[m] = (-0.5 * ws.z2[m]).exp();
-                }
-                // As the generic path: weight × the rule's smallest membership.
-                level[t] = self.weight[r] * ws.mu[m];
-                rr[t] = best[t].sqrt();
-                if self.nlw[r] == 0.0 {
-                    key[t] = m as u32;
-                }
-                any |= level[t] > 0.0;
-            }
-            if !any {
-                *o = middle;
-                continue;
-            }
-            let erfc = &mut ws.erfc;
-            let (m0, m1) = lc.moments_at(&level[..nt], &rr[..nt], |t| {
-                let k = key[t];
-                let direct = || libm::erfc(rr[t] * std::f64::consts::FRAC_1_SQRT_2);
-                if k == NONE {
-                    direct()
-                } else {
-                    let slot = &mut erfc[k as usize];
-                    if slot.is_nan() {
-                        *slot = direct();
+        } else {
+            let rules = self.lits.chunks_exact(self.stride.max(1));
+            for (((lits, &nlw), e), src) in rules
+                .zip(&self.nlw)
+                .zip(ws.e.iter_mut())
+                .zip(ws.src.iter_mut())
+            {
+                let (mut m, mut s) = (0.0f64, pad);
+                for &l in lits {
+                    let q = z2[l as usize];
+                    if q > m {
+                        m = q;
+                        s = l;
                     }
-                    *slot
                 }
-            });
-            let value = if m0 > 0.0 && m1.is_finite() {
-                (m1 / m0).clamp(var.range[0], var.range[1])
-            } else {
-                middle
+                *e = m + nlw;
+                *src = s;
+            }
+        }
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = match &fis.closed_form[j] {
+                Some(lc) if lc.centres.len() <= SMALL => self.output::<SMALL>(fis, ws, j, lc),
+                Some(lc) => self.output::<MAX_SETS>(fis, ws, j, lc),
+                None => middle(fis.spec.outputs[j].range),
             };
-            *o = if value.is_finite() { value } else { middle };
         }
         Ok(())
     }
+
+    /// Output `j`, whose sets (at most `N`) are on the layer cake `lc`.
+    fn output<const N: usize>(&self, fis: &Fis, ws: &mut Scratch, j: usize, lc: &LayerCake) -> f64 {
+        let var = &fis.spec.outputs[j];
+        let nt = var.terms.len().min(N);
+        // Per set: the rule of smallest e (largest level).
+        let mut best = [f64::INFINITY; N];
+        let mut by = [NONE; N];
+        for (r, (&e, &t)) in ws.e.iter().zip(&self.set_of[j]).enumerate() {
+            if let Some(b) = best.get_mut(t as usize) {
+                if e < *b {
+                    *b = e;
+                    by[t as usize] = r as u32;
+                }
+            }
+        }
+        let mut level = [0.0f64; N];
+        let mut rr = [0.0f64; N];
+        let mut key = [NONE; N];
+        let mut any = false;
+        for t in 0..nt {
+            if by[t] == NONE {
+                continue;
+            }
+            let r = by[t] as usize;
+            let m = ws.src[r] as usize;
+            if ws.mu[m].is_nan() {
+                ws.mu[m] = (-0.5 * ws.z2[m]).exp();
+            }
+            // As the generic path: weight × the rule's smallest membership.
+            level[t] = self.weight[r] * ws.mu[m];
+            rr[t] = best[t].sqrt();
+            if self.nlw[r] == 0.0 {
+                key[t] = m as u32;
+            }
+            any |= level[t] > 0.0;
+        }
+        if !any {
+            return middle(var.range);
+        }
+        let memo = &mut ws.tail;
+        let (m0, m1) = lc.moments_at(&level[..nt], &rr[..nt], |t| {
+            let k = key[t];
+            if k == NONE {
+                tail(level[t], rr[t])
+            } else {
+                let slot = &mut memo[k as usize];
+                if slot.is_nan() {
+                    *slot = tail(level[t], rr[t]);
+                }
+                *slot
+            }
+        });
+        let value = if m0 > 0.0 && m1.is_finite() {
+            (m1 / m0).clamp(var.range[0], var.range[1])
+        } else {
+            middle(var.range)
+        };
+        if value.is_finite() {
+            value
+        } else {
+            middle(var.range)
+        }
+    }
+}
+
+#[inline]
+fn middle(r: [f64; 2]) -> f64 {
+    0.5 * (r[0] + r[1])
 }
 
 #[cfg(test)]

@@ -41,6 +41,8 @@ pub struct LayerCake {
 
 /// Largest number of sets the closed form handles (stack buffers); more use quadrature.
 pub const MAX_SETS: usize = 64;
+/// Up to this many sets the evaluation uses smaller stack buffers.
+pub(crate) const SMALL: usize = 16;
 
 const SQRT_PI_2: f64 = 1.253_314_137_315_500_3;
 
@@ -54,6 +56,95 @@ fn fg(r: f64) -> (f64, f64, f64) {
     let f = lam * r + SQRT_PI_2 * libm::erfc(r * std::f64::consts::FRAC_1_SQRT_2);
     let g = lam * (2.0 + r * r);
     (lam, f, g)
+}
+
+const SQRT_PI: f64 = 1.772_453_850_905_516;
+
+/// √(π/2)·erfc(r/√2), the erfc term of ∫₀^λ r dλ, at a level `q` = exp(−r²/2) that is
+/// known. For x = r/√2 ≥ 1.25 fdlibm's erfc is exp(−x²)·exp(R/S − 0.5625)/x with R/S a
+/// rational fit in 1/x²; exp(−x²) is the level itself, which saves one exp (and fdlibm's
+/// splitting of x² for accuracy: here x² = r²/2 is the level's own exponent). Below 1.25,
+/// fdlibm's erfc as it is.
+#[inline]
+pub(crate) fn tail(q: f64, r: f64) -> f64 {
+    let x = r * std::f64::consts::FRAC_1_SQRT_2;
+    if x.is_nan() || x < 1.25 {
+        return SQRT_PI_2 * libm::erfc(x);
+    }
+    if !x.is_finite() {
+        return 0.0;
+    }
+    let s = 1.0 / (x * x);
+    let (num, den) = if x < 1.0 / 0.35 {
+        (
+            fd::RA0
+                + s * (fd::RA1
+                    + s * (fd::RA2
+                        + s * (fd::RA3
+                            + s * (fd::RA4 + s * (fd::RA5 + s * (fd::RA6 + s * fd::RA7)))))),
+            1.0 + s
+                * (fd::SA1
+                    + s * (fd::SA2
+                        + s * (fd::SA3
+                            + s * (fd::SA4
+                                + s * (fd::SA5 + s * (fd::SA6 + s * (fd::SA7 + s * fd::SA8))))))),
+        )
+    } else {
+        (
+            fd::RB0
+                + s * (fd::RB1
+                    + s * (fd::RB2 + s * (fd::RB3 + s * (fd::RB4 + s * (fd::RB5 + s * fd::RB6))))),
+            1.0 + s
+                * (fd::SB1
+                    + s * (fd::SB2
+                        + s * (fd::SB3
+                            + s * (fd::SB4 + s * (fd::SB5 + s * (fd::SB6 + s * fd::SB7)))))),
+        )
+    };
+    // √(π/2)·exp(−x²)·E/x with √(π/2)/x = √π/r.
+    q * SQRT_PI * (num / den - 0.5625).exp() / r
+}
+
+/// fdlibm's rational fits of erfc on [1.25, 1/0.35) (RA/SA) and [1/0.35, 28) (RB/SB),
+/// from FreeBSD `s_erf.c` via the `libm` crate:
+///
+/// Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+/// Developed at SunPro, a Sun Microsystems, Inc. business.
+/// Permission to use, copy, modify, and distribute this
+/// software is freely granted, provided that this notice
+/// is preserved.
+#[allow(clippy::excessive_precision)]
+mod fd {
+    pub const RA0: f64 = -9.86494403484714822705e-03;
+    pub const RA1: f64 = -6.93858572707181764372e-01;
+    pub const RA2: f64 = -1.05586262253232909814e+01;
+    pub const RA3: f64 = -6.23753324503260060396e+01;
+    pub const RA4: f64 = -1.62396669462573470355e+02;
+    pub const RA5: f64 = -1.84605092906711035994e+02;
+    pub const RA6: f64 = -8.12874355063065934246e+01;
+    pub const RA7: f64 = -9.81432934416914548592e+00;
+    pub const SA1: f64 = 1.96512716674392571292e+01;
+    pub const SA2: f64 = 1.37657754143519042600e+02;
+    pub const SA3: f64 = 4.34565877475229228821e+02;
+    pub const SA4: f64 = 6.45387271733267880336e+02;
+    pub const SA5: f64 = 4.29008140027567833386e+02;
+    pub const SA6: f64 = 1.08635005541779435134e+02;
+    pub const SA7: f64 = 6.57024977031928170135e+00;
+    pub const SA8: f64 = -6.04244152148580987438e-02;
+    pub const RB0: f64 = -9.86494292470009928597e-03;
+    pub const RB1: f64 = -7.99283237680523006574e-01;
+    pub const RB2: f64 = -1.77579549177547519889e+01;
+    pub const RB3: f64 = -1.60636384855821916062e+02;
+    pub const RB4: f64 = -6.37566443368389627722e+02;
+    pub const RB5: f64 = -1.02509513161107724954e+03;
+    pub const RB6: f64 = -4.83519191608651397019e+02;
+    pub const SB1: f64 = 3.03380607434824582924e+01;
+    pub const SB2: f64 = 3.25792512996573918826e+02;
+    pub const SB3: f64 = 1.53672958608443695994e+03;
+    pub const SB4: f64 = 3.19985821950859553908e+03;
+    pub const SB5: f64 = 2.55305040643316442583e+03;
+    pub const SB6: f64 = 4.74528541206955367215e+02;
+    pub const SB7: f64 = -2.24409524465858183362e+01;
 }
 
 /// r = √(−2 ln λ) of a level (∞ at 0, 0 at 1 and above).
@@ -177,24 +268,38 @@ impl LayerCake {
             *r = r_of(l);
         }
         let r = &r[..n];
-        self.moments_at(&levels[..n], r, |t| {
-            libm::erfc(r[t] * std::f64::consts::FRAC_1_SQRT_2)
-        })
+        self.moments_at(&levels[..n], r, |t| tail(levels[t].min(1.0), r[t]))
     }
 
     /// [`LayerCake::moments`] with each set's level λ and its r = √(−2 ln λ) given (the
-    /// specialised kernel knows r without a logarithm), and `erfc_at(t)` =
-    /// erfc(r[t]/√2) (so that a caller can share it between outputs).
+    /// specialised kernel knows r without a logarithm), and `tail_at(t)` =
+    /// [`tail`]`(λ[t], r[t])` (so that a caller can share it between outputs).
+    #[inline]
     pub(crate) fn moments_at(
         &self,
         levels: &[f64],
         r: &[f64],
-        mut erfc_at: impl FnMut(usize) -> f64,
+        tail_at: impl FnMut(usize) -> f64,
     ) -> (f64, f64) {
-        let n = self.centres.len().min(levels.len()).min(r.len());
+        // Stack buffers sized to the sets (their zeroing is part of every call).
+        if self.centres.len() <= SMALL {
+            self.sweep::<SMALL, { SMALL + 2 }>(levels, r, tail_at)
+        } else {
+            self.sweep::<MAX_SETS, { MAX_SETS + 2 }>(levels, r, tail_at)
+        }
+    }
+
+    /// The level sweep with buffers for up to `N` sets (`E` = N + 2 events).
+    fn sweep<const N: usize, const E: usize>(
+        &self,
+        levels: &[f64],
+        r: &[f64],
+        mut tail_at: impl FnMut(usize) -> f64,
+    ) -> (f64, f64) {
+        let n = self.centres.len().min(levels.len()).min(r.len()).min(N);
         // Sets by descending level (insertion sort: a handful of sets).
-        let mut order = [0u8; MAX_SETS];
-        let mut qs = [0.0f64; MAX_SETS];
+        let mut order = [0u8; N];
+        let mut qs = [0.0f64; N];
         let mut k_total = 0;
         for (t, &l) in levels[..n].iter().enumerate() {
             let q = l.min(1.0);
@@ -219,18 +324,18 @@ impl LayerCake {
         // (λ, ∫₀^λ r dλ, ∫₀^λ r² dλ) at a set's level: λ is known, no exp.
         let mut at_level = |t: usize, q: f64| -> (f64, f64, f64) {
             let rt = r[t];
-            (q, q * rt + SQRT_PI_2 * erfc_at(t), q * (2.0 + rt * rt))
+            (q, q * rt + tail_at(t), q * (2.0 + rt * rt))
         };
         let (mut m0, mut m1) = (0.0, 0.0);
         // The ranks of the sets joined so far, ascending (so their centres ascend).
-        let mut active = [0u8; MAX_SETS];
+        let mut active = [0u8; N];
         let mut k = 0;
         let mut idx = 0;
         let mut ev = [Event {
             r: 0.0,
             at: 0,
             kind: 0,
-        }; MAX_SETS + 2];
+        }; E];
         let mut top = at_level(order[0] as usize, qs[0]);
         while idx < k_total {
             // Join every set at this level (equal levels join together).
@@ -341,5 +446,29 @@ impl LayerCake {
             }
         }
         (m0, m1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tail_is_fdlibm_erfc() {
+        // Against libm's erfc, relative to the value. The level q = exp(−r²/2) carries the
+        // rounding of its exponent r²/2 (relative error ≈ r²·2⁻⁵³, which fdlibm avoids by
+        // splitting x²), so the allowance grows with r²; the level itself is no more exact.
+        for i in 0..=40_000 {
+            let r = i as f64 * 1e-3;
+            let q = (-0.5 * r * r).exp();
+            let want = SQRT_PI_2 * libm::erfc(r * std::f64::consts::FRAC_1_SQRT_2);
+            let got = tail(q, r);
+            assert!(
+                (got - want).abs() <= (1e-15 + 1e-15 * r * r) * want.abs() + 1e-300,
+                "r = {r}: {got:e} vs {want:e}"
+            );
+        }
+        assert_eq!(tail(0.0, f64::INFINITY), 0.0);
+        assert_eq!(tail(1.0, 0.0), SQRT_PI_2);
     }
 }
