@@ -242,14 +242,18 @@ fn lanes<const N: usize, const M: usize>(
         }
         if fuzzy && fz_count == 0 {
             let cwax = dot_lanes(&cwa, &xs);
+            let (mut qe, mut qec) = (z, z);
             for l in 0..LANES {
                 let rd = tr[l] * q[1];
                 let wdot = cwb[l] * uprev[l] + cwax[l];
                 let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
-                let (up, ui) =
-                    schedule.outputs(reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
-                kp[l] = kp0[l] + reading_out(&f, up, kup[l]);
-                ki[l] = ki0[l] + reading_out(&f, ui, kui[l]);
+                (qe[l], qec[l]) = (reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
+            }
+            let (mut up, mut ui) = (z, z);
+            schedule.outputs_lanes(&qe, &qec, &mut up, &mut ui);
+            for l in 0..LANES {
+                kp[l] = kp0[l] + reading_out(&f, up[l], kup[l]);
+                ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
             }
             fz_count = c0.fuzzy_every;
         }
@@ -292,20 +296,23 @@ fn lanes<const N: usize, const M: usize>(
             }
         }
         let cenx = dot_lanes(&cen, &xs);
+        // Lane arrays one operation at a time (each loop over lanes is one vector op).
+        let rn: Lanes = std::array::from_fn(|l| tr[l] * qn[0]);
+        let ss: Lanes = std::array::from_fn(|l| s_in[l] + kpp[l] * rn[l]);
+        let hg: Lanes = std::array::from_fn(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
+        for i in 0..M {
+            for l in 0..LANES {
+                y0[i][l] = (nx_even[i][l] + nx_odd[i][l]) + wzp[i][l] * hg[l];
+            }
+        }
         let (mut t1, mut t2) = (z, z);
         for l in 0..LANES {
-            let rn = tr[l] * qn[0];
-            let ss = s_in[l] + kpp[l] * rn;
-            let alpha = kp[l] * ss;
-            let hg = hh * (r[l] + rn);
-            for i in 0..M {
-                y0[i][l] = (nx_even[i][l] + nx_odd[i][l]) + wzp[i][l] * hg;
-            }
-            let cey0 = cenx[l] + cewzp[l] * hg;
+            let alpha = kp[l] * ss[l];
+            let cey0 = cenx[l] + cewzp[l] * hg[l];
             let dk = ki[l] * dz[l];
             let a = hh * (kp[l] * cex[l] + dk * xs[iz][l] + alpha);
-            let b = hh * ss;
+            let b = hh * ss[l];
             let qwb = kp[l] * cewb[l] + dk * wb[iz][l];
             let qy =
                 kp[l] * cey0 + dk * y0[iz][l] + qwb * a + (kp[l] * cewz[l] + dk * wz[iz][l]) * b;

@@ -11,6 +11,14 @@ pub trait GainSchedule: Sync {
     fn outputs(&self, e: f64, ec: f64) -> (f64, f64);
     /// Bounds [min, max] of u_P and u_I over the input universe (for the stability check).
     fn output_bounds(&self) -> [[f64; 2]; 2];
+    /// (u_P, u_I) at every (e[i], ec[i]) into `up[i]`, `ui[i]`: the batch's lanes in one
+    /// call, so a schedule can vectorise across them. The same values as
+    /// [`GainSchedule::outputs`] point by point.
+    fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {
+        for (((e, ec), p), i) in e.iter().zip(ec).zip(up.iter_mut()).zip(ui.iter_mut()) {
+            (*p, *i) = self.outputs(*e, *ec);
+        }
+    }
 }
 
 /// The identically-zero schedule: the fuzzy PI is then the PI, bit for bit.
@@ -145,6 +153,29 @@ impl GainSchedule for crate::fuzzy::Surface {
     fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
         let [a, b] = self.eval(e, ec);
         (a, b)
+    }
+    fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {
+        // The vectorised batch lookup (the same bits as `eval`) for the paper's two-output
+        // bilinear surface, in chunks on the stack.
+        const CHUNK: usize = 16;
+        let two = self.shape().2 == 2 && self.method() == crate::fuzzy::Interpolation::Bilinear;
+        let n = e.len().min(ec.len()).min(up.len()).min(ui.len());
+        if !two || n > CHUNK {
+            for i in 0..n {
+                (up[i], ui[i]) = self.outputs(e[i], ec[i]);
+            }
+            return;
+        }
+        let mut out = [0.0; 2 * CHUNK];
+        if self.eval_batch(&e[..n], &ec[..n], &mut out[..2 * n]).is_err() {
+            for i in 0..n {
+                (up[i], ui[i]) = self.outputs(e[i], ec[i]);
+            }
+            return;
+        }
+        for i in 0..n {
+            (up[i], ui[i]) = (out[2 * i], out[2 * i + 1]);
+        }
     }
     fn output_bounds(&self) -> [[f64; 2]; 2] {
         let (_, _, n_out) = self.shape();
