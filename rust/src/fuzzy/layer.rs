@@ -164,21 +164,22 @@ pub(crate) fn r_of(level: f64) -> f64 {
 struct Event {
     r: f64,
     at: u16,
-    /// `LO_EDGE`, `HI_EDGE`, or the position of the gap (between active[i] and
-    /// active[i + 1]) that closes.
+    /// `LO_EDGE`, `HI_EDGE`, or the lower rank of the gap (between the active sets of
+    /// ranks `kind` and `upper`) that closes.
     kind: u16,
+    upper: u16,
 }
 const LO_EDGE: u16 = u16::MAX;
 
 /// Insert an event into `ev[..ne]`, kept sorted by r (a handful of events).
 #[inline]
-fn insert(ev: &mut [Event], ne: &mut usize, r: f64, at: u16, kind: u16) {
+fn insert(ev: &mut [Event], ne: &mut usize, r: f64, at: u16, kind: u16, upper: u16) {
     let mut j = *ne;
     while j > 0 && ev[j - 1].r > r {
         ev[j] = ev[j - 1];
         j -= 1;
     }
-    ev[j] = Event { r, at, kind };
+    ev[j] = Event { r, at, kind, upper };
     *ne += 1;
 }
 const HI_EDGE: u16 = u16::MAX - 1;
@@ -327,14 +328,15 @@ impl LayerCake {
             (q, q * rt + tail_at(t), q * (2.0 + rt * rt))
         };
         let (mut m0, mut m1) = (0.0, 0.0);
-        // The ranks of the sets joined so far, ascending (so their centres ascend).
-        let mut active = [0u8; N];
-        let mut k = 0;
+        // The ranks of the sets joined so far, as bits (N ≤ 64): ascending bits are
+        // ascending centres, and joining is one `or`, no insertion.
+        let mut active = 0u64;
         let mut idx = 0;
         let mut ev = [Event {
             r: 0.0,
             at: 0,
             kind: 0,
+            upper: 0,
         }; E];
         let mut top = at_level(order[0] as usize, qs[0]);
         while idx < k_total {
@@ -342,14 +344,7 @@ impl LayerCake {
             let q = qs[idx];
             let r_top = r[order[idx] as usize];
             while idx < k_total && qs[idx] == q {
-                let c = self.rank[order[idx] as usize];
-                let mut i = k;
-                while i > 0 && active[i - 1] > c {
-                    active[i] = active[i - 1];
-                    i -= 1;
-                }
-                active[i] = c;
-                k += 1;
+                active |= 1u64 << self.rank[order[idx] as usize];
                 idx += 1;
             }
             // Below the next level everything left adds at most q_next·w to ∫f and moves
@@ -363,7 +358,10 @@ impl LayerCake {
             } else {
                 r[order[idx] as usize]
             };
-            let (a1, ak) = (active[0] as usize, active[k - 1] as usize);
+            let (a1, ak) = (
+                active.trailing_zeros() as usize,
+                63 - active.leading_zeros() as usize,
+            );
             let (x1, xk) = (self.sorted[a1], self.sorted[ak]);
             // Breakpoints in r: gaps closing and ends reaching the universe's edges. The
             // state just above r_top, then one O(1) update per breakpoint, in order.
@@ -372,14 +370,19 @@ impl LayerCake {
             let (r_lo, r_hi) = (self.table[lo_at as usize][0], self.table[hi_at as usize][0]);
             let (mut lo_clipped, mut hi_clipped) = (r_lo <= r_top, r_hi <= r_top);
             if !lo_clipped && r_lo < r_bot {
-                insert(&mut ev, &mut ne, r_lo, lo_at, LO_EDGE);
+                insert(&mut ev, &mut ne, r_lo, lo_at, LO_EDGE, 0);
             }
             if !hi_clipped && r_hi < r_bot {
-                insert(&mut ev, &mut ne, r_hi, hi_at, HI_EDGE);
+                insert(&mut ev, &mut ne, r_hi, hi_at, HI_EDGE, 0);
             }
             let (mut sg, mut sgm, mut sm, mut n_open) = (0.0, 0.0, 0.0, 0.0);
-            for i in 0..k - 1 {
-                let (ra, rb) = (active[i] as usize, active[i + 1] as usize);
+            // Neighbouring active ranks (ra, rb), ascending.
+            let mut prev = a1;
+            let mut rest = active & (active - 1);
+            while rest != 0 {
+                let (ra, rb) = (prev, rest.trailing_zeros() as usize);
+                rest &= rest - 1;
+                prev = rb;
                 let at = self.gap_at[ra * nc + rb];
                 let c = self.table[at as usize][0];
                 if c > r_top {
@@ -390,7 +393,7 @@ impl LayerCake {
                     sm += mid;
                     n_open += 1.0;
                     if c < r_bot {
-                        insert(&mut ev, &mut ne, c, at, i as u16);
+                        insert(&mut ev, &mut ne, c, at, ra as u16, rb as u16);
                     }
                 }
             }
@@ -426,10 +429,10 @@ impl LayerCake {
                 match ev[e].kind {
                     LO_EDGE => lo_clipped = true,
                     HI_EDGE => hi_clipped = true,
-                    i => {
+                    lower => {
                         let (a, b) = (
-                            self.sorted[active[i as usize] as usize],
-                            self.sorted[active[i as usize + 1] as usize],
+                            self.sorted[lower as usize],
+                            self.sorted[ev[e].upper as usize],
                         );
                         let (g, mid) = (b - a, 0.5 * (a + b));
                         sg -= g;

@@ -1,7 +1,8 @@
 //! Fuzzy inference: Mamdani (min/prod AND, max/probor OR, min/prod implication, max/sum/
 //! probor aggregation, centroid/bisector/mom/som/lom) and zero/first-order Takagi–Sugeno
-//! systems; a closed-form centroid for gaussian output sets; a precomputed lookup
-//! [`Surface`]; MATLAB `.fis` and IEC 61131-7 FCL files.
+//! systems; a closed-form centroid for gaussian output sets (with a specialised kernel,
+//! `kernel.rs`, for min-AND systems of gaussians such as the paper's); a precomputed lookup
+//! [`Surface`] (one point or vectorised batches); MATLAB `.fis` and IEC 61131-7 FCL files.
 //!
 //! The entry point is [`Fis`], built from a plain [`FisSpec`] by [`Fis::new`] (which
 //! validates everything a file or a user can get wrong) and evaluated by
