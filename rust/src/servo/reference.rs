@@ -154,6 +154,11 @@ pub struct QuinticMove {
 }
 
 impl Reference for QuinticMove {
+    fn position(&self, t: f64) -> f64 {
+        // `eval`'s q alone (the same bits): from + s·h(g).
+        let g = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
+        self.from + (self.to - self.from) * crate::planner::Profile::Quintic.eval(g)[0]
+    }
     fn eval(&self, t: f64) -> [f64; 3] {
         let s = self.to - self.from;
         let g = ((t - self.t0) / self.duration).clamp(0.0, 1.0);

@@ -652,13 +652,14 @@ fn exact<const N: usize, const M: usize>(
     let mut xs: [f64; M] = std::array::from_fn(|i| xs[i]);
     let mut steps: u64 = 0;
     let mut since_check: u64 = 0;
+    let inv_step = 1.0 / c.step_s;
     // The step in use (recorded times on the step grid all reuse it).
     let mut current: Option<(f64, ExactStep<M>)> = None;
     let mut g0v = [0.0; M];
     for &target in times {
         let span = target - t;
         if span > 1e-12 * c.step_s.max(target.abs()) {
-            let m = (span / c.step_s - 1e-9).ceil().max(1.0);
+            let m = (span * inv_step - 1e-9).ceil().max(1.0);
             // On the step grid (within a millionth of a step: the rounding of the
             // recorded times, not a different step) the step is exactly `step_s`, so one
             // discretisation serves the whole run.

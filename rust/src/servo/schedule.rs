@@ -167,7 +167,10 @@ impl GainSchedule for crate::fuzzy::Surface {
             return;
         }
         let mut out = [0.0; 2 * CHUNK];
-        if self.eval_batch(&e[..n], &ec[..n], &mut out[..2 * n]).is_err() {
+        if self
+            .eval_batch(&e[..n], &ec[..n], &mut out[..2 * n])
+            .is_err()
+        {
             for i in 0..n {
                 (up[i], ui[i]) = self.outputs(e[i], ec[i]);
             }
