@@ -194,14 +194,27 @@ fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
 
 /// Leg `leg`'s joint reference (mm) along the paper's gate path through the paper's
 /// robot, from the closed form (legs 1 and 2 are equal on this path; the paper simulates
-/// 1 and 3).
+/// 1 and 3). Tabulated once per process and leg (30 001 inverse-kinematics nodes, a
+/// few ms), then copied.
 pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
-    let r = crate::kinematics::LegReference::new(
-        crate::paper::gate_path()?,
-        crate::paper::kinematics::robot()?,
-        leg,
-    )?;
-    crate::servo::LegPath::new(&r)
+    static CACHE: [std::sync::OnceLock<crate::Result<crate::servo::LegPath>>; 3] = [
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+        std::sync::OnceLock::new(),
+    ];
+    let build = || -> crate::Result<crate::servo::LegPath> {
+        let r = crate::kinematics::LegReference::new(
+            crate::paper::gate_path()?,
+            crate::paper::kinematics::robot()?,
+            leg,
+        )?;
+        crate::servo::LegPath::new(&r)
+    };
+    match leg {
+        1..=3 => CACHE[leg - 1].get_or_init(build).clone(),
+        // Out of range: let the kinematics name the error.
+        _ => build(),
+    }
 }
 
 /// A realistic digital drive for the paper's motor (beyond the paper, prp3's choice): a
