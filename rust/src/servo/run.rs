@@ -677,16 +677,14 @@ fn exact<const N: usize, const M: usize>(
                 g0v = step.gamma0_times(&v);
                 current = Some((h, step));
             }
-            let step = match &current {
-                Some((_, s)) => s,
-                None => unreachable!("set just above"),
-            };
             let m = m as u64;
-            for i in 1..=m {
-                let tn = if i == m { target } else { t + i as f64 * h };
-                let vn = input(tn);
-                g0v = step.advance(&mut xs, &g0v, &vn);
-                v = vn;
+            if let Some((_, step)) = &current {
+                for i in 1..=m {
+                    let tn = if i == m { target } else { t + i as f64 * h };
+                    let vn = input(tn);
+                    g0v = step.advance(&mut xs, &g0v, &vn);
+                    v = vn;
+                }
             }
             steps += m;
             since_check += m;
