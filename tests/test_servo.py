@@ -269,6 +269,7 @@ def test_bad_references_name_the_parameter() -> None:
     with pytest.raises(InvalidParameterError) as info:
         c.simulate_leg(3, record_step=1e-9)
     assert info.value.parameter == "recording"
-    with pytest.raises(InvalidParameterError) as info:
-        c.simulate_leg(4)
-    assert info.value.parameter == "leg"
+    for leg in (4, 0, -1):
+        with pytest.raises(InvalidParameterError) as info:
+            c.simulate_leg(leg)
+        assert info.value.parameter == "leg"

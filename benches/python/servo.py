@@ -69,16 +69,27 @@ def linear(repeat: int) -> None:
     print(f"  prp3 exact        {t_prp3 * 1e3:9.2f} ms   ({t_scipy / t_prp3:.0f}x faster)")
 
 
+def gain_lookup():  # type: ignore[no-untyped-def]
+    """ΔK_P, ΔK_I of the paper's surface at (E, EC), bilinear like prp3's table."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
+    up_i = RegularGridInterpolator((ec_nodes, e_nodes), up_tab)
+    ui_i = RegularGridInterpolator((ec_nodes, e_nodes), ui_tab)
+    return lambda E, EC: (float(up_i((EC, E))), float(ui_i((EC, E))))
+
+
+def plant_ss():  # type: ignore[no-untyped-def]
+    """The paper's motor as a balanced state space (A, B, C)."""
+    a, b, c, _ = signal.tf2ss(NUM, DEN)
+    return balanced(a, b, c)
+
+
 def fuzzy(repeat: int, horizon: float) -> float:
     import control as ct
 
-    e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
-    from scipy.interpolate import RegularGridInterpolator
-
-    up_i = RegularGridInterpolator((ec_nodes, e_nodes), up_tab)
-    ui_i = RegularGridInterpolator((ec_nodes, e_nodes), ui_tab)
-    a, b, c, _ = signal.tf2ss(NUM, DEN)
-    a, b, c = balanced(a, b, c)
+    lookup = gain_lookup()
+    a, b, c = plant_ss()
     b, c = b.ravel(), c.ravel()
     cw = c @ a
     cwa = cw @ a
@@ -100,8 +111,9 @@ def fuzzy(repeat: int, horizon: float) -> float:
         ec = kpp * (qd - w) + kpi * (q - th) - cwa @ xp
         E = np.clip(ke * e, -6, 6)
         EC = np.clip(kec * ec, -6, 6)
-        kp = kp0 + kup * float(up_i((EC, E))) / 60.0
-        ki = ki0 + kui * float(ui_i((EC, E))) / 60.0
+        up, ui = lookup(E, EC)
+        kp = kp0 + kup * up / 60.0
+        ki = ki0 + kui * ui / 60.0
         return kp * e + ki * zs, e, q - th
 
     def updfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
@@ -149,13 +161,8 @@ def discrete(steps: int, t_prp3: float) -> None:
     """python-control's discrete nonlinear interconnect of the same loop at 2·10⁻⁸ s."""
     import control as ct
 
-    e_nodes, ec_nodes, up_tab, ui_tab = _core.paper_surface_table(False)
-    from scipy.interpolate import RegularGridInterpolator
-
-    up_i = RegularGridInterpolator((ec_nodes, e_nodes), up_tab)
-    ui_i = RegularGridInterpolator((ec_nodes, e_nodes), ui_tab)
-    a, b, c, _ = signal.tf2ss(NUM, DEN)
-    a, b, c = balanced(a, b, c)
+    lookup = gain_lookup()
+    a, b, c = plant_ss()
     dt = 2e-8
     ad, bd, *_ = signal.cont2discrete((a, b, c, np.zeros((1, 1))), dt, method="zoh")
     bd, c = bd.ravel(), c.ravel()
@@ -170,8 +177,9 @@ def discrete(steps: int, t_prp3: float) -> None:
         e = kpp * (q - th) + kpi * zp - w
         E = np.clip(ke * e, -6, 6)
         EC = np.clip(kec * (e - e_prev) / dt, -6, 6)
-        kp = kp0 + kup * float(up_i((EC, E))) / 60.0
-        ki = ki0 + kui * float(ui_i((EC, E))) / 60.0
+        up, ui = lookup(E, EC)
+        kp = kp0 + kup * up / 60.0
+        ki = ki0 + kui * ui / 60.0
         uu = kp * e + ki * zs
         return np.concatenate([ad @ xp + bd * uu, [zp + dt * (q - th), zs + dt * e, e]])
 

@@ -10,6 +10,7 @@
 pub mod error;
 pub mod fuzzy;
 pub mod interrupt;
+pub(crate) mod isa;
 pub mod kinematics;
 pub mod paper;
 pub mod planner;

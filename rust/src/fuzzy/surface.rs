@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::system::Fis;
 use crate::interrupt::Cancel;
+use crate::isa::Isa;
 use crate::{Error, Result};
 
 /// Interpolation between grid nodes.
@@ -604,35 +605,6 @@ impl Surface {
             acc += wyj * row;
         }
         acc
-    }
-}
-
-/// The widest vector instructions the batch lookup may use on this CPU.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Isa {
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    Baseline,
-}
-
-impl Isa {
-    fn detect() -> Isa {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if is_x86_feature_detected!("avx512f")
-                && is_x86_feature_detected!("avx512vl")
-                && is_x86_feature_detected!("avx512dq")
-                && is_x86_feature_detected!("fma")
-            {
-                return Isa::Avx512;
-            }
-            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-                return Isa::Avx2;
-            }
-        }
-        Isa::Baseline
     }
 }
 

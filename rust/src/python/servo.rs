@@ -558,12 +558,14 @@ impl PyCascade {
     fn simulate_leg<'py>(
         &self,
         py: Python<'py>,
-        leg: usize,
+        leg: i64,
         record_step: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let base = self.config.clone();
         let check = SignalCheck::new();
         let resp = run(py, || {
+            // Taken as a signed integer so that a negative leg gets the same clear error.
+            let leg = usize::try_from(leg).map_err(|_| Error::invalid("leg", leg, "1, 2 or 3"))?;
             let reference = preset::joint_reference(leg)?;
             let mut cfg = base;
             crate::error::positive("record_step", record_step, "s")?;

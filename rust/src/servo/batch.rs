@@ -105,22 +105,21 @@ fn run_lanes<const N: usize, const M: usize>(
     schedule: &dyn GainSchedule,
     cancel: &dyn Cancel,
 ) -> Result<Vec<Metrics>> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F, checked just above.
-            return unsafe { lanes_avx512::<N, M>(servos, reference, schedule, cancel) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { lanes_avx2::<N, M>(servos, reference, schedule, cancel) };
-        }
+    match crate::isa::Isa::detect() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
+        crate::isa::Isa::Avx512 => unsafe {
+            lanes_avx512::<N, M>(servos, reference, schedule, cancel)
+        },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        crate::isa::Isa::Avx2 => unsafe { lanes_avx2::<N, M>(servos, reference, schedule, cancel) },
+        crate::isa::Isa::Baseline => lanes::<N, M>(servos, reference, schedule, cancel),
     }
-    lanes::<N, M>(servos, reference, schedule, cancel)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
 unsafe fn lanes_avx512<const N: usize, const M: usize>(
     servos: &[Servo],
     reference: &dyn Reference,
@@ -131,7 +130,7 @@ unsafe fn lanes_avx512<const N: usize, const M: usize>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn lanes_avx2<const N: usize, const M: usize>(
     servos: &[Servo],
     reference: &dyn Reference,
