@@ -777,6 +777,21 @@ fn eval_batch_gives_the_bits_of_eval() {
                 );
             }
         }
+        // The fixed-width form the servo batch inlines: the bits of `eval` lane by lane.
+        if m == Interpolation::Bilinear {
+            for (xc, yc) in xs.chunks_exact(8).zip(ys.chunks_exact(8)) {
+                let (x8, y8): ([f64; 8], [f64; 8]) =
+                    (xc.try_into().unwrap(), yc.try_into().unwrap());
+                let [a, b] = s.pairs_lanes(&x8, &y8);
+                for l in 0..8 {
+                    let e = s.eval(x8[l], y8[l]);
+                    assert_eq!(
+                        [a[l].to_bits(), b[l].to_bits()],
+                        [e[0].to_bits(), e[1].to_bits()]
+                    );
+                }
+            }
+        }
         // Mismatched buffers are an error, not a panic.
         assert!(s.eval_batch(&xs, &ys[1..], &mut out).is_err());
         assert!(s.eval_batch(&xs, &ys, &mut out[1..]).is_err());

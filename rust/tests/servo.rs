@@ -416,6 +416,27 @@ fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
         // gives the batch. (Debug prints every f64 exactly, and NaN as NaN.)
         assert_eq!(format!("{single:?}"), format!("{b:?}"));
     }
+    // What the batch does not model is refused by name, not silently dropped.
+    for (name, set) in [
+        (
+            "angle_noise_deg",
+            (|c: &mut ServoConfig| c.angle_noise_deg = 1e-3) as fn(&mut ServoConfig),
+        ),
+        ("angle_noise_deg", |c: &mut ServoConfig| {
+            c.speed_noise_deg_s = 1e-3
+        }),
+        ("angle_noise_deg", |c: &mut ServoConfig| {
+            c.encoder_resolution_deg = 1e-3
+        }),
+        ("velocity_feedforward", |c: &mut ServoConfig| {
+            c.velocity_feedforward = 1.0
+        }),
+    ] {
+        let mut cs = configs[..2].to_vec();
+        set(&mut cs[1]);
+        let err = prp3::servo::simulate_batch(&cs, &r, sch, &Never).unwrap_err();
+        assert!(err.to_string().contains(name), "{err}");
+    }
 }
 
 #[test]

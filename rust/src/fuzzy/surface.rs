@@ -521,6 +521,19 @@ impl Surface {
         }
     }
 
+    /// Outputs 0 and 1 (bilinear) at `L` points, for a caller's vectorised loop to
+    /// inline: the same arithmetic as [`Surface::eval`] lane by lane, so the same bits.
+    /// Outputs beyond the surface's read output 0 (as `eval` does for one output).
+    #[inline(always)]
+    pub fn pairs_lanes<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
+        let k1 = if self.n_out > 1 { 1 } else { 0 };
+        let (mut a, mut b) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            [a[l], b[l]] = self.bilinear2(0, k1, x[l], y[l]);
+        }
+        [a, b]
+    }
+
     #[inline(always)]
     fn pairs_plain(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
         let n = xs.len().min(ys.len()).min(out.len() / 2);

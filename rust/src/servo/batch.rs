@@ -3,8 +3,9 @@
 //! an array over lanes), so the per-step arithmetic runs lane-parallel (SIMD) and only
 //! the fuzzy lookup is per lane. Each lane runs the same operations in the same order
 //! as [`super::Servo::run`]'s trapezoidal step, so its results are those of a single run
-//! bit for bit. The step is compiled twice, for the baseline CPU and with AVX-512 (or
-//! AVX2) chosen at run time: one vector instruction then covers all lanes. There is no
+//! bit for bit. The step is compiled twice, for the baseline CPU and with AVX2 chosen at
+//! run time (also on AVX-512 machines, where it measured faster). The lookup surface's
+//! bilinear arithmetic is inlined into the step (`Surface::pairs_lanes`). There is no
 //! fused multiply-add in either (Rust never contracts a·b + c), so the bits do not
 //! depend on the CPU.
 
@@ -76,6 +77,14 @@ pub fn simulate_batch(
                 "integral_form = outside and ec = analytic in a batch",
             ));
         }
+        if c.encoder_resolution_deg != 0.0 || c.angle_noise_deg != 0.0 || c.speed_noise_deg_s != 0.0
+        {
+            return Err(Error::invalid(
+                "angle_noise_deg",
+                "measurement noise or encoder quantisation set",
+                "none in a batch (use single runs)",
+            ));
+        }
         if c.velocity_feedforward != 0.0 || c.acceleration_feedforward != 0.0 || c.load.is_some() {
             return Err(Error::invalid(
                 "velocity_feedforward",
@@ -106,27 +115,17 @@ fn run_lanes<const N: usize, const M: usize>(
     cancel: &dyn Cancel,
 ) -> Result<Vec<Metrics>> {
     match crate::isa::Isa::detect() {
+        // AVX2 also where AVX-512 is available: on the Zen 4 development machine the
+        // AVX-512 build of this loop ran at 43–54 ns a system-step against 28–29 ns for
+        // AVX2 (BENCHMARKS.md, servo), the 512-bit gathers and divisions costing more
+        // than the wider lanes save.
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
-        crate::isa::Isa::Avx512 => unsafe {
-            lanes_avx512::<N, M>(servos, reference, schedule, cancel)
+        // SAFETY: `Isa::detect` saw AVX2 and FMA (AVX-512 implies both).
+        crate::isa::Isa::Avx512 | crate::isa::Isa::Avx2 => unsafe {
+            lanes_avx2::<N, M>(servos, reference, schedule, cancel)
         },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above.
-        crate::isa::Isa::Avx2 => unsafe { lanes_avx2::<N, M>(servos, reference, schedule, cancel) },
         crate::isa::Isa::Baseline => lanes::<N, M>(servos, reference, schedule, cancel),
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
-unsafe fn lanes_avx512<const N: usize, const M: usize>(
-    servos: &[Servo],
-    reference: &dyn Reference,
-    schedule: &dyn GainSchedule,
-    cancel: &dyn Cancel,
-) -> Result<Vec<Metrics>> {
-    lanes::<N, M>(servos, reference, schedule, cancel)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -147,9 +146,16 @@ type Lanes = [f64; LANES];
 fn dot_lanes<const M: usize>(a: &[Lanes; M], x: &[Lanes; M]) -> Lanes {
     let (mut even, mut odd) = ([0.0; LANES], [0.0; LANES]);
     for i in 0..M {
-        let acc = if i % 2 == 0 { &mut even } else { &mut odd };
-        for l in 0..LANES {
-            acc[l] += a[i][l] * x[i][l];
+        // Two loops rather than a reference to the accumulator: the compiler then keeps
+        // both in vector registers.
+        if i % 2 == 0 {
+            for l in 0..LANES {
+                even[l] += a[i][l] * x[i][l];
+            }
+        } else {
+            for l in 0..LANES {
+                odd[l] += a[i][l] * x[i][l];
+            }
         }
     }
     std::array::from_fn(|l| even[l] + odd[l])
@@ -249,7 +255,11 @@ fn lanes<const N: usize, const M: usize>(
                 (qe[l], qec[l]) = (reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
             }
             let (mut up, mut ui) = (z, z);
-            schedule.outputs_lanes(&qe, &qec, &mut up, &mut ui);
+            if let Some(surface) = schedule.as_pair_surface() {
+                [up, ui] = surface.pairs_lanes(&qe, &qec);
+            } else {
+                schedule.outputs_lanes(&qe, &qec, &mut up, &mut ui);
+            }
             for l in 0..LANES {
                 kp[l] = kp0[l] + reading_out(&f, up[l], kup[l]);
                 ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
@@ -280,19 +290,13 @@ fn lanes<const N: usize, const M: usize>(
             break;
         }
         let qn = reference.eval(t + h);
-        // The scalar step's gain-outside branch (see `trapezoid`), lane by lane.
-        let (mut nx_even, mut nx_odd) = ([z; M], [z; M]);
-        for j in 0..M {
-            let acc = if j % 2 == 0 {
-                &mut nx_even
-            } else {
-                &mut nx_odd
-            };
-            for i in 0..M {
-                for l in 0..LANES {
-                    acc[i][l] += ncols[j][i][l] * xs[j][l];
-                }
-            }
+        // The scalar step's gain-outside branch (see `trapezoid`), lane by lane. N X row
+        // by row with the scalar `matvec`'s two partial sums (even and odd columns, each
+        // in column order), so each row's sums stay in registers.
+        let mut nx = [z; M];
+        for i in 0..M {
+            let col: [Lanes; M] = std::array::from_fn(|j| ncols[j][i]);
+            nx[i] = dot_lanes(&col, &xs);
         }
         let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
@@ -302,7 +306,7 @@ fn lanes<const N: usize, const M: usize>(
         let mut y0 = [z; M];
         for i in 0..M {
             for l in 0..LANES {
-                y0[i][l] = (nx_even[i][l] + nx_odd[i][l]) + wzp[i][l] * hg[l];
+                y0[i][l] = nx[i][l] + wzp[i][l] * hg[l];
             }
         }
         let (mut t1, mut t2) = (z, z);

@@ -19,6 +19,12 @@ pub trait GainSchedule: Sync {
             (*p, *i) = self.outputs(*e, *ec);
         }
     }
+    /// This schedule as a two-output bilinear lookup surface, if it is one: the servo
+    /// batch then inlines the lookup into its vectorised step (the same bits as
+    /// [`GainSchedule::outputs`]) instead of calling through the trait.
+    fn as_pair_surface(&self) -> Option<&crate::fuzzy::Surface> {
+        None
+    }
 }
 
 /// The identically-zero schedule: the fuzzy PI is then the PI, bit for bit.
@@ -153,6 +159,10 @@ impl GainSchedule for crate::fuzzy::Surface {
     fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
         let [a, b] = self.eval(e, ec);
         (a, b)
+    }
+    fn as_pair_surface(&self) -> Option<&crate::fuzzy::Surface> {
+        let pairs = self.shape().2 == 2 && self.method() == crate::fuzzy::Interpolation::Bilinear;
+        pairs.then_some(self)
     }
     fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {
         // The vectorised batch lookup (the same bits as `eval`) for the paper's two-output
