@@ -439,6 +439,45 @@ fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
     }
 }
 
+/// Each lane of a batch on its own reference records exactly what `Servo::run` records
+/// with `Record::Every` for that configuration and reference (the sweep relies on it).
+#[test]
+fn batch_responses_on_their_own_references_are_the_single_runs() {
+    let base = preset::config(Controller::FuzzyPi);
+    let (mut configs, mut refs) = (vec![], vec![]);
+    for i in 0..3 {
+        let mut c = base.clone();
+        c.duration_s = 0.03;
+        c.speed_ki = 3.0 + i as f64;
+        configs.push(c);
+        refs.push(QuinticMove {
+            t0: 0.0,
+            duration: 0.02,
+            from: 5.0 * i as f64,
+            to: 10.0 + 7.0 * i as f64,
+            horizon: 0.03,
+        });
+    }
+    let sch = base.surface.schedule();
+    let every = 37; // the end falls between recorded steps
+    let dyn_refs: Vec<&dyn Reference> = refs.iter().map(|r| r as &dyn Reference).collect();
+    let batch =
+        prp3::servo::simulate_batch_responses(&configs, &dyn_refs, sch, every, &Never).unwrap();
+    for ((c, r), b) in configs.iter().zip(&refs).zip(&batch) {
+        let single = Servo::new(c)
+            .unwrap()
+            .run(r, sch, Record::Every(every), &Never)
+            .unwrap();
+        assert_eq!(format!("{single:?}"), format!("{b:?}"));
+    }
+    // A reference shorter than the run is refused as in a single run.
+    let mut short = refs[0];
+    short.horizon = 0.01;
+    let err = prp3::servo::simulate_batch_responses(&configs[..1], &[&short], sch, every, &Never)
+        .unwrap_err();
+    assert!(err.to_string().contains("q_ref"), "{err}");
+}
+
 #[test]
 fn trapezoidal_noise_is_seeded_and_quantisation_is_bounded() {
     let mut cfg = preset::config(Controller::FuzzyPi);

@@ -522,3 +522,71 @@ fn servo_study_perturbations_reach_the_plant_and_the_robot() {
     let bad = one("plant.a4", -1.0);
     assert_eq!(bad.failures.len(), 1, "{:?}", bad.failures);
 }
+
+/// The fuzzy PI's samples advance together in the servo batch: the table equals each
+/// sample evaluated on its own, bit for bit, whatever the mix of batchable samples
+/// (perturbed plants and paths, so every lane has its own reference) and samples the
+/// batch cannot take (load steps run one by one).
+#[test]
+fn servo_study_batches_fuzzy_samples_with_the_single_runs_bits() {
+    use prp3::sweep::servo::ServoStudy;
+    let s = ServoStudy::new(&["fuzzy-pi".into()], &[], &[]).unwrap();
+    assert_eq!(s.batch_width(), prp3::servo::LANES);
+    let perturb = |parameter: &str, distribution| Perturbation {
+        parameter: parameter.into(),
+        distribution,
+        mode: Mode::Factor,
+    };
+    let p = Plan::new(
+        &s,
+        3,
+        vec![
+            perturb(
+                "plant.gain",
+                Distribution::Uniform {
+                    low: 0.9,
+                    high: 1.1,
+                },
+            ),
+            perturb(
+                "path.t2",
+                Distribution::Uniform {
+                    low: 0.95,
+                    high: 1.05,
+                },
+            ),
+            Perturbation {
+                parameter: "load.value".into(),
+                distribution: Distribution::Choice {
+                    values: vec![0.0, 0.0, 0.0, 50.0],
+                    weights: vec![],
+                },
+                mode: Mode::Absolute,
+            },
+        ],
+    )
+    .unwrap();
+    let idx: Vec<u64> = (0..8).collect();
+    // One thread: the eight samples form one group.
+    let t = run(&s, &p, &idx, 1, &Never, &mut |_| true).unwrap();
+    assert!(t.failures.is_empty(), "{:?}", t.failures);
+    let n = s.metrics().len();
+    let mut loads = 0;
+    for (k, &i) in idx.iter().enumerate() {
+        let d = p.draw(i);
+        loads += usize::from(d.drawn[2] != 0.0);
+        let alone = s.evaluate(&d.values, d.noise_seed, 0, &Never).unwrap();
+        let row = &t.metrics[k * n..(k + 1) * n];
+        assert_eq!(
+            row.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            alone.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            "sample {i}"
+        );
+    }
+    // The draw mixes both kinds (seed 3: two load steps), with enough batchable samples (five or more)
+    // for the batch to be used, so both paths are exercised.
+    assert!(
+        loads > 0 && idx.len() - loads >= 5,
+        "{loads} load steps drawn"
+    );
+}

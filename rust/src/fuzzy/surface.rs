@@ -107,8 +107,10 @@ pub struct Surface {
     ny: usize,
     n_out: usize,
     method: Interpolation,
-    /// Node values, `values[(iy·nx + ix)·n_out + k]`.
-    values: Vec<f64>,
+    /// Node values, `values[(iy·nx + ix)·n_out + k]`. Shared: a servo configuration
+    /// holds its surface by value, and the default table is 19 MB, so a clone (one per
+    /// sweep sample and joint) shares it instead of copying it.
+    values: std::sync::Arc<[f64]>,
     /// Per output, the largest |surface − exact| on the midpoint grid.
     max_error: Vec<f64>,
     inv_dx: f64,
@@ -191,7 +193,7 @@ impl Surface {
             ny,
             n_out,
             method,
-            values,
+            values: values.into(),
             max_error: vec![f64::NAN; n_out],
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
             inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),
@@ -336,7 +338,7 @@ impl Surface {
             ny,
             n_out,
             method,
-            values,
+            values: values.into(),
             max_error,
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
             inv_dy: (ny - 1) as f64 / (y_range[1] - y_range[0]),

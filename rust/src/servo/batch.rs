@@ -14,7 +14,7 @@
 use super::config::{Controller, EcSource, IntegralForm, Method, ServoConfig};
 use super::metrics::Metrics;
 use super::reference::Reference;
-use super::run::{diverged, reading_in, reading_out, Response, Servo};
+use super::run::{diverged, every_times, reading_in, reading_out, Response, Servo};
 use super::schedule::GainSchedule;
 use super::trapezoid::setup;
 use crate::error::{Error, Result};
@@ -35,11 +35,28 @@ fn same(name: &str, ok: bool) -> Result<()> {
     }
 }
 
+/// Whether `c` is a configuration the batch can advance (trapezoidal method, gain outside
+/// the integral, analytic ec, no measurement noise or quantisation, no feedforward or
+/// load); the rest of the batch's conditions compare configurations with each other.
+pub fn batchable(c: &ServoConfig) -> bool {
+    c.method == Method::Trapezoidal
+        && c.integral_form == IntegralForm::GainOutside
+        && c.fuzzy.ec_source == EcSource::Analytic
+        && c.encoder_resolution_deg == 0.0
+        && c.angle_noise_deg == 0.0
+        && c.speed_noise_deg_s == 0.0
+        && c.velocity_feedforward == 0.0
+        && c.acceleration_feedforward == 0.0
+        && c.load.is_none()
+}
+
 /// Simulate every configuration on `reference` with `schedule` and return each one's
 /// metrics (recorded every `record_step`), in order. All configurations must use the
 /// trapezoidal method with the same structure: controller, plant order, step, duration,
 /// record step, fuzzy rate and readings; gains, factors and plant coefficients may
-/// differ. Feedforward and load are not batched (use [`super::simulate_joint`]).
+/// differ. Feedforward, load, noise and quantisation are not batched (use
+/// [`super::simulate_joint`]). Each lane's metrics are those of
+/// [`super::simulate_joint`] on its configuration, bit for bit.
 pub fn simulate_batch(
     configs: &[ServoConfig],
     reference: &dyn Reference,
@@ -49,6 +66,41 @@ pub fn simulate_batch(
     let Some(first) = configs.first() else {
         return Ok(vec![]);
     };
+    let every = ((first.record_step_s / first.step_s).round() as usize).max(1);
+    let references = vec![reference; configs.len()];
+    let responses = simulate_batch_responses(configs, &references, schedule, every, cancel)?;
+    configs
+        .iter()
+        .zip(&responses)
+        .map(|(c, r)| r.metrics(reference, c.transmission, &c.metrics))
+        .collect()
+}
+
+/// The responses of [`Servo::run`] with `Record::Every(record_every)` for every
+/// configuration, each on its own reference (all starting at the same time), bit for bit,
+/// advanced [`LANES`] at a time. The conditions of [`simulate_batch`] apply.
+pub fn simulate_batch_responses(
+    configs: &[ServoConfig],
+    references: &[&dyn Reference],
+    schedule: &dyn GainSchedule,
+    record_every: usize,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Response>> {
+    let Some(first) = configs.first() else {
+        return Ok(vec![]);
+    };
+    if references.len() != configs.len() {
+        return Err(Error::invalid(
+            "references",
+            format!("{} for {} configurations", references.len(), configs.len()),
+            "one reference per configuration",
+        ));
+    }
+    let t0 = references[0].start();
+    same(
+        "reference start",
+        references.iter().all(|r| r.start() == t0),
+    )?;
     let servos: Vec<Servo> = configs.iter().map(Servo::new).collect::<Result<_>>()?;
     let n = servos[0].plant().order();
     for (c, s) in configs.iter().zip(&servos) {
@@ -85,7 +137,7 @@ pub fn simulate_batch(
                 "none in a batch (use single runs)",
             ));
         }
-        if c.velocity_feedforward != 0.0 || c.acceleration_feedforward != 0.0 || c.load.is_some() {
+        if !batchable(c) {
             return Err(Error::invalid(
                 "velocity_feedforward",
                 "feedforward or load set",
@@ -93,12 +145,14 @@ pub fn simulate_batch(
             ));
         }
     }
+    // The recording plan of `Servo::run` with `Record::Every`, once for every lane.
+    let times = every_times(first, t0, record_every)?;
     let mut out = Vec::with_capacity(configs.len());
-    for chunk in servos.chunks(LANES) {
+    for (chunk, refs) in servos.chunks(LANES).zip(references.chunks(LANES)) {
         macro_rules! dispatch {
             ($($k:literal),*) => {
                 match n {
-                    $( $k => run_lanes::<$k, { $k + 2 }>(chunk, reference, schedule, cancel)?, )*
+                    $( $k => run_lanes::<$k, { $k + 2 }>(chunk, refs, schedule, &times, cancel)?, )*
                     _ => return Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
             };
@@ -110,21 +164,23 @@ pub fn simulate_batch(
 
 fn run_lanes<const N: usize, const M: usize>(
     servos: &[Servo],
-    reference: &dyn Reference,
+    references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
+    times: &[f64],
     cancel: &dyn Cancel,
-) -> Result<Vec<Metrics>> {
+) -> Result<Vec<Response>> {
     match crate::isa::Isa::detect() {
-        // AVX2 also where AVX-512 is available: on the Zen 4 development machine the
-        // AVX-512 build of this loop ran at 43–54 ns a system-step against 28–29 ns for
-        // AVX2 (BENCHMARKS.md, servo), the 512-bit gathers and divisions costing more
-        // than the wider lanes save.
+        // AVX2 also where AVX-512 is available: on the development machine (an Intel
+        // Xeon with AVX-512) the AVX-512 build of this loop ran at 43–54 ns a
+        // system-step against 28–29 ns for AVX2 (BENCHMARKS.md, servo): the 512-bit
+        // gathers and divisions, and the lower clock of heavy 512-bit code, cost more
+        // than the wider registers save.
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::detect` saw AVX2 and FMA (AVX-512 implies both).
         crate::isa::Isa::Avx512 | crate::isa::Isa::Avx2 => unsafe {
-            lanes_avx2::<N, M>(servos, reference, schedule, cancel)
+            lanes_avx2::<N, M>(servos, references, schedule, times, cancel)
         },
-        crate::isa::Isa::Baseline => lanes::<N, M>(servos, reference, schedule, cancel),
+        crate::isa::Isa::Baseline => lanes::<N, M>(servos, references, schedule, times, cancel),
     }
 }
 
@@ -132,11 +188,12 @@ fn run_lanes<const N: usize, const M: usize>(
 #[target_feature(enable = "avx2,fma")]
 unsafe fn lanes_avx2<const N: usize, const M: usize>(
     servos: &[Servo],
-    reference: &dyn Reference,
+    references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
+    times: &[f64],
     cancel: &dyn Cancel,
-) -> Result<Vec<Metrics>> {
-    lanes::<N, M>(servos, reference, schedule, cancel)
+) -> Result<Vec<Response>> {
+    lanes::<N, M>(servos, references, schedule, times, cancel)
 }
 
 type Lanes = [f64; LANES];
@@ -164,10 +221,11 @@ fn dot_lanes<const M: usize>(a: &[Lanes; M], x: &[Lanes; M]) -> Lanes {
 #[inline(always)]
 fn lanes<const N: usize, const M: usize>(
     servos: &[Servo],
-    reference: &dyn Reference,
+    references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
+    times: &[f64],
     cancel: &dyn Cancel,
-) -> Result<Vec<Metrics>> {
+) -> Result<Vec<Response>> {
     let used = servos.len();
     let c0 = servos[0].config();
     for s in servos {
@@ -183,9 +241,23 @@ fn lanes<const N: usize, const M: usize>(
     let (mut ke, mut kec, mut kup, mut kui, mut tr, mut uprev) = (z, z, z, z, z, z);
     let (mut cewb, mut cewz, mut cewzp) = (z, z, z);
     let mut hh = 0.0;
+    // Unused lanes run lane 0's system on lane 0's reference and are not recorded.
+    let refs: [&dyn Reference; LANES] = std::array::from_fn(|l| references[l.min(used - 1)]);
+    for r in &refs {
+        super::run::covers(c0, *r)?;
+    }
+    // One evaluation a step when every lane follows the same reference.
+    let shared = refs.iter().all(|r| std::ptr::addr_eq(*r, refs[0]));
+    let eval = |t: f64| -> [[f64; 3]; LANES] {
+        if shared {
+            [refs[0].eval(t); LANES]
+        } else {
+            std::array::from_fn(|l| refs[l].eval(t))
+        }
+    };
     for l in 0..LANES {
         let s = &servos[l.min(used - 1)];
-        let st = setup::<N, M>(s, schedule, reference)?;
+        let st = setup::<N, M>(s, schedule, refs[l])?;
         let g = s.gains();
         let f = s.config().fuzzy;
         for i in 0..M {
@@ -215,16 +287,19 @@ fn lanes<const N: usize, const M: usize>(
     let f = c0.fuzzy;
     let fuzzy = c0.controller == Controller::FuzzyPi;
     let h = c0.step_s;
-    let t0 = reference.start();
-    let n_steps = ((c0.duration_s / h) - 1e-9).ceil().max(1.0) as u64;
-    let every = ((c0.record_step_s / h).round() as u64).max(1);
-    let records = (n_steps / every + 2) as usize;
-    crate::error::sample_count("recording", records * LANES)?;
+    let t0 = refs[0].start();
+    // `Servo::run`'s step count and recording plan (all on the step grid for Every).
+    let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
+        .ceil()
+        .max(0.0) as u64;
+    let wants = super::run::plan(times, t0, h);
+    crate::error::sample_count("recording", times.len() * LANES)?;
     let mut resp: Vec<Response> = (0..used)
-        .map(|_| Response::with_capacity(records))
+        .map(|_| Response::with_capacity(times.len()))
         .collect();
+    let mut wi = 0usize;
     let (mut kp, mut ki) = (kp0, ki0);
-    let mut q = reference.eval(t0);
+    let mut q = eval(t0);
     let bound = c0.divergence_bound;
     let mut fz_count = 0usize;
     for k in 0..=n_steps {
@@ -232,7 +307,7 @@ fn lanes<const N: usize, const M: usize>(
         let theta = dot_lanes(&cth, &xs);
         let w = dot_lanes(&cw, &xs);
         let cex = dot_lanes(&ce, &xs);
-        let r: Lanes = std::array::from_fn(|l| tr[l] * q[0]);
+        let r: Lanes = std::array::from_fn(|l| tr[l] * q[l][0]);
         let s_in: Lanes = std::array::from_fn(|l| kpp[l] * r[l]);
         let e: Lanes = std::array::from_fn(|l| cex[l] + s_in[l]);
         if k & 1023 == 0 {
@@ -249,7 +324,7 @@ fn lanes<const N: usize, const M: usize>(
             let cwax = dot_lanes(&cwa, &xs);
             let (mut qe, mut qec) = (z, z);
             for l in 0..LANES {
-                let rd = tr[l] * q[1];
+                let rd = tr[l] * q[l][1];
                 let wdot = cwb[l] * uprev[l] + cwax[l];
                 let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
                 (qe[l], qec[l]) = (reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
@@ -271,10 +346,11 @@ fn lanes<const N: usize, const M: usize>(
         }
         let u: Lanes = std::array::from_fn(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
         uprev = u;
-        if k % every == 0 || k == n_steps {
+        // Every wanted time sits on a step (`Record::Every`); it is recorded as planned.
+        while wi < wants.len() && wants[wi].0 == k {
             for (l, rs) in resp.iter_mut().enumerate() {
                 rs.push(&[
-                    t,
+                    times[wi],
                     r[l],
                     theta[l],
                     w[l],
@@ -285,11 +361,12 @@ fn lanes<const N: usize, const M: usize>(
                     ki[l],
                 ]);
             }
+            wi += 1;
         }
         if k == n_steps {
             break;
         }
-        let qn = reference.eval(t + h);
+        let qn = eval(t + h);
         // The scalar step's gain-outside branch (see `trapezoid`), lane by lane. N X row
         // by row with the scalar `matvec`'s two partial sums (even and odd columns, each
         // in column order), so each row's sums stay in registers.
@@ -300,7 +377,7 @@ fn lanes<const N: usize, const M: usize>(
         }
         let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
-        let rn: Lanes = std::array::from_fn(|l| tr[l] * qn[0]);
+        let rn: Lanes = std::array::from_fn(|l| tr[l] * qn[l][0]);
         let ss: Lanes = std::array::from_fn(|l| s_in[l] + kpp[l] * rn[l]);
         let hg: Lanes = std::array::from_fn(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
@@ -329,11 +406,15 @@ fn lanes<const N: usize, const M: usize>(
         }
         q = qn;
     }
-    let mut metrics = Vec::with_capacity(used);
-    for (l, mut rs) in resp.into_iter().enumerate() {
+    for rs in &mut resp {
         rs.steps = n_steps;
-        let s = &servos[l];
-        metrics.push(rs.metrics(reference, s.config().transmission, &s.config().metrics)?);
     }
-    Ok(metrics)
+    if resp.first().is_some_and(|r| r.t.len() != times.len()) {
+        return Err(Error::invalid(
+            "t",
+            format!("{} recorded of {}", resp[0].t.len(), times.len()),
+            "times inside the run",
+        ));
+    }
+    Ok(resp)
 }

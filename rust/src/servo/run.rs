@@ -394,38 +394,9 @@ impl Servo {
         let t0 = reference.start();
         let t_end = t0 + c.duration_s;
         let tol = 1e-9 * c.duration_s.max(c.step_s);
-        if reference.end() < t_end - tol {
-            return Err(Error::invalid(
-                "q_ref",
-                format!("a reference ending at {} s", reference.end()),
-                format!(
-                    "a reference covering the run [{t0}, {t_end}] s (duration = {} s)",
-                    c.duration_s
-                ),
-            ));
-        }
+        covers(c, reference)?;
         let times: Vec<f64> = match record {
-            Record::Every(k) => {
-                if k == 0 {
-                    return Err(Error::invalid("record_every", 0, "an integer >= 1 (steps)"));
-                }
-                let n = ratio(c.duration_s, c.step_s).ok_or_else(|| {
-                    Error::invalid(
-                        "step",
-                        c.step_s,
-                        format!("a step dividing duration = {} s", c.duration_s),
-                    )
-                })?;
-                let count = n / k + 1 + usize::from(n % k != 0);
-                sample_count("recording", count)?;
-                let mut ts: Vec<f64> = (0..=n / k)
-                    .map(|j| t0 + (j * k) as f64 * c.step_s)
-                    .collect();
-                if n % k != 0 {
-                    ts.push(t_end);
-                }
-                ts
-            }
+            Record::Every(k) => every_times(c, t0, k)?,
             Record::Times(ts) => {
                 sample_count("t", ts.len())?;
                 for (i, &ti) in ts.iter().enumerate() {
@@ -460,6 +431,48 @@ impl Servo {
         }
         dispatch!(1, 2, 3, 4, 5, 6, 7, 8)
     }
+}
+
+/// An error unless `reference` covers the run of `c` from its start.
+pub(crate) fn covers(c: &ServoConfig, reference: &dyn Reference) -> Result<()> {
+    let t0 = reference.start();
+    let t_end = t0 + c.duration_s;
+    let tol = 1e-9 * c.duration_s.max(c.step_s);
+    if reference.end() < t_end - tol {
+        return Err(Error::invalid(
+            "q_ref",
+            format!("a reference ending at {} s", reference.end()),
+            format!(
+                "a reference covering the run [{t0}, {t_end}] s (duration = {} s)",
+                c.duration_s
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The times `Record::Every(k)` records for a run of `c` from `t0`: every k-th step and
+/// the end.
+pub(crate) fn every_times(c: &ServoConfig, t0: f64, k: usize) -> Result<Vec<f64>> {
+    if k == 0 {
+        return Err(Error::invalid("record_every", 0, "an integer >= 1 (steps)"));
+    }
+    let n = ratio(c.duration_s, c.step_s).ok_or_else(|| {
+        Error::invalid(
+            "step",
+            c.step_s,
+            format!("a step dividing duration = {} s", c.duration_s),
+        )
+    })?;
+    let count = n / k + 1 + usize::from(n % k != 0);
+    sample_count("recording", count)?;
+    let mut ts: Vec<f64> = (0..=n / k)
+        .map(|j| t0 + (j * k) as f64 * c.step_s)
+        .collect();
+    if n % k != 0 {
+        ts.push(t0 + c.duration_s);
+    }
+    Ok(ts)
 }
 
 pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {

@@ -71,6 +71,25 @@ pub trait Scenario: Sync {
         controller: usize,
         cancel: &dyn Cancel,
     ) -> Result<Vec<f64>>;
+    /// How many samples [`Scenario::evaluate_many`] advances together at best (the
+    /// runner hands it up to this many at once); 1 when samples run one by one.
+    fn batch_width(&self) -> usize {
+        1
+    }
+    /// [`Scenario::evaluate`] on each `(values, noise_seed)` of `samples`, in order. A
+    /// scenario may advance several samples together (SIMD lanes); the results must be
+    /// `evaluate`'s, bit for bit, so a table does not depend on how samples were grouped.
+    fn evaluate_many(
+        &self,
+        samples: &[(&[f64], u64)],
+        controller: usize,
+        cancel: &dyn Cancel,
+    ) -> Vec<Result<Vec<f64>>> {
+        samples
+            .iter()
+            .map(|(v, seed)| self.evaluate(v, *seed, controller, cancel))
+            .collect()
+    }
 }
 
 /// Set the nominal value of registry entries by name (an unknown name is an error that

@@ -65,52 +65,95 @@ struct Row {
     failures: Vec<Failure>,
 }
 
-/// Evaluate one sample on every controller; `None` if cancelled part-way.
-fn sample(scenario: &dyn Scenario, plan: &Plan, index: u64, cancel: &dyn Cancel) -> Option<Row> {
-    let draw = plan.draw(index);
+fn panic_error(panic: Box<dyn std::any::Any + Send>) -> Error {
+    Error::Io(format!(
+        "internal error (please report): {}",
+        panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic".into())
+    ))
+}
+
+/// Evaluate a group of samples on every controller (together, where the scenario can);
+/// `None` for a sample cancelled part-way.
+fn rows(
+    scenario: &dyn Scenario,
+    plan: &Plan,
+    indices: &[u64],
+    cancel: &dyn Cancel,
+) -> Vec<Option<Row>> {
+    let draws: Vec<_> = indices.iter().map(|&i| plan.draw(i)).collect();
     let n_metrics = scenario.metrics().len();
-    let mut metrics = Vec::with_capacity(scenario.controllers().len() * n_metrics);
-    let mut failures = Vec::new();
-    for c in 0..scenario.controllers().len() {
-        let outcome = catch_unwind(AssertUnwindSafe(|| {
-            scenario.evaluate(&draw.values, draw.noise_seed, c, cancel)
-        }));
-        let err = match outcome {
-            Ok(Ok(m)) if m.len() == n_metrics => {
-                metrics.extend_from_slice(&m);
+    let n_controllers = scenario.controllers().len();
+    let mut out: Vec<Option<Row>> = draws
+        .iter()
+        .map(|d| {
+            Some(Row {
+                drawn: d.drawn.clone(),
+                metrics: Vec::with_capacity(n_controllers * n_metrics),
+                failures: Vec::new(),
+            })
+        })
+        .collect();
+    let items: Vec<(&[f64], u64)> = draws
+        .iter()
+        .map(|d| (&d.values[..], d.noise_seed))
+        .collect();
+    for c in 0..n_controllers {
+        let together = if items.len() > 1 {
+            catch_unwind(AssertUnwindSafe(|| {
+                scenario.evaluate_many(&items, c, cancel)
+            }))
+            .ok()
+            .filter(|v| v.len() == items.len())
+        } else {
+            None
+        };
+        // One by one when not grouped, or when the group panicked (so that the panic is
+        // the failure of the sample that raised it).
+        let outcomes: Vec<Result<Vec<f64>>> = together.unwrap_or_else(|| {
+            items
+                .iter()
+                .map(|(v, seed)| {
+                    catch_unwind(AssertUnwindSafe(|| scenario.evaluate(v, *seed, c, cancel)))
+                        .unwrap_or_else(|p| Err(panic_error(p)))
+                })
+                .collect()
+        });
+        for ((slot, outcome), &index) in out.iter_mut().zip(outcomes).zip(indices) {
+            let Some(row) = slot else { continue };
+            let err = match outcome {
+                Ok(m) if m.len() == n_metrics => {
+                    row.metrics.extend_from_slice(&m);
+                    continue;
+                }
+                Ok(m) => Error::Io(format!(
+                    "internal error: the scenario returned {} metrics, expected {n_metrics}",
+                    m.len()
+                )),
+                Err(Error::Interrupted) => {
+                    *slot = None;
+                    continue;
+                }
+                Err(e) => e,
+            };
+            if cancel.cancelled() {
+                *slot = None;
                 continue;
             }
-            Ok(Ok(m)) => Error::Io(format!(
-                "internal error: the scenario returned {} metrics, expected {n_metrics}",
-                m.len()
-            )),
-            Ok(Err(Error::Interrupted)) => return None,
-            Ok(Err(e)) => e,
-            Err(panic) => Error::Io(format!(
-                "internal error (please report): {}",
-                panic
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| panic.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "panic".into())
-            )),
-        };
-        if cancel.cancelled() {
-            return None;
+            row.metrics
+                .extend(std::iter::repeat(f64::NAN).take(n_metrics));
+            row.failures.push(Failure {
+                sample: index,
+                controller: c,
+                kind: kind(&err),
+                message: err.to_string(),
+            });
         }
-        metrics.extend(std::iter::repeat(f64::NAN).take(n_metrics));
-        failures.push(Failure {
-            sample: index,
-            controller: c,
-            kind: kind(&err),
-            message: err.to_string(),
-        });
     }
-    Some(Row {
-        drawn: draw.drawn,
-        metrics,
-        failures,
-    })
+    out
 }
 
 /// Evaluate `samples` (strictly increasing indices) on `threads` threads (0: one per
@@ -159,22 +202,33 @@ pub fn run(
     }
     let worker_cancel = Either(cancel, &stop);
 
+    // Groups of up to the scenario's batch width, but small enough to give every thread
+    // work; the grouping does not change a bit of the table (`Scenario::evaluate_many`).
+    let threads_used = if threads == 0 {
+        pool.current_num_threads()
+    } else {
+        threads
+    }
+    .max(1);
+    let width = scenario
+        .batch_width()
+        .clamp(1, 64)
+        .min(samples.len().div_ceil(threads_used).max(1));
     let rows: Vec<Option<Row>> = std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel::<()>();
         let (pool, samples, worker_cancel, done) = (&pool, samples, &worker_cancel, &done);
         let handle = s.spawn(move || {
             let out = pool.install(|| {
                 samples
-                    .par_iter()
+                    .par_chunks(width)
                     .with_max_len(1)
-                    .map(|&i| {
-                        if worker_cancel.cancelled() {
-                            return None;
-                        }
-                        let r = sample(scenario, plan, i, worker_cancel);
-                        if r.is_some() {
-                            done.fetch_add(1, Ordering::Relaxed);
-                        }
+                    .flat_map_iter(|group| {
+                        let r = if worker_cancel.cancelled() {
+                            group.iter().map(|_| None).collect()
+                        } else {
+                            rows(scenario, plan, group, worker_cancel)
+                        };
+                        done.fetch_add(r.iter().filter(|x| x.is_some()).count(), Ordering::Relaxed);
                         r
                     })
                     .collect::<Vec<_>>()

@@ -378,6 +378,125 @@ fn norm3(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// One sample's joint runs, ready to simulate.
+struct Prepared {
+    path: GatePath,
+    actual: SpatialPrp3,
+    t: Vec<f64>,
+    /// Joint references (mm) of legs 1 and 3 on `t`.
+    refs: [Vec<f64>; 2],
+    /// Per simulated joint (in `joints` order): joint, configuration, reference.
+    runs: Vec<(usize, ServoConfig, Sampled)>,
+}
+
+impl ServoStudy {
+    fn kind(&self, controller: usize) -> Result<Controller> {
+        self.controllers
+            .get(controller)
+            .copied()
+            .ok_or_else(|| Error::invalid("controller", controller, "a listed controller"))
+    }
+
+    /// Each joint its own noise stream; both controllers the same one (paired).
+    fn seed_of(noise_seed: u64, joint: usize) -> u64 {
+        noise_seed.wrapping_add((joint as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+    }
+
+    fn prepare(&self, v: &[f64], noise_seed: u64, kind: Controller) -> Result<Prepared> {
+        let path = path_from(&v[PATH..GEOMETRY], Profile::Quintic)?;
+        let actual = self.actual_robot(v)?;
+        let (t, refs) = self.references(&path, paper::servo::DURATION_S)?;
+        let mut runs = Vec::with_capacity(self.joints.len());
+        for &j in &self.joints {
+            let cfg = self.config(v, kind, Self::seed_of(noise_seed, j))?;
+            let q = if j == 3 { &refs[1] } else { &refs[0] };
+            runs.push((j, cfg, Sampled::new(t.clone(), q.clone())?));
+        }
+        Ok(Prepared {
+            path,
+            actual,
+            t,
+            refs,
+            runs,
+        })
+    }
+
+    /// One joint's run on its own (what the batch reproduces bit for bit).
+    fn simulate(
+        cfg: &ServoConfig,
+        reference: &Sampled,
+        cancel: &dyn Cancel,
+    ) -> Result<crate::servo::Response> {
+        let servo = Servo::new(cfg)?;
+        let schedule: &dyn GainSchedule = cfg.surface.schedule();
+        servo.run(reference, schedule, Record::Every(Self::every(cfg)), cancel)
+    }
+
+    fn every(cfg: &ServoConfig) -> usize {
+        crate::servo::config::ratio(cfg.record_step_s, cfg.step_s).unwrap_or(1)
+    }
+
+    /// The sample's metrics from its joints' responses (in `runs` order).
+    fn finish(
+        &self,
+        v: &[f64],
+        noise_seed: u64,
+        kind: Controller,
+        p: &Prepared,
+        responses: Vec<crate::servo::Response>,
+        cancel: &dyn Cancel,
+    ) -> Result<Vec<f64>> {
+        let mut out = Vec::with_capacity(self.metrics.len());
+        let mut outputs: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
+        for ((j, cfg, reference), resp) in p.runs.iter().zip(responses) {
+            let m = resp.metrics(reference, cfg.transmission, &cfg.metrics)?;
+            out.extend([
+                m.mean_error_deg,
+                m.rms_error_deg,
+                m.max_abs_error_deg,
+                m.lag_s,
+                m.adjustment_time_s,
+                m.settling_time_s,
+                m.peak_effort,
+            ]);
+            let joint: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
+            outputs.push((*j, resp.t, joint));
+        }
+        if let [(1, t1, q1), (3, t3, q3)] = outputs.as_slice() {
+            // Leg 2 follows leg 1's reference with leg 1's plant, so its response is leg
+            // 1's, unless measurement noise gives it its own realisation: then simulate it.
+            let noisy = &p.runs[0].1;
+            let q2 = if noisy.angle_noise_deg > 0.0 || noisy.speed_noise_deg_s > 0.0 {
+                let cfg = self.config(v, kind, Self::seed_of(noise_seed, 2))?;
+                let reference = Sampled::new(p.t.clone(), p.refs[0].clone())?;
+                let resp = Self::simulate(&cfg, &reference, cancel)?;
+                resp.output.iter().map(|th| th / cfg.transmission).collect()
+            } else {
+                q1.clone()
+            };
+            if t1.len() != t3.len() || q2.len() != t1.len() {
+                return Err(Error::Io(
+                    "internal error: joints recorded on different grids".into(),
+                ));
+            }
+            let (mut worst, mut sq) = (0.0f64, 0.0f64);
+            for k in 0..t1.len() {
+                let q = [q1[k], q2[k], q3[k]];
+                let pos = p
+                    .actual
+                    .forward(q)
+                    .map_err(|e| crate::kinematics::at_sample(e, k, Some(t1[k])))?;
+                let e = norm3(pos, p.path.eval(t1[k])[0]);
+                worst = worst.max(e);
+                sq += e * e;
+            }
+            out.push(worst);
+            out.push((sq / t1.len().max(1) as f64).sqrt());
+        }
+        Ok(out)
+    }
+}
+
 impl Scenario for ServoStudy {
     fn parameters(&self) -> &[Parameter] {
         &self.parameters
@@ -395,72 +514,100 @@ impl Scenario for ServoStudy {
         controller: usize,
         cancel: &dyn Cancel,
     ) -> Result<Vec<f64>> {
-        let kind = *self
-            .controllers
-            .get(controller)
-            .ok_or_else(|| Error::invalid("controller", controller, "a listed controller"))?;
-        let path = path_from(&v[PATH..GEOMETRY], Profile::Quintic)?;
-        let actual = self.actual_robot(v)?;
-        let duration = paper::servo::DURATION_S;
-        let (t, refs) = self.references(&path, duration)?;
-        let mut out = Vec::with_capacity(self.metrics.len());
-        let mut outputs: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
-        // Each joint its own noise stream; both controllers the same one (paired).
-        let seed_of =
-            |j: usize| noise_seed.wrapping_add((j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let simulate = |j: usize| -> Result<(ServoConfig, Sampled, crate::servo::Response)> {
-            let cfg = self.config(v, kind, seed_of(j))?;
-            let q = if j == 3 { &refs[1] } else { &refs[0] };
-            let reference = Sampled::new(t.clone(), q.clone())?;
-            let servo = Servo::new(&cfg)?;
-            let schedule: &dyn GainSchedule = cfg.surface.schedule();
-            let every = crate::servo::config::ratio(cfg.record_step_s, cfg.step_s).unwrap_or(1);
-            let resp = servo.run(&reference, schedule, Record::Every(every), cancel)?;
-            Ok((cfg, reference, resp))
+        let kind = self.kind(controller)?;
+        let p = self.prepare(v, noise_seed, kind)?;
+        let mut responses = Vec::with_capacity(p.runs.len());
+        for (_, cfg, reference) in &p.runs {
+            responses.push(Self::simulate(cfg, reference, cancel)?);
+        }
+        self.finish(v, noise_seed, kind, &p, responses, cancel)
+    }
+
+    fn batch_width(&self) -> usize {
+        crate::servo::LANES
+    }
+
+    /// The fuzzy PI's trapezoidal runs of several samples advance together, a joint at a
+    /// time ([`crate::servo::simulate_batch_responses`], the single runs' bits); runs the
+    /// batch cannot take (noise, quantisation, load) and any group the batch refuses or
+    /// that fails run one by one, so every error is the single run's.
+    fn evaluate_many(
+        &self,
+        samples: &[(&[f64], u64)],
+        controller: usize,
+        cancel: &dyn Cancel,
+    ) -> Vec<Result<Vec<f64>>> {
+        let one_by_one = |samples: &[(&[f64], u64)]| -> Vec<Result<Vec<f64>>> {
+            samples
+                .iter()
+                .map(|(v, seed)| self.evaluate(v, *seed, controller, cancel))
+                .collect()
         };
-        for &j in &self.joints {
-            let (cfg, reference, resp) = simulate(j)?;
-            let m = resp.metrics(&reference, cfg.transmission, &cfg.metrics)?;
-            out.extend([
-                m.mean_error_deg,
-                m.rms_error_deg,
-                m.max_abs_error_deg,
-                m.lag_s,
-                m.adjustment_time_s,
-                m.settling_time_s,
-                m.peak_effort,
-            ]);
-            let joint: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
-            outputs.push((j, resp.t, joint));
-        }
-        if let [(1, t1, q1), (3, t3, q3)] = outputs.as_slice() {
-            // Leg 2 follows leg 1's reference with leg 1's plant, so its response is leg
-            // 1's, unless measurement noise gives it its own realisation: then simulate it.
-            let noisy = self.config(v, kind, 0)?;
-            let q2 = if noisy.angle_noise_deg > 0.0 || noisy.speed_noise_deg_s > 0.0 {
-                let (cfg, _, resp) = simulate(2)?;
-                resp.output.iter().map(|th| th / cfg.transmission).collect()
-            } else {
-                q1.clone()
-            };
-            if t1.len() != t3.len() || q2.len() != t1.len() {
-                return Err(Error::Io(
-                    "internal error: joints recorded on different grids".into(),
-                ));
+        // The PI runs the exact method (about a millisecond): nothing to gain.
+        let kind = match self.kind(controller) {
+            Ok(Controller::FuzzyPi) => Controller::FuzzyPi,
+            _ => return one_by_one(samples),
+        };
+        let prepared: Vec<Result<Prepared>> = samples
+            .iter()
+            .map(|(v, seed)| self.prepare(v, *seed, kind))
+            .collect();
+        let n_runs = self.joints.len();
+        // responses[sample][run]
+        let mut responses: Vec<Vec<Option<Result<crate::servo::Response>>>> = (0..samples.len())
+            .map(|_| (0..n_runs).map(|_| None).collect())
+            .collect();
+        for run in 0..n_runs {
+            let lanes: Vec<(usize, &(usize, ServoConfig, Sampled))> = prepared
+                .iter()
+                .enumerate()
+                .filter_map(|(k, p)| p.as_ref().ok().map(|p| (k, &p.runs[run])))
+                .filter(|(_, r)| crate::servo::batchable(&r.1))
+                .collect();
+            // The batch advances all its lanes whatever number are used: with fewer
+            // than five of eight it costs about what the single runs do (measured).
+            if lanes.len() * 2 <= crate::servo::LANES {
+                continue;
             }
-            let (mut worst, mut sq) = (0.0f64, 0.0f64);
-            for k in 0..t1.len() {
-                let q = [q1[k], q2[k], q3[k]];
-                let p = actual
-                    .forward(q)
-                    .map_err(|e| crate::kinematics::at_sample(e, k, Some(t1[k])))?;
-                let e = norm3(p, path.eval(t1[k])[0]);
-                worst = worst.max(e);
-                sq += e * e;
+            let configs: Vec<ServoConfig> = lanes.iter().map(|(_, r)| r.1.clone()).collect();
+            let refs: Vec<&dyn crate::servo::Reference> = lanes
+                .iter()
+                .map(|(_, r)| &r.2 as &dyn crate::servo::Reference)
+                .collect();
+            // Every sample's surface is the study's (built from study options only), so
+            // the first configuration's schedule is every lane's.
+            let schedule = configs[0].surface.schedule();
+            let every = Self::every(&configs[0]);
+            match crate::servo::simulate_batch_responses(&configs, &refs, schedule, every, cancel) {
+                Ok(rs) => {
+                    for (&(k, _), r) in lanes.iter().zip(rs) {
+                        responses[k][run] = Some(Ok(r));
+                    }
+                }
+                Err(Error::Interrupted) => {
+                    for &(k, _) in &lanes {
+                        responses[k][run] = Some(Err(Error::Interrupted));
+                    }
+                }
+                // Refused or failed (a lane unstable or diverging): one by one below.
+                Err(_) => {}
             }
-            out.push(worst);
-            out.push((sq / t1.len().max(1) as f64).sqrt());
         }
-        Ok(out)
+        samples
+            .iter()
+            .zip(prepared)
+            .zip(responses)
+            .map(|(((v, seed), p), rs)| {
+                let p = p?;
+                let mut done = Vec::with_capacity(n_runs);
+                for ((_, cfg, reference), r) in p.runs.iter().zip(rs) {
+                    done.push(match r {
+                        Some(r) => r?,
+                        None => Self::simulate(cfg, reference, cancel)?,
+                    });
+                }
+                self.finish(v, *seed, kind, &p, done, cancel)
+            })
+            .collect()
     }
 }
