@@ -531,6 +531,8 @@ impl Scenario for ServoStudy {
     /// time ([`crate::servo::simulate_batch_responses`], the single runs' bits); runs the
     /// batch cannot take (noise, quantisation, load) and any group the batch refuses or
     /// that fails run one by one, so every error is the single run's.
+    // `run` indexes both the samples' runs and their response slots.
+    #[allow(clippy::needless_range_loop)]
     fn evaluate_many(
         &self,
         samples: &[(&[f64], u64)],
