@@ -121,7 +121,7 @@ def test_speed_error_is_accurate_relative_to_the_speed(pi_run) -> None:
 def test_halving_the_step_changes_no_metric_by_more_than_0_1_percent() -> None:
     t = np.linspace(0.0, 0.3, 3001)
     r = quintic(t)
-    for controller, step in (("pi", 1e-5), ("fuzzy-pi", 1e-7)):
+    for controller, step in (("pi", 1e-5), ("fuzzy-pi", 2e-7)):
         a = prp3.paper.cascade(controller, step=step).simulate(t, r).metrics()
         b = prp3.paper.cascade(controller, step=step / 2).simulate(t, r).metrics()
         for k in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg", "lag_s"):

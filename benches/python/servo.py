@@ -4,7 +4,8 @@
    against scipy ``lsim`` of the same closed loop (balanced realisation built here).
 2. The fuzzy-PI cascade: prp3's trapezoidal method (0.3 s) against python-control
    ``nlsys`` + ``input_output_response`` (Radau, rtol 1e-6) of the same continuous loop
-   with the same lookup surface. The loop rests until the move starts at 0.05 s, so
+   with the same lookup surface, each with its error against a converged run (prp3 at an
+   eighth of its step), and prp3 also at 2.5× its step. The loop rests until the move starts at 0.05 s, so
    python-control starts there from rest; the default ``--horizon 0.25`` runs it to
    0.3 s, the whole run, measured (a shorter horizon is extrapolated linearly, and says so).
 3. The same loop as python-control's *discrete* nonlinear system at the sampled loop's
@@ -143,17 +144,31 @@ def fuzzy(repeat: int, horizon: float) -> float:
     y_ct = run_ct()
     t_ct = time.perf_counter() - t0
     full = abs(0.05 + horizon - 0.3) < 1e-12
-    cascade = prp3.paper.cascade("fuzzy-pi")
     tfull = np.linspace(0.0, 0.3, 30001)
-    res = cascade.simulate(tfull, quintic(tfull))
     k0 = 5000
-    dmax = np.max(np.abs(res.output[k0 : k0 + tt.size] - y_ct))
-    t_prp3 = best_of(lambda: cascade.simulate(tfull, quintic(tfull)), repeat)
+
+    def prp3_run(step: float | None = None) -> np.ndarray:
+        cascade = prp3.paper.cascade("fuzzy-pi") if step is None else prp3.paper.cascade("fuzzy-pi", step=step)
+        return np.asarray(cascade.simulate(tfull, quintic(tfull)).output[k0 : k0 + tt.size])
+
+    # Accuracy against a converged run: prp3 at an eighth of its preset step (its own
+    # method, converged to ≈ 10⁻⁶ deg; Radau at rtol 1e-9 approaches the same curve).
+    preset_step = prp3.paper.cascade("fuzzy-pi").step
+    converged = prp3_run(preset_step / 8)
+    err_ct = np.max(np.abs(y_ct - converged))
+    err_prp3 = np.max(np.abs(prp3_run() - converged))
+    t_prp3 = best_of(lambda: prp3_run(), repeat)
+    coarse = 2.5 * preset_step
+    err_coarse = np.max(np.abs(prp3_run(coarse) - converged))
+    t_coarse = best_of(lambda: prp3_run(coarse), repeat)
     per_03 = t_ct if full else t_ct * 0.3 / horizon
     how = "measured: the whole move, the loop rests before 0.05 s" if full else "extrapolated"
-    print(f"fuzzy-PI loop; python-control Radau over [0.05, {0.05 + horizon:.3f}] s, max |Δθ| there = {dmax:.2e} deg")
-    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.1f} s per 0.3 s ({how})")
-    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s   ({per_03 / t_prp3:.0f}x faster)")
+    print(f"fuzzy-PI loop, max |θ − converged| over [0.05, {0.05 + horizon:.3f}] s (converged: prp3 at step/8)")
+    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.2f} s per 0.3 s ({how}), error {err_ct:.1e} deg")
+    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s at {preset_step:.0e} s, error {err_prp3:.1e} deg "
+          f"({per_03 / t_prp3:.0f}x faster)")
+    print(f"  prp3 trapezoidal  {t_coarse:9.3f} s for 0.3 s at {coarse:.0e} s, error {err_coarse:.1e} deg "
+          f"({per_03 / t_coarse:.0f}x faster{', still more accurate' if err_coarse < err_ct else ''})")
     return t_prp3
 
 

@@ -17,9 +17,10 @@ Methods (``method=``)
     between its samples) on any grid. The PI preset, at 10⁻⁵ s.
 ``"trapezoidal"``
     The continuous loop by the trapezoidal rule with the gains held over each step
-    (fuzzy gains from e and ec at the step's start). A-stable, it adds no artificial
-    damping to the lightly damped inner speed loop (≈ 6·10⁵ rad/s, ζ ≈ 0.005). The fuzzy
-    preset, at 10⁻⁷ s.
+    (fuzzy gains read at the step's midpoint, e + (h/2)·ec, when ec is the model's rate;
+    at the step's start for ``ec="difference"``). A-stable, it adds no artificial damping
+    to the lightly damped inner speed loop (≈ 6·10⁵ rad/s, ζ ≈ 0.005). The fuzzy preset,
+    at 2·10⁻⁷ s (≈ 10⁻⁶ deg from a converged run).
 ``"sampled"``
     A sampled-data drive: ZOH plant, forward-Euler integrators, position and fuzzy
     updates every ``position_every`` / ``fuzzy_every`` steps, optional computation delay,

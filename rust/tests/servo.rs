@@ -576,3 +576,37 @@ fn lag_search_recovers_a_known_delay_on_and_off_the_grid() {
         }
     }
 }
+
+/// The fuzzy PI's trapezoidal run reads its gains at each step's midpoint, which makes it
+/// second order: the paper's joint-3 run at the preset step agrees with a run at a quarter
+/// of it to 10⁻⁸ of the stroke. (Gains read at the step's start were first order:
+/// 8·10⁻⁵ deg apart at this step.)
+#[test]
+fn trapezoidal_fuzzy_run_converges_at_the_preset_step() {
+    let leg = preset::joint_reference(3).unwrap();
+    let times: Vec<f64> = (0..=3000).map(|i| (i as f64 * 1e-4).min(0.3)).collect();
+    let base = preset::config(Controller::FuzzyPi);
+    assert_eq!(base.step_s, preset::TRAPEZOIDAL_STEP_S);
+    let run = |h: f64| {
+        let mut c = base.clone();
+        c.step_s = h;
+        let s = Servo::new(&c).unwrap();
+        s.run(&leg, c.surface.schedule(), Record::Times(&times), &Never)
+            .unwrap()
+    };
+    let (a, b) = (run(base.step_s), run(base.step_s / 4.0));
+    let (lo, hi) = b
+        .reference
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(*r), h.max(*r)));
+    let stroke = hi - lo;
+    let d = a
+        .output
+        .iter()
+        .zip(&b.output)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        d <= 1e-8 * stroke,
+        "max |Δθ| = {d:e} deg, stroke {stroke} deg"
+    );
+}

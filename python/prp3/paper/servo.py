@@ -33,7 +33,7 @@ surface : {"paper", "paper-corrected", "paper-exact", "paper-corrected-exact", "
 integral_form : {"outside", "inside"}
     u = K_P e + K_I ∫e (preset) or u = K_P e + ∫K_I e.
 method : {"exact", "trapezoidal", "sampled"}
-    PI preset "exact" (step 1e-5 s); fuzzy preset "trapezoidal" (1e-7 s); "sampled"
+    PI preset "exact" (step 1e-5 s); fuzzy preset "trapezoidal" (2e-7 s); "sampled"
     defaults to 1e-8 s.
 step : float
     Integration step, s.

@@ -38,10 +38,13 @@ pub const TRANSMISSION: f64 = 1.0;
 /// Step of the exact closed-loop method for the PI: 10⁻⁵ s (exact on any grid; this one
 /// resolves the 0.01 ms lag and the metrics' integrals).
 pub const PI_STEP_S: f64 = 1e-5;
-/// Step of the trapezoidal method for the fuzzy PI: 10⁻⁷ s, about 100 samples per period
-/// of the inner loop's oscillation (≈ 6·10⁵ rad/s); halving it changes no metric by
-/// more than 0.1 % (tested). (At 10⁻⁶ s the held fuzzy gains destabilise the loop.)
-pub const TRAPEZOIDAL_STEP_S: f64 = 1e-7;
+/// Step of the trapezoidal method for the fuzzy PI: 2·10⁻⁷ s, about 50 samples per period
+/// of the inner loop's oscillation (≈ 6·10⁵ rad/s). With the gains read at each step's
+/// midpoint the paper's runs agree with 1.25·10⁻⁸ s runs to ≈ 10⁻⁶ deg (10⁻⁸ of the
+/// stroke; 10⁻⁷ s gains nothing: 8·10⁻⁷ deg), and halving it changes no metric by more
+/// than 0.1 % (tested). A factor of five below 10⁻⁶ s, where the explicit gain update
+/// destabilises the loop.
+pub const TRAPEZOIDAL_STEP_S: f64 = 2e-7;
 /// A *sampled-method* step for the paper's gains: 2·10⁻⁸ s, below the ≈ 3.1·10⁻⁸ s
 /// stability limit at K_P = 40 (this constant's meaning since the first servo API; the
 /// fuzzy preset itself now uses the trapezoidal method at [`TRAPEZOIDAL_STEP_S`]).

@@ -302,6 +302,8 @@ fn lanes<const N: usize, const M: usize>(
     let mut q = eval(t0);
     let bound = c0.divergence_bound;
     let mut fz_count = 0usize;
+    let hf2 = 0.5 * (h * c0.fuzzy_every as f64);
+    let mut ec_prev = [f64::NAN; LANES];
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let theta = dot_lanes(&cth, &xs);
@@ -327,7 +329,11 @@ fn lanes<const N: usize, const M: usize>(
                 let rd = tr[l] * q[l][1];
                 let wdot = cwb[l] * uprev[l] + cwax[l];
                 let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
-                (qe[l], qec[l]) = (reading_in(&f, e[l], ke[l]), reading_in(&f, ec, kec[l]));
+                // At the update interval's midpoint, as the scalar step reads them.
+                let back = if ec_prev[l].is_nan() { ec } else { ec_prev[l] };
+                ec_prev[l] = ec;
+                let (eg, ecg) = (e[l] + hf2 * ec, ec + 0.5 * (ec - back));
+                (qe[l], qec[l]) = (reading_in(&f, eg, ke[l]), reading_in(&f, ecg, kec[l]));
             }
             let (mut up, mut ui) = (z, z);
             if let Some(surface) = schedule.as_pair_surface() {

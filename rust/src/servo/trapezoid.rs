@@ -17,13 +17,23 @@
 //! parallel with the chain X → e → lookup → gains → T, and c_e·y₀ comes from the row
 //! c_eᵀN without waiting for y₀: about 80 multiply-adds a step, and a dependency chain
 //! from one step to the next of a few dozen operations instead of four dot products in
-//! a row. The gains come from (e, ec) at the start of each step (ec exact from the model).
+//! a row.
+//!
+//! The gains hold over each fuzzy update interval H (one step by default). Read at the
+//! interval's start they make the method first order in the gain path (measured: the
+//! paper's joint-3 run converges as 4·10² deg/s × h, 3.7·10⁻⁵ deg at 10⁻⁷ s). With the
+//! model's exact rate they are read at the midpoint instead, at e + (H/2)·ec and
+//! ec + (ec − ec_prev)/2 (the rate extrapolated from the previous update): the same
+//! runs then agree with a 1.25·10⁻⁸ s run to 8·10⁻⁷ deg at 10⁻⁷ s, 9.5·10⁻⁷ deg at
+//! 2·10⁻⁷ s and 3·10⁻⁶ deg at 5·10⁻⁷ s. (At 10⁻⁶ s the explicit gain update makes the
+//! paper's loop diverge.) With ec as a backward difference — what a drive computes — the
+//! gains stay at the sample, as in the sampled loop.
 
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use super::config::{Controller, IntegralForm};
+use super::config::{Controller, EcSource, IntegralForm};
 use super::reference::Reference;
 use super::run::{diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, FIELDS};
 use super::schedule::GainSchedule;
@@ -318,6 +328,9 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     let (mut kp, mut ki) = (kp0, ki0);
     let mut fz_count = 0usize;
     let hf = h * c.fuzzy_every as f64;
+    let hf2 = 0.5 * hf;
+    let analytic = fuzzy && f.ec_source == EcSource::Analytic;
+    let mut ec_prev = f64::NAN;
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
@@ -350,7 +363,17 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
                 let wdot = cwb * uprev + dot(&cwa, &xs);
                 g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
             });
-            (kp, ki) = scheduled_gains(&f, schedule, e, ec, kp0, ki0);
+            // The gains hold over the update interval; with the model's own rate they
+            // are read at its midpoint, e + (H/2)·ec and ec extrapolated from the last
+            // update (see the module note).
+            let (eg, ecg) = if analytic {
+                let back = if ec_prev.is_nan() { ec } else { ec_prev };
+                ec_prev = ec;
+                (e + hf2 * ec, ec + 0.5 * (ec - back))
+            } else {
+                (e, ec)
+            };
+            (kp, ki) = scheduled_gains(&f, schedule, eg, ecg, kp0, ki0);
             fz_count = c.fuzzy_every;
         }
         if fuzzy {
