@@ -14,7 +14,9 @@
 use super::config::{Controller, EcSource, IntegralForm, Method, ServoConfig};
 use super::metrics::Metrics;
 use super::reference::Reference;
-use super::run::{diverged, every_times, reading_in, reading_out, Response, Servo};
+use super::run::{
+    diverged, every_times, reading_in, reading_out, Response, Servo, DIVERGENCE_CHECK,
+};
 use super::schedule::GainSchedule;
 use super::trapezoid::setup;
 use crate::error::{Error, Result};
@@ -312,7 +314,7 @@ fn lanes<const N: usize, const M: usize>(
         let r: Lanes = std::array::from_fn(|l| tr[l] * q[l][0]);
         let s_in: Lanes = std::array::from_fn(|l| kpp[l] * r[l]);
         let e: Lanes = std::array::from_fn(|l| cex[l] + s_in[l]);
-        if k & 1023 == 0 {
+        if k & (DIVERGENCE_CHECK - 1) == 0 {
             for l in 0..used {
                 if theta[l].is_nan() || theta[l].abs() > bound {
                     return Err(diverged(t, theta[l], bound));

@@ -475,6 +475,12 @@ pub(crate) fn every_times(c: &ServoConfig, t0: f64, k: usize) -> Result<Vec<f64>
     Ok(ts)
 }
 
+/// Steps between two divergence checks (a power of two): a run that diverges stops at
+/// the first check after the angle passes the bound or the state stops being finite, so
+/// the reported time is late by less than this many steps (2.6·10⁻⁵ s at the fuzzy
+/// preset's 2·10⁻⁷ s).
+pub(crate) const DIVERGENCE_CHECK: u64 = 128;
+
 pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {
     Error::Diverged {
         time: t,
@@ -874,7 +880,7 @@ fn sampled<const N: usize>(
             theta += cth[j] * x[j];
             w += cw[j] * x[j];
         }
-        if k & 1023 == 0 {
+        if k & (DIVERGENCE_CHECK - 1) == 0 {
             if theta.is_nan() || theta.abs() > bound || !x.iter().all(|v| v.is_finite()) {
                 return Err(diverged(t, theta, bound));
             }

@@ -35,7 +35,9 @@ use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use super::config::{Controller, EcSource, IntegralForm};
 use super::reference::Reference;
-use super::run::{diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, FIELDS};
+use super::run::{
+    diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, DIVERGENCE_CHECK, FIELDS,
+};
 use super::schedule::GainSchedule;
 use crate::error::{Error, Result};
 use crate::interrupt::Cancel;
@@ -336,7 +338,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
         let theta = dot(&cth, &xs);
         let w = dot(&cw, &xs);
-        if k & 1023 == 0 {
+        if k & (DIVERGENCE_CHECK - 1) == 0 {
             if theta.is_nan() || theta.abs() > bound || !xs.iter().all(|v| v.is_finite()) {
                 return Err(diverged(t, theta, bound));
             }
