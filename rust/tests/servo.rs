@@ -610,3 +610,19 @@ fn trapezoidal_fuzzy_run_converges_at_the_preset_step() {
         "max |Δθ| = {d:e} deg, stroke {stroke} deg"
     );
 }
+
+/// A sampled loop at a very small step is stable (its one-step map is I + O(h), whose
+/// clustered eigenvalues once made the eigenvalue iteration give up and the check call
+/// the loop unstable).
+#[test]
+fn sampled_check_accepts_very_small_steps() {
+    let mut c = preset::config(Controller::FuzzyPi);
+    c.method = Method::Sampled;
+    for h in [4e-9, 2e-9, 1e-9] {
+        c.step_s = h;
+        let s = Servo::new(&c).unwrap();
+        let st = s.stability(c.surface.schedule()).unwrap();
+        assert!(st.stable, "step {h}: {st:?}");
+        assert!(st.sampled_radius.unwrap() < 1.0, "step {h}: {st:?}");
+    }
+}

@@ -424,8 +424,15 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     }
     let mut b = m.clone();
     balance_in_place(&mut b);
-    let schur = nalgebra::linalg::Schur::try_new(b, 1e-15, 10_000)?;
-    Some(schur.complex_eigenvalues().iter().copied().collect())
+    // A tight tolerance first; the QR iteration can stall on it when the eigenvalues
+    // cluster (a sampled loop's one-step map at a very small step is I + O(h)), so looser
+    // ones follow, each still far below what a stability verdict needs.
+    for eps in [1e-15, 1e-13, 1e-11] {
+        if let Some(schur) = nalgebra::linalg::Schur::try_new(b.clone(), eps, 10_000) {
+            return Some(schur.complex_eigenvalues().iter().copied().collect());
+        }
+    }
+    None
 }
 
 /// Largest modulus of the eigenvalues (∞ when they cannot be computed).
