@@ -164,11 +164,16 @@ def fuzzy(repeat: int, horizon: float) -> float:
     per_03 = t_ct if full else t_ct * 0.3 / horizon
     how = "measured: the whole move, the loop rests before 0.05 s" if full else "extrapolated"
     print(f"fuzzy-PI loop, max |θ − converged| over [0.05, {0.05 + horizon:.3f}] s (converged: prp3 at step/8)")
-    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.2f} s per 0.3 s ({how}), error {err_ct:.1e} deg")
-    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s at {preset_step:.0e} s, error {err_prp3:.1e} deg "
-          f"({per_03 / t_prp3:.0f}x faster)")
-    print(f"  prp3 trapezoidal  {t_coarse:9.3f} s for 0.3 s at {coarse:.0e} s, error {err_coarse:.1e} deg "
-          f"({per_03 / t_coarse:.0f}x faster{', still more accurate' if err_coarse < err_ct else ''})")
+    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.2f} s per 0.3 s ({how})")
+    print(f"                    error {err_ct:.1e} deg")
+    print(
+        f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s at {preset_step:.0e} s, error {err_prp3:.1e} deg "
+        f"({per_03 / t_prp3:.0f}x faster)"
+    )
+    print(
+        f"  prp3 trapezoidal  {t_coarse:9.3f} s for 0.3 s at {coarse:.0e} s, error {err_coarse:.1e} deg "
+        f"({per_03 / t_coarse:.0f}x faster{', still more accurate' if err_coarse < err_ct else ''})"
+    )
     return t_prp3
 
 
