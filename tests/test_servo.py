@@ -273,3 +273,38 @@ def test_bad_references_name_the_parameter() -> None:
         with pytest.raises(InvalidParameterError) as info:
             c.simulate_leg(leg)
         assert info.value.parameter == "leg"
+
+
+def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
+    t = np.linspace(0.0, 0.05, 501)
+    q = quintic(t)
+    # Six batchable fuzzy-PI cascades (one group), one with a load step and a PI (one by
+    # one), each on its own reference.
+    cascades = [prp3.paper.cascade("fuzzy-pi", speed_kp=35.0 + i) for i in range(6)]
+    cascades.append(prp3.paper.cascade("fuzzy-pi", load=10.0, load_time=0.02))
+    cascades.append(prp3.paper.cascade("pi"))
+    refs = np.array([q * (1.0 + 0.1 * i) for i in range(len(cascades))])
+    many = prp3.servo.simulate_many(cascades, t, refs)
+    assert len(many) == len(cascades)
+    for c, r, res in zip(cascades, refs, many, strict=True):
+        alone = c.simulate(t, r)
+        for f in ("t", "reference", "output", "speed", "u", "kp", "ki"):
+            assert np.array_equal(getattr(res, f), getattr(alone, f)), f
+        np.testing.assert_equal(res.metrics(), alone.metrics())  # NaN where undefined, in both
+    # One reference for all broadcasts; nothing to run is an empty list.
+    shared = prp3.servo.simulate_many(cascades[:2], t, q)
+    assert np.array_equal(shared[1].output, cascades[1].simulate(t, q).output)
+    assert prp3.servo.simulate_many([], t, q) == []
+
+
+def test_simulate_many_names_bad_input() -> None:
+    t = np.linspace(0.0, 0.01, 101)
+    c = prp3.paper.cascade("pi")
+    with pytest.raises(prp3.InvalidParameterError) as e:
+        prp3.servo.simulate_many([c, c], t, np.zeros((3, t.size)))
+    assert e.value.parameter == "q_ref"
+    with pytest.raises(prp3.InvalidParameterError) as e:
+        prp3.servo.simulate_many([c, "pi"], t, np.zeros(t.size))  # type: ignore[list-item]
+    assert e.value.parameter == "cascades"
+    with pytest.raises(prp3.InvalidParameterError):
+        prp3.servo.simulate_many([c], t, np.full(t.size, np.nan))

@@ -61,6 +61,7 @@ e = output − reference (actual minus desired, deg):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -68,12 +69,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, vector
+from ._arrays import FloatArray, _invalid, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["Cascade", "ServoResponse", "discretise", "realise"]
+__all__ = ["Cascade", "ServoResponse", "discretise", "realise", "simulate_many"]
 
 _FIELDS = (
     "t",
@@ -283,6 +284,44 @@ class Cascade:
     def __repr__(self) -> str:
         opts = "".join(f", {k}={v!r}" for k, v in self._options.items())
         return f"Cascade({self.controller!r}{opts})"
+
+
+def simulate_many(cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike) -> list[ServoResponse]:
+    """Simulate several cascades in one call: ``q_ref`` is one reference for all (shape
+    ``(N,)``) or one row per cascade (``(len(cascades), N)``), on the shared times ``t``
+    (s). Each result is what ``cascades[i].simulate(t, q_ref[i])`` gives, bit for bit.
+
+    Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
+    surface, no noise, quantisation, load or feedforward — for instance a gain study)
+    advance together, eight at a time, in the servo's vectorised batch: about 2.6× the
+    single-run rate per cascade. Groups of fewer than five, and every other cascade, run
+    one by one. The call releases the GIL, so threads can run several at once.
+
+    Raises
+    ------
+    InvalidParameterError
+        Mismatched shapes, or what :meth:`Cascade.simulate` raises for a cascade.
+    UnstableLoopError, DivergenceError
+        The first cascade (in order) whose run fails, as :meth:`Cascade.simulate` would.
+    """
+    cs = list(cascades)
+    bad = [type(c).__name__ for c in cs if not isinstance(c, Cascade)]
+    if bad:
+        raise _invalid("cascades", f"a {bad[0]} among them", "prp3.Cascade objects")
+    ts, _ = vector("t", t)
+    try:
+        q = np.asarray(q_ref, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise _invalid("q_ref", type(q_ref).__name__, "an array of reals") from exc
+    if q.ndim == 1 and q.size == ts.size:
+        q = np.broadcast_to(q, (len(cs), q.size))
+    if q.ndim != 2 or q.shape != (len(cs), ts.size):
+        raise _invalid("q_ref", f"an array of shape {np.shape(q_ref)}", f"shape ({ts.size},) or ({len(cs)}, {ts.size})")
+    qs = np.ascontiguousarray(q)
+    if not cs:
+        return []
+    dicts = _core.simulate_many([c._core_cascade for c in cs], ts, qs)
+    return [_response(d, c._meta()) for d, c in zip(dicts, cs, strict=True)]
 
 
 def _rebuild(controller: str, options: dict[str, Any]) -> Cascade:

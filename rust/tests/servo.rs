@@ -461,8 +461,14 @@ fn batch_responses_on_their_own_references_are_the_single_runs() {
     let sch = base.surface.schedule();
     let every = 37; // the end falls between recorded steps
     let dyn_refs: Vec<&dyn Reference> = refs.iter().map(|r| r as &dyn Reference).collect();
-    let batch =
-        prp3::servo::simulate_batch_responses(&configs, &dyn_refs, sch, every, &Never).unwrap();
+    let batch = prp3::servo::simulate_batch_responses(
+        &configs,
+        &dyn_refs,
+        sch,
+        Record::Every(every),
+        &Never,
+    )
+    .unwrap();
     for ((c, r), b) in configs.iter().zip(&refs).zip(&batch) {
         let single = Servo::new(c)
             .unwrap()
@@ -473,8 +479,14 @@ fn batch_responses_on_their_own_references_are_the_single_runs() {
     // A reference shorter than the run is refused as in a single run.
     let mut short = refs[0];
     short.horizon = 0.01;
-    let err = prp3::servo::simulate_batch_responses(&configs[..1], &[&short], sch, every, &Never)
-        .unwrap_err();
+    let err = prp3::servo::simulate_batch_responses(
+        &configs[..1],
+        &[&short],
+        sch,
+        Record::Every(every),
+        &Never,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("q_ref"), "{err}");
 }
 

@@ -361,6 +361,12 @@ impl Surface {
     pub fn method(&self) -> Interpolation {
         self.method
     }
+    /// Whether `other` shares this surface's table (a clone of it): then both give the
+    /// same values everywhere without comparing 19 MB.
+    pub fn shares_table(&self, other: &Surface) -> bool {
+        std::sync::Arc::ptr_eq(&self.values, &other.values) && self.method == other.method
+    }
+
     /// Node values, row-major over (y, x, output).
     pub fn values(&self) -> &[f64] {
         &self.values

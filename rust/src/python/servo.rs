@@ -1,7 +1,7 @@
 //! Bindings of the servo simulation: `_core.Cascade`, `_core.servo_metrics`,
 //! `_core.discretise`, `_core.realise`.
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -389,6 +389,22 @@ pub struct PyCascade {
     pub controller: String,
 }
 
+/// The configuration `Cascade.simulate` runs on a user reference: the reference's span,
+/// every step recorded, and for the sampled loop a step aligned with a uniform grid so
+/// that no sample is interpolated.
+fn simulation_config(mut cfg: ServoConfig, reference: &Sampled) -> ServoConfig {
+    let t = reference.times();
+    cfg.duration_s = t[t.len() - 1] - t[0];
+    if cfg.method == Method::Sampled {
+        if let Some(dt) = reference.uniform_step() {
+            let k = (dt / cfg.step_s - 1e-9).ceil().max(1.0);
+            cfg.step_s = dt / k;
+        }
+    }
+    cfg.record_step_s = cfg.step_s;
+    cfg
+}
+
 fn response_dict<'py>(py: Python<'py>, r: Response) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("steps", r.steps)?;
@@ -518,16 +534,7 @@ impl PyCascade {
         let check = SignalCheck::new();
         let resp = run(py, || {
             let reference = Sampled::new(t.to_vec(), q.to_vec())?;
-            let mut cfg = base;
-            cfg.duration_s = t[t.len() - 1] - t[0];
-            if cfg.method == Method::Sampled {
-                // Align the step with a uniform recording grid so no sample is interpolated.
-                if let Some(dt) = reference.uniform_step() {
-                    let k = (dt / cfg.step_s - 1e-9).ceil().max(1.0);
-                    cfg.step_s = dt / k;
-                }
-            }
-            cfg.record_step_s = cfg.step_s;
+            let cfg = simulation_config(base, &reference);
             let servo = Servo::new(&cfg)?;
             servo.run(&reference, cfg.surface.schedule(), Record::Times(t), &check)
         })?;
@@ -603,6 +610,65 @@ impl PyCascade {
 
 /// Metrics of recorded arrays (t, reference, output, speed, u, kp, ki) against the
 /// reference interpolated linearly between its samples.
+/// Simulate every cascade on its row of `q_ref` (shape (n, N), on the shared times `t`),
+/// each result what `Cascade.simulate(t, q_ref[i])` gives, bit for bit; compatible
+/// fuzzy-PI cascades advance together in the servo batch. Raises the first failure, in
+/// cascade order.
+#[pyfunction]
+fn simulate_many<'py>(
+    py: Python<'py>,
+    cascades: Vec<PyRef<'py, PyCascade>>,
+    t: PyReadonlyArray1<'py, f64>,
+    q_ref: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let t = slice1(&t, "t")?;
+    let (rows, cols) = (q_ref.shape()[0], q_ref.shape()[1]);
+    if rows != cascades.len() || cols != t.len() {
+        return Err(bad(
+            py,
+            "q_ref",
+            format!("shape ({rows}, {cols})"),
+            &format!(
+                "one row per cascade over t: ({}, {})",
+                cascades.len(),
+                t.len()
+            ),
+        ));
+    }
+    let q = q_ref.as_slice().map_err(|_| {
+        bad(
+            py,
+            "q_ref",
+            "a non-contiguous array",
+            "a C-contiguous float64 array",
+        )
+    })?;
+    let configs: Vec<ServoConfig> = cascades.iter().map(|c| c.config.clone()).collect();
+    let check = SignalCheck::new();
+    let responses = run(py, || {
+        crate::error::sample_count("q_ref", rows.saturating_mul(cols))?;
+        let refs: Vec<Sampled> = (0..rows)
+            .map(|i| Sampled::new(t.to_vec(), q[i * cols..(i + 1) * cols].to_vec()))
+            .collect::<crate::Result<_>>()?;
+        let cfgs: Vec<ServoConfig> = configs
+            .into_iter()
+            .zip(&refs)
+            .map(|(c, r)| simulation_config(c, r))
+            .collect();
+        let dyn_refs: Vec<&dyn crate::servo::Reference> = refs
+            .iter()
+            .map(|r| r as &dyn crate::servo::Reference)
+            .collect();
+        crate::servo::run_many(&cfgs, &dyn_refs, Record::Times(t), &check)?
+            .into_iter()
+            .collect::<crate::Result<Vec<_>>>()
+    })?;
+    responses
+        .into_iter()
+        .map(|r| response_dict(py, r))
+        .collect()
+}
+
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 #[pyo3(signature = (t, reference, output, speed, u, kp, ki, band, lag_max, lag_resolution))]
@@ -788,6 +854,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper_surface_table, m)?)?;
     m.add_class::<PyCascade>()?;
     m.add_function(wrap_pyfunction!(servo_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(discretise, m)?)?;
     m.add_function(wrap_pyfunction!(realise, m)?)?;
     Ok(())

@@ -15,7 +15,8 @@ use super::config::{Controller, EcSource, IntegralForm, Method, ServoConfig};
 use super::metrics::Metrics;
 use super::reference::Reference;
 use super::run::{
-    diverged, every_times, reading_in, reading_out, Response, Servo, DIVERGENCE_CHECK,
+    check_times, diverged, every_times, plan, reading_in, reading_out, Record, Response, Servo,
+    DIVERGENCE_CHECK,
 };
 use super::schedule::GainSchedule;
 use super::trapezoid::setup;
@@ -70,7 +71,8 @@ pub fn simulate_batch(
     };
     let every = ((first.record_step_s / first.step_s).round() as usize).max(1);
     let references = vec![reference; configs.len()];
-    let responses = simulate_batch_responses(configs, &references, schedule, every, cancel)?;
+    let responses =
+        simulate_batch_responses(configs, &references, schedule, Record::Every(every), cancel)?;
     configs
         .iter()
         .zip(&responses)
@@ -78,14 +80,15 @@ pub fn simulate_batch(
         .collect()
 }
 
-/// The responses of [`Servo::run`] with `Record::Every(record_every)` for every
-/// configuration, each on its own reference (all starting at the same time), bit for bit,
-/// advanced [`LANES`] at a time. The conditions of [`simulate_batch`] apply.
+/// The responses of [`Servo::run`] with `record` for every configuration, each on its
+/// own reference (all starting at the same time), bit for bit, advanced [`LANES`] at a
+/// time. The conditions of [`simulate_batch`] apply, and recorded times must fall on
+/// steps (`Record::Every` always does; `Record::Times` between steps is refused).
 pub fn simulate_batch_responses(
     configs: &[ServoConfig],
     references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
-    record_every: usize,
+    record: Record<'_>,
     cancel: &dyn Cancel,
 ) -> Result<Vec<Response>> {
     let Some(first) = configs.first() else {
@@ -147,8 +150,21 @@ pub fn simulate_batch_responses(
             ));
         }
     }
-    // The recording plan of `Servo::run` with `Record::Every`, once for every lane.
-    let times = every_times(first, t0, record_every)?;
+    // The recording plan of `Servo::run`, once for every lane.
+    let times = match record {
+        Record::Every(k) => every_times(first, t0, k)?,
+        Record::Times(ts) => {
+            check_times(first, t0, ts)?;
+            if plan(ts, t0, first.step_s).iter().any(|w| w.1 != 0.0) {
+                return Err(Error::invalid(
+                    "t",
+                    "times between steps",
+                    "recorded times on the step grid in a batch",
+                ));
+            }
+            ts.to_vec()
+        }
+    };
     let mut out = Vec::with_capacity(configs.len());
     for (chunk, refs) in servos.chunks(LANES).zip(references.chunks(LANES)) {
         macro_rules! dispatch {
@@ -162,6 +178,86 @@ pub fn simulate_batch_responses(
         out.extend(dispatch!(1, 2, 3, 4, 5, 6, 7, 8));
     }
     Ok(out)
+}
+
+/// Whether `a` and `b` may share a batch, as far as their fields tell (the batch checks
+/// the realised plants itself).
+fn compatible(a: &ServoConfig, b: &ServoConfig) -> bool {
+    a.controller == b.controller
+        && a.step_s == b.step_s
+        && a.duration_s == b.duration_s
+        && a.record_step_s == b.record_step_s
+        && a.fuzzy_every == b.fuzzy_every
+        && a.fuzzy.input_scaling == b.fuzzy.input_scaling
+        && a.fuzzy.output_scaling == b.fuzzy.output_scaling
+        && a.surface.same_schedule(&b.surface)
+}
+
+/// Every configuration on its own reference, recorded by `record`: each result is
+/// [`Servo::run`]'s for that configuration with its own schedule, bit for bit. Those the
+/// batch can take ([`batchable`], compatible with each other, at least five to a group
+/// of [`LANES`]) advance together; the rest, and any group the batch refuses or that
+/// fails, run one by one, so every failure is the single run's. `Err` only when
+/// interrupted or when the inputs do not pair up.
+pub fn run_many(
+    configs: &[ServoConfig],
+    references: &[&dyn Reference],
+    record: Record<'_>,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Result<Response>>> {
+    if references.len() != configs.len() {
+        return Err(Error::invalid(
+            "references",
+            format!("{} for {} configurations", references.len(), configs.len()),
+            "one reference per configuration",
+        ));
+    }
+    let mut out: Vec<Option<Result<Response>>> = configs.iter().map(|_| None).collect();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, c) in configs.iter().enumerate() {
+        if !batchable(c) {
+            continue;
+        }
+        let start = references[i].start();
+        match groups
+            .iter_mut()
+            .find(|g| compatible(&configs[g[0]], c) && references[g[0]].start() == start)
+        {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    for group in &groups {
+        for chunk in group.chunks(LANES) {
+            // Below five lanes the 8-lane batch costs what single runs do (measured).
+            if chunk.len() * 2 <= LANES {
+                continue;
+            }
+            let cs: Vec<ServoConfig> = chunk.iter().map(|&i| configs[i].clone()).collect();
+            let rs: Vec<&dyn Reference> = chunk.iter().map(|&i| references[i]).collect();
+            match simulate_batch_responses(&cs, &rs, cs[0].surface.schedule(), record, cancel) {
+                Ok(v) => {
+                    for (&i, r) in chunk.iter().zip(v) {
+                        out[i] = Some(Ok(r));
+                    }
+                }
+                Err(Error::Interrupted) => return Err(Error::Interrupted),
+                Err(_) => {}
+            }
+        }
+    }
+    let mut results = Vec::with_capacity(configs.len());
+    for ((c, r), done) in configs.iter().zip(references).zip(out) {
+        let res = match done {
+            Some(res) => res,
+            None => Servo::new(c).and_then(|s| s.run(*r, c.surface.schedule(), record, cancel)),
+        };
+        if matches!(res, Err(Error::Interrupted)) {
+            return Err(Error::Interrupted);
+        }
+        results.push(res);
+    }
+    Ok(results)
 }
 
 fn run_lanes<const N: usize, const M: usize>(
@@ -294,7 +390,7 @@ fn lanes<const N: usize, const M: usize>(
     let n_steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
         .ceil()
         .max(0.0) as u64;
-    let wants = super::run::plan(times, t0, h);
+    let wants = plan(times, t0, h);
     crate::error::sample_count("recording", times.len() * LANES)?;
     let mut resp: Vec<Response> = (0..used)
         .map(|_| Response::with_capacity(times.len()))

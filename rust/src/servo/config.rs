@@ -157,6 +157,17 @@ pub enum SurfaceSpec {
 }
 
 impl SurfaceSpec {
+    /// Whether both describe the same schedule, known cheaply (shared tables, equal
+    /// grids); `false` when unsure (exact inference).
+    pub fn same_schedule(&self, other: &SurfaceSpec) -> bool {
+        match (self, other) {
+            (SurfaceSpec::Zero, SurfaceSpec::Zero) => true,
+            (SurfaceSpec::Grid(a), SurfaceSpec::Grid(b)) => a == b,
+            (SurfaceSpec::Surface(a), SurfaceSpec::Surface(b)) => a.shares_table(b),
+            _ => false,
+        }
+    }
+
     /// The schedule this describes.
     pub fn schedule(&self) -> &dyn super::schedule::GainSchedule {
         match self {

@@ -21,7 +21,7 @@ pub mod run;
 pub mod schedule;
 pub mod trapezoid;
 
-pub use batch::{batchable, simulate_batch, simulate_batch_responses, LANES};
+pub use batch::{batchable, run_many, simulate_batch, simulate_batch_responses, LANES};
 pub use config::{
     AntiWindup, Controller, EcSource, FuzzyFactors, InputScaling, IntegralForm, LoadStep, Method,
     MetricOptions, OutputScaling, PlantSpec, Saturation, ServoConfig, SurfaceSpec, MAX_STEPS,

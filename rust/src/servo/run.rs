@@ -392,29 +392,11 @@ impl Servo {
         self.check_stability(schedule)?;
         let c = &self.config;
         let t0 = reference.start();
-        let t_end = t0 + c.duration_s;
-        let tol = 1e-9 * c.duration_s.max(c.step_s);
         covers(c, reference)?;
         let times: Vec<f64> = match record {
             Record::Every(k) => every_times(c, t0, k)?,
             Record::Times(ts) => {
-                sample_count("t", ts.len())?;
-                for (i, &ti) in ts.iter().enumerate() {
-                    if !ti.is_finite() || ti < t0 - tol || ti > t_end + tol {
-                        return Err(Error::invalid(
-                            format!("t[{i}]"),
-                            ti,
-                            format!("a time inside the run [{t0}, {t_end}] s"),
-                        ));
-                    }
-                    if i > 0 && ti <= ts[i - 1] {
-                        return Err(Error::invalid(
-                            format!("t[{i}]"),
-                            ti,
-                            "strictly increasing times",
-                        ));
-                    }
-                }
+                check_times(c, t0, ts)?;
                 ts.to_vec()
             }
         };
@@ -447,6 +429,30 @@ pub(crate) fn covers(c: &ServoConfig, reference: &dyn Reference) -> Result<()> {
                 c.duration_s
             ),
         ));
+    }
+    Ok(())
+}
+
+/// An error unless `ts` are strictly increasing times inside the run of `c` from `t0`.
+pub(crate) fn check_times(c: &ServoConfig, t0: f64, ts: &[f64]) -> Result<()> {
+    let t_end = t0 + c.duration_s;
+    let tol = 1e-9 * c.duration_s.max(c.step_s);
+    sample_count("t", ts.len())?;
+    for (i, &ti) in ts.iter().enumerate() {
+        if !ti.is_finite() || ti < t0 - tol || ti > t_end + tol {
+            return Err(Error::invalid(
+                format!("t[{i}]"),
+                ti,
+                format!("a time inside the run [{t0}, {t_end}] s"),
+            ));
+        }
+        if i > 0 && ti <= ts[i - 1] {
+            return Err(Error::invalid(
+                format!("t[{i}]"),
+                ti,
+                "strictly increasing times",
+            ));
+        }
     }
     Ok(())
 }

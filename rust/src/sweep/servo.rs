@@ -580,7 +580,13 @@ impl Scenario for ServoStudy {
             // the first configuration's schedule is every lane's.
             let schedule = configs[0].surface.schedule();
             let every = Self::every(&configs[0]);
-            match crate::servo::simulate_batch_responses(&configs, &refs, schedule, every, cancel) {
+            match crate::servo::simulate_batch_responses(
+                &configs,
+                &refs,
+                schedule,
+                Record::Every(every),
+                cancel,
+            ) {
                 Ok(rs) => {
                     for (&(k, _), r) in lanes.iter().zip(rs) {
                         responses[k][run] = Some(Ok(r));
