@@ -219,19 +219,30 @@ pub fn run(
         let (pool, samples, worker_cancel, done) = (&pool, samples, &worker_cancel, &done);
         let handle = s.spawn(move || {
             let out = pool.install(|| {
-                samples
+                // Indexed map then a flatten: an unindexed parallel flat-map collects
+                // through a linked list of per-group vectors, seconds for millions of
+                // samples after a cancel.
+                let groups: Vec<Vec<Option<Row>>> = samples
                     .par_chunks(width)
                     .with_max_len(1)
-                    .flat_map_iter(|group| {
-                        let r = if worker_cancel.cancelled() {
-                            group.iter().map(|_| None).collect()
-                        } else {
-                            rows(scenario, plan, group, worker_cancel)
-                        };
+                    .map(|group| {
+                        if worker_cancel.cancelled() {
+                            return Vec::new();
+                        }
+                        let r = rows(scenario, plan, group, worker_cancel);
                         done.fetch_add(r.iter().filter(|x| x.is_some()).count(), Ordering::Relaxed);
                         r
                     })
-                    .collect::<Vec<_>>()
+                    .collect();
+                let mut flat = Vec::with_capacity(samples.len());
+                for (group, r) in samples.chunks(width).zip(groups) {
+                    if r.is_empty() {
+                        flat.extend(group.iter().map(|_| None));
+                    } else {
+                        flat.extend(r);
+                    }
+                }
+                flat
             });
             let _ = tx.send(());
             out
