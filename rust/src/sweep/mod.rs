@@ -85,11 +85,22 @@ pub trait Scenario: Sync {
         controller: usize,
         cancel: &dyn Cancel,
     ) -> Vec<Result<Vec<f64>>> {
-        samples
-            .iter()
-            .map(|(v, seed)| self.evaluate(v, *seed, controller, cancel))
-            .collect()
+        evaluate_each(self, samples, controller, cancel)
     }
+}
+
+/// [`Scenario::evaluate`] on each sample in turn (the default `evaluate_many`, and the
+/// fallback of scenarios that batch only some of their work).
+pub fn evaluate_each<S: Scenario + ?Sized>(
+    scenario: &S,
+    samples: &[(&[f64], u64)],
+    controller: usize,
+    cancel: &dyn Cancel,
+) -> Vec<Result<Vec<f64>>> {
+    samples
+        .iter()
+        .map(|(v, seed)| scenario.evaluate(v, *seed, controller, cancel))
+        .collect()
 }
 
 /// Set the nominal value of registry entries by name (an unknown name is an error that

@@ -539,16 +539,10 @@ impl Scenario for ServoStudy {
         controller: usize,
         cancel: &dyn Cancel,
     ) -> Vec<Result<Vec<f64>>> {
-        let one_by_one = |samples: &[(&[f64], u64)]| -> Vec<Result<Vec<f64>>> {
-            samples
-                .iter()
-                .map(|(v, seed)| self.evaluate(v, *seed, controller, cancel))
-                .collect()
-        };
         // The PI runs the exact method (about a millisecond): nothing to gain.
         let kind = match self.kind(controller) {
             Ok(Controller::FuzzyPi) => Controller::FuzzyPi,
-            _ => return one_by_one(samples),
+            _ => return super::evaluate_each(self, samples, controller, cancel),
         };
         let prepared: Vec<Result<Prepared>> = samples
             .iter()
