@@ -123,6 +123,10 @@ pub fn simulate_batch_responses(
         same("record_step", c.record_step_s == first.record_step_s)?;
         same("fuzzy_every", c.fuzzy_every == first.fuzzy_every)?;
         same(
+            "divergence_bound",
+            c.divergence_bound == first.divergence_bound,
+        )?;
+        same(
             "readings",
             c.fuzzy.input_scaling == first.fuzzy.input_scaling
                 && c.fuzzy.output_scaling == first.fuzzy.output_scaling,
@@ -188,6 +192,7 @@ fn compatible(a: &ServoConfig, b: &ServoConfig) -> bool {
         && a.duration_s == b.duration_s
         && a.record_step_s == b.record_step_s
         && a.fuzzy_every == b.fuzzy_every
+        && a.divergence_bound == b.divergence_bound
         && a.fuzzy.input_scaling == b.fuzzy.input_scaling
         && a.fuzzy.output_scaling == b.fuzzy.output_scaling
         && a.surface.same_schedule(&b.surface)
