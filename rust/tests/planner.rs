@@ -5,6 +5,18 @@ use prp3::planner::{GatePath, Motion, Profile};
 
 const PROFILES: [Profile; 2] = [Profile::Quintic, Profile::Septic];
 
+/// Peak |h|, |v|, |a|, |j| of a normalised profile (sampled on 10⁴ points).
+fn peaks(p: Profile) -> [f64; 4] {
+    let mut pk = [0.0f64; 4];
+    for i in 0..=10_000 {
+        let e = p.eval(i as f64 / 10_000.0);
+        for k in 0..4 {
+            pk[k] = pk[k].max(e[k].abs());
+        }
+    }
+    pk
+}
+
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
 }
@@ -194,10 +206,15 @@ proptest! {
             let m = Motion::new(p, s, t).unwrap();
             let [h, v, a, j] = p.eval(g);
             let [ms, mv, ma, mj] = m.eval(g * t);
-            prop_assert!(close(ms, s * h, 1e-12));
-            prop_assert!(close(mv, s * v / t, 1e-12));
-            prop_assert!(close(ma, s * a / (t * t), 1e-12));
-            prop_assert!(close(mj, s * j / (t * t * t), 1e-12));
+            // Relative to each quantity's peak over the motion: m.eval reads the profile
+            // at (g·t)/t, an ulp from g, and near a zero of the septic's jerk (whose
+            // polynomial's terms reach 10³) that ulp is a 10⁻¹² change of a small value.
+            let pk = peaks(p);
+            let near = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * (1.0 + scale);
+            prop_assert!(near(ms, s * h, s.abs() * pk[0]));
+            prop_assert!(near(mv, s * v / t, s.abs() * pk[1] / t));
+            prop_assert!(near(ma, s * a / (t * t), s.abs() * pk[2] / (t * t)));
+            prop_assert!(near(mj, s * j / (t * t * t), s.abs() * pk[3] / (t * t * t)));
         }
     }
 
