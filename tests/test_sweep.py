@@ -246,7 +246,16 @@ def test_sigint_stops_within_a_second_and_keeps_samples(tmp_path: Path) -> None:
         "--quiet",
         "--no-plots",
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def deliverable() -> None:
+        # The child gets SIGINT's default action back, unblocked: an ignored SIGINT is
+        # inherited through exec (a shell without job control starts background jobs
+        # so, and so may a library in this test process), and Python then installs no
+        # KeyboardInterrupt handler, so the sweep would never see the signal.
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=deliverable)
     # Wait until the sweep is under way (the header is printed before the work starts).
     assert proc.stdout is not None
     proc.stdout.readline()
