@@ -84,23 +84,21 @@ fn rows(
     indices: &[u64],
     cancel: &dyn Cancel,
 ) -> Vec<Option<Row>> {
-    let draws: Vec<_> = indices.iter().map(|&i| plan.draw(i)).collect();
     let n_metrics = scenario.metrics().len();
     let n_controllers = scenario.controllers().len();
-    let mut out: Vec<Option<Row>> = draws
-        .iter()
-        .map(|d| {
-            Some(Row {
-                drawn: d.drawn.clone(),
-                metrics: Vec::with_capacity(n_controllers * n_metrics),
-                failures: Vec::new(),
-            })
-        })
-        .collect();
-    let items: Vec<(&[f64], u64)> = draws
-        .iter()
-        .map(|d| (&d.values[..], d.noise_seed))
-        .collect();
+    // Each draw's values feed the runs; its drawn perturbations move into its row.
+    let mut inputs: Vec<(Vec<f64>, u64)> = Vec::with_capacity(indices.len());
+    let mut out: Vec<Option<Row>> = Vec::with_capacity(indices.len());
+    for &i in indices {
+        let d = plan.draw(i);
+        inputs.push((d.values, d.noise_seed));
+        out.push(Some(Row {
+            drawn: d.drawn,
+            metrics: Vec::with_capacity(n_controllers * n_metrics),
+            failures: Vec::new(),
+        }));
+    }
+    let items: Vec<(&[f64], u64)> = inputs.iter().map(|(v, s)| (&v[..], *s)).collect();
     for c in 0..n_controllers {
         let together = if items.len() > 1 {
             catch_unwind(AssertUnwindSafe(|| {
