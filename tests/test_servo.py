@@ -173,6 +173,39 @@ def test_fuzzy_pi_schedules_its_gains() -> None:
     assert res.kp.shape == t.shape and not np.all(res.kp == res.kp[0])
 
 
+def test_gain_swings_count_a_square_wave_and_nothing_on_a_smooth_gain() -> None:
+    t = np.arange(200_001) * 1e-6
+    # Two periods in 0.2 s: up, down, up, down is three swings (reaching a band first is none).
+    smooth = 40.0 + 5.0 * np.sin(2 * np.pi * 10.0 * t)
+    # A 50 kHz square wave between 30 and 50 from 0.1 s: two swings a period.
+    square = np.where(t > 0.1, 40.0 + 10.0 * np.sign(np.sin(2 * np.pi * 5e4 * t + 0.1)), 40.0)
+    z = np.zeros_like(t)
+
+    def response(kp: np.ndarray) -> prp3.servo.ServoResponse:
+        return prp3.servo.ServoResponse(t, z, z, z, z, z, z, z, kp, kp)
+
+    assert response(smooth).gain_swings()["swings"] == 3
+    sq = response(square).gain_swings("ki")
+    assert sq["swings"] == pytest.approx(2 * 5e4 * 0.1, abs=2)
+    assert sq["first_swing_s"] == pytest.approx(0.1, abs=2e-5)
+    assert (sq["low"], sq["high"]) == (35.0, 45.0)
+    assert response(np.full_like(t, 40.0)).gain_swings()["swings"] == 0
+    for kwargs, name in (({"gain": "kd"}, "gain"), ({"fraction": 0.5}, "fraction")):
+        with pytest.raises(InvalidParameterError) as info:
+            response(smooth).gain_swings(**kwargs)
+        assert info.value.parameter == name
+
+
+def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None:
+    # Recorded every 10⁻⁶ s: ten samples per inner period (≈ 1.03·10⁻⁵ s).
+    res = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-6)
+    sw = res.gain_swings()
+    assert 0.05 < sw["first_swing_s"] < 0.2
+    # Two swings per inner period for at least 0.05 s in all.
+    assert sw["swings"] > 2 * 0.05 / 1.03e-5
+    assert prp3.paper.cascade("pi").simulate_leg(3, record_step=1e-6).gain_swings()["swings"] == 0
+
+
 def test_literal_reading_diverges_with_the_time() -> None:
     t = np.linspace(0.0, 0.3, 3001)
     with pytest.raises(DivergenceError) as info:

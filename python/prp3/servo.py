@@ -57,10 +57,25 @@ e = output − reference (actual minus desired, deg):
     How much later the output than the reference first leaves the band around its start.
 ``peak_effort``, ``peak_speed_deg_s``, ``kp_min`` … ``ki_max``
     max |u|, max |speed|, and the ranges of the speed PI's gains.
+
+The fuzzy PI's gain limit cycle
+-------------------------------
+Under the preset's readings the paper's fuzzy-PI loop leaves its smooth trajectory in
+mid-move: the speed error's oscillation at the inner loop's ≈ 97 kHz grows, EC = K_ec·ec
+saturates (ec ≈ ω·e with ω ≈ 6·10⁵ rad/s) and K_P swings over its whole range twice per
+inner period (from ≈ 0.078 s on joint 3's path, ≈ 0.124 s on a 0 → 100 quintic over
+[0.05, 0.25] s). Every frozen gain in that range is stable; the cycle comes from the
+gains' dependence on ec, and it appears with exact inference, the corrected table,
+``ec="difference"``, ``integral_form="inside"`` and the sampled loop alike. It barely
+reaches the joint angle (≈ 10⁻⁵ deg), but it is why a stiff solver with steps much
+longer than the inner period (Radau) lands 1.5·10⁻⁵ deg off: it damps the growing
+oscillation and follows the unstable smooth trajectory. Record every 10⁻⁶ s to see it
+(coarser records alias it) and count it with :meth:`ServoResponse.gain_swings`.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -159,6 +174,48 @@ class ServoResponse:
                 float(o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
             )
         )
+
+    def gain_swings(self, gain: str = "kp", fraction: float = 0.25) -> dict[str, float]:
+        """Count the swings of a fuzzy gain across its recorded range: how a chattering
+        gain shows.
+
+        A swing is a passage of the gain from the bottom ``fraction`` of its recorded range
+        [min, max] to the top ``fraction``, or back (a Schmitt trigger, so a gain that
+        wanders near one threshold is not counted). A smooth schedule swings a few times
+        at most; the paper's fuzzy PI, whose speed error oscillates at the inner loop's
+        ≈ 97 kHz from mid-move, swings twice per inner period (see
+        ``rust/tests/servo_limit_cycle.rs``). The count is only as good as the recording:
+        sample at least ≈ 4 times per oscillation period (10⁻⁶ s for the paper's loop), or
+        the oscillation aliases into a slow one.
+
+        Parameters
+        ----------
+        gain : {"kp", "ki"}
+            Which gain.
+        fraction : float
+            Width of the bottom and top bands as a fraction of the range, in (0, 0.5).
+
+        Returns
+        -------
+        dict
+            ``swings`` (count), ``first_swing_s`` (time of the first, NaN if none),
+            ``low``, ``high`` (the thresholds).
+        """
+        if gain not in ("kp", "ki"):
+            raise _invalid("gain", repr(gain), "'kp' or 'ki'")
+        if not 0.0 < fraction < 0.5:
+            raise _invalid("fraction", fraction, "a fraction in (0, 0.5)")
+        k = self.kp if gain == "kp" else self.ki
+        lo, hi = (float(k.min()), float(k.max())) if k.size else (0.0, 0.0)
+        low, high = lo + fraction * (hi - lo), hi - fraction * (hi - lo)
+        if not hi > lo:
+            return {"swings": 0, "first_swing_s": math.nan, "low": low, "high": high}
+        # +1 above the top band, −1 below the bottom one, 0 between: carry the last band.
+        side = np.where(k > high, 1, np.where(k < low, -1, 0))
+        at = np.flatnonzero(side)
+        changes = at[1:][np.diff(side[at]) != 0]
+        first = float(self.t[changes[0]]) if changes.size else math.nan
+        return {"swings": int(changes.size), "first_swing_s": first, "low": low, "high": high}
 
     def to_dict(self) -> dict[str, Any]:
         """The arrays and ``meta`` as a dict."""

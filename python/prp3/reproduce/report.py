@@ -314,6 +314,21 @@ def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
             "near 6·10⁵ rad/s) is four orders of magnitude faster than the position loop, so the speed "
             "controller's gains barely reach the joint angle."
         )
+    sw = [(leg, r.metrics) for leg in (3, 1) if (r := outcome.runs.get((leg, "fuzzy_pi"))) and r.ok]
+    sw = [(leg, m) for leg, m in sw if "kp_swings" in m]
+    if sw:
+        each = "; ".join(
+            f"joint {leg}: {int(m['kp_swings'])} swings from t = {fmt(m['kp_first_swing_s'], 4)} s" for leg, m in sw
+        )
+        if max(m["kp_swings"] for _, m in sw) > 100:
+            lines.append(
+                "The fuzzy gains chatter: recorded every 10⁻⁶ s, K_P swings between the bottom and top quarters of "
+                f"its range ({each}), twice per period of the inner speed loop's oscillation (≈ 97 kHz), which "
+                "grows in mid-move until EC saturates. The cycle is in the model (exact inference, the sampled loop "
+                "and an independent RK4 show it; prp3.servo documents it); it moves the joint angle by ≈ 10⁻⁵ deg."
+            )
+        else:
+            lines.append(f"The fuzzy gains do not chatter (recorded every 10⁻⁶ s, K_P swings: {each}).")
     failed = [k for k, r in readings.items() if isinstance(r, Outcome) and any(not x.ok for x in r.runs.values())]
     if failed:
         times = []

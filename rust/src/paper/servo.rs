@@ -103,6 +103,12 @@ pub fn fuzzy_factors() -> FuzzyFactors {
 /// The fuzzy PI schedules its gains with the printed rule tables (lookup surface).
 /// Nothing beyond the paper is on: no feedforward, saturation, load, quantisation, noise
 /// or computation delay.
+///
+/// Under these readings the fuzzy loop leaves its smooth trajectory in mid-move and falls
+/// into a limit cycle at the inner loop's ≈ 97 kHz, K_P swinging over its whole range
+/// twice a period (`rust/tests/servo_limit_cycle.rs`). A method must resolve the inner
+/// period to follow it, as [`TRAPEZOIDAL_STEP_S`] does; a stiff solver with longer steps
+/// damps the cycle and follows the unstable smooth trajectory, ≈ 1.5·10⁻⁵ deg away.
 pub fn config(controller: Controller) -> ServoConfig {
     let method = match controller {
         Controller::Pi => Method::Exact,
