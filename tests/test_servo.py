@@ -324,6 +324,10 @@ def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
         for f in ("t", "reference", "output", "speed", "u", "kp", "ki"):
             assert np.array_equal(getattr(res, f), getattr(alone, f)), f
         np.testing.assert_equal(res.metrics(), alone.metrics())  # NaN where undefined, in both
+    # The same bits whatever the thread count (the batch and the single runs are jobs).
+    for threads in (1, 3):
+        for a, b in zip(prp3.servo.simulate_many(cascades, t, refs, threads=threads), many, strict=True):
+            assert np.array_equal(a.output, b.output) and np.array_equal(a.kp, b.kp)
     # One reference for all broadcasts; nothing to run is an empty list.
     shared = prp3.servo.simulate_many(cascades[:2], t, q)
     assert np.array_equal(shared[1].output, cascades[1].simulate(t, q).output)
@@ -341,3 +345,40 @@ def test_simulate_many_names_bad_input() -> None:
     assert e.value.parameter == "cascades"
     with pytest.raises(prp3.InvalidParameterError):
         prp3.servo.simulate_many([c], t, np.full(t.size, np.nan))
+    for threads in (0, 1025, 2.0, True):
+        with pytest.raises(prp3.InvalidParameterError) as e:
+            prp3.servo.simulate_many([c], t, np.zeros(t.size), threads=threads)  # type: ignore[arg-type]
+        assert e.value.parameter == "threads"
+
+
+def test_sigint_stops_simulate_many_on_its_threads() -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = (
+        "import numpy as np, prp3\n"
+        "t = np.linspace(0.0, 0.3, 3001)\n"
+        "cs = [prp3.paper.cascade('fuzzy-pi', step=2e-8, speed_kp=35.0 + i) for i in range(24)]\n"
+        "print('start', flush=True)\n"
+        "prp3.servo.simulate_many(cs, t, np.zeros_like(t), threads=2)\n"
+        "print('finished', flush=True)\n"
+    )
+
+    def deliverable() -> None:  # see test_sweep's SIGINT test
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=deliverable
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=60)
+    # 24 runs of 1.5·10⁷ steps would take minutes; the cancel lands within a batch's poll.
+    assert time.monotonic() - sent < 10
+    assert "KeyboardInterrupt" in stderr and "finished" not in stdout

@@ -3,6 +3,7 @@ C-contiguous float64 array, and a bad shape is a ValueError that names the param
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
@@ -59,3 +60,13 @@ def triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
         v = float(a)
         return v, v, v
     return point(name, a)
+
+
+def integer(name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as an int in [low, high] (bool is not an integer here)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise _invalid(name, repr(value), f"an integer in [{low}, {high}]")
+    v = int(value)
+    if not low <= v <= high:
+        raise _invalid(name, v, f"an integer in [{low}, {high}]")
+    return v

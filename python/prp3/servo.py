@@ -84,7 +84,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, vector
+from ._arrays import FloatArray, _invalid, integer, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -343,7 +343,9 @@ class Cascade:
         return f"Cascade({self.controller!r}{opts})"
 
 
-def simulate_many(cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike) -> list[ServoResponse]:
+def simulate_many(
+    cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike, threads: int | None = None
+) -> list[ServoResponse]:
     """Simulate several cascades in one call: ``q_ref`` is one reference for all (shape
     ``(N,)``) or one row per cascade (``(len(cascades), N)``), on the shared times ``t``
     (s). Each result is what ``cascades[i].simulate(t, q_ref[i])`` gives, bit for bit.
@@ -352,7 +354,9 @@ def simulate_many(cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike) -
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
     advance together, eight at a time, in the servo's vectorised batch: about 2.6× the
     single-run rate per cascade. Groups of fewer than five, and every other cascade, run
-    one by one. The call releases the GIL, so threads can run several at once.
+    one by one. The batches and single runs spread over ``threads`` threads (default: one
+    per core; ``1`` runs in the calling thread); the results do not depend on the count.
+    The call releases the GIL, and Ctrl-C stops it.
 
     Raises
     ------
@@ -377,7 +381,8 @@ def simulate_many(cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike) -
     qs = np.ascontiguousarray(q)
     if not cs:
         return []
-    dicts = _core.simulate_many([c._core_cascade for c in cs], ts, qs)
+    n_threads = 0 if threads is None else integer("threads", threads, 1, 1024)
+    dicts = _core.simulate_many([c._core_cascade for c in cs], ts, qs, n_threads)
     return [_response(d, c._meta()) for d, c in zip(dicts, cs, strict=True)]
 
 

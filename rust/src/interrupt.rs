@@ -40,3 +40,57 @@ impl Cancel for Flag {
         self.0.load(Ordering::Relaxed)
     }
 }
+
+/// Run `work` on a pool of `threads` threads (0: one per core, or `RAYON_NUM_THREADS`)
+/// while the calling thread watches. Every 50 ms it asks `cancel` and `poll` (false:
+/// stop); the [`Cancel`] handed to `work`, with the pool's thread count, then reports
+/// cancelled. Why the caller watches: a cancel may only be answerable on its own thread
+/// (Python's signal handlers run on the main thread), which must stay out of the pool.
+pub fn watched<T: Send>(
+    threads: usize,
+    name: &str,
+    cancel: &dyn Cancel,
+    mut poll: impl FnMut() -> bool,
+    work: impl FnOnce(&dyn Cancel, usize) -> T + Send,
+) -> crate::Result<T> {
+    use std::sync::mpsc;
+    use std::time::Duration;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name({
+            let name = name.to_owned();
+            move |k| format!("prp3-{name}-{k}")
+        })
+        .build()
+        .map_err(|e| crate::Error::Io(format!("cannot start the {name} threads: {e}")))?;
+    let stop = Flag::new();
+    // Workers see a stop through this: the caller's cancel, or our own flag.
+    struct Either<'a>(&'a dyn Cancel, &'a Flag);
+    impl Cancel for Either<'_> {
+        fn cancelled(&self) -> bool {
+            self.1.cancelled() || self.0.cancelled()
+        }
+    }
+    let worker_cancel = Either(cancel, &stop);
+    std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel::<()>();
+        let (pool, worker_cancel) = (&pool, &worker_cancel);
+        let handle = s.spawn(move || {
+            let out = pool.install(|| work(worker_cancel, pool.current_num_threads()));
+            let _ = tx.send(());
+            out
+        });
+        loop {
+            match rx.recv_timeout(Duration::from_millis(50)) {
+                Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if cancel.cancelled() || !poll() {
+                        stop.raise();
+                    }
+                }
+            }
+        }
+        handle.join()
+    })
+    .map_err(|_| crate::Error::Io(format!("internal error: a {name} thread panicked")))
+}

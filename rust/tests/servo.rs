@@ -441,6 +441,42 @@ fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
 
 /// Each lane of a batch on its own reference records exactly what `Servo::run` records
 /// with `Record::Every` for that configuration and reference (the sweep relies on it).
+/// `run_many` spreads batches and single runs over threads: the same results (bits and
+/// failures, in order) on one thread and on three, and a raised flag interrupts it.
+#[test]
+fn run_many_gives_the_same_results_on_any_thread_count() {
+    let base = preset::config(Controller::FuzzyPi);
+    let mut configs = vec![];
+    for i in 0..7 {
+        let mut c = base.clone();
+        c.duration_s = 0.02;
+        c.speed_kp = 36.0 + i as f64;
+        configs.push(c);
+    }
+    // A single run (PI) and one that fails (a step that is not a multiple).
+    let mut pi = preset::config(Controller::Pi);
+    pi.duration_s = 0.02;
+    configs.push(pi);
+    let mut bad = base.clone();
+    bad.duration_s = 0.02;
+    bad.step_s = -1.0;
+    configs.push(bad);
+    let q = quintic(0.02);
+    let refs: Vec<&dyn Reference> = configs.iter().map(|_| &q as &dyn Reference).collect();
+    let run = |threads| {
+        prp3::servo::run_many(&configs, &refs, Record::Every(50), threads, &Never).unwrap()
+    };
+    let (one, three) = (run(1), run(3));
+    assert_eq!(format!("{one:?}"), format!("{three:?}"));
+    assert!(one[..8].iter().all(|r| r.is_ok()) && one[8].is_err());
+    let flag = Flag::new();
+    flag.raise();
+    let err = prp3::servo::run_many(&configs, &refs, Record::Every(50), 2, &flag).unwrap_err();
+    assert!(matches!(err, Error::Interrupted), "{err}");
+    let err = prp3::servo::run_many(&configs, &refs, Record::Every(50), 2000, &Never).unwrap_err();
+    assert!(err.to_string().contains("threads"), "{err}");
+}
+
 #[test]
 fn batch_responses_on_their_own_references_are_the_single_runs() {
     let base = preset::config(Controller::FuzzyPi);

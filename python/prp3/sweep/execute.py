@@ -8,7 +8,6 @@ version), so the result is the same for any thread count, chunk size or executor
 from __future__ import annotations
 
 import concurrent.futures as cf
-import numbers
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -16,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from .._arrays import _invalid
+from .._arrays import integer
 from ..errors import Prp3Error
 from .checkpoint import Checkpoint, Chunk, describe
 from .result import Failure, SweepResult
@@ -40,15 +39,6 @@ def _evaluate(study_args: Any, perturbation_args: Any, seed: int, samples: list[
     """One chunk, in whatever process runs it (module-level so executors can pickle it)."""
     s, drawn, metrics, failures, _ = _core.sweep_run(study_args, perturbation_args, seed, samples, threads)
     return s, drawn, metrics, failures
-
-
-def _check_count(name: str, value: Any, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise _invalid(name, repr(value), f"an integer in [{low}, {high}]")
-    v = int(value)
-    if not low <= v <= high:
-        raise _invalid(name, v, f"an integer in [{low}, {high}]")
-    return v
 
 
 def run(
@@ -105,14 +95,14 @@ def run(
     SweepInterrupted
         On Ctrl-C, carrying the samples completed so far.
     """
-    total = _check_count("samples", samples, 1, int(_core.MAX_SWEEP_SAMPLES))
-    seed = _check_count("seed", seed, 0, 2**64 - 1)
-    retries = _check_count("retries", retries, 0, 100)
+    total = integer("samples", samples, 1, int(_core.MAX_SWEEP_SAMPLES))
+    seed = integer("seed", seed, 0, 2**64 - 1)
+    retries = integer("retries", retries, 0, 100)
     perturbations = tuple(perturbations)
     if threads is not None:
-        threads = _check_count("threads", threads, 1, 1024)
+        threads = integer("threads", threads, 1, 1024)
     if chunk_size is not None:
-        chunk_size = _check_count("chunk_size", chunk_size, 1, total)
+        chunk_size = integer("chunk_size", chunk_size, 1, total)
     study_args = study._core_args()
     pert_args = [p._core_args() for p in perturbations]
     # Validate everything (names, distributions, study) before any work or file.

@@ -612,14 +612,17 @@ impl PyCascade {
 /// reference interpolated linearly between its samples.
 /// Simulate every cascade on its row of `q_ref` (shape (n, N), on the shared times `t`),
 /// each result what `Cascade.simulate(t, q_ref[i])` gives, bit for bit; compatible
-/// fuzzy-PI cascades advance together in the servo batch. Raises the first failure, in
-/// cascade order.
+/// fuzzy-PI cascades advance together in the servo batch, and the batches and single runs
+/// spread over `threads` threads (0: one per core). Raises the first failure, in cascade
+/// order.
 #[pyfunction]
+#[pyo3(signature = (cascades, t, q_ref, threads = 0))]
 fn simulate_many<'py>(
     py: Python<'py>,
     cascades: Vec<PyRef<'py, PyCascade>>,
     t: PyReadonlyArray1<'py, f64>,
     q_ref: PyReadonlyArray2<'py, f64>,
+    threads: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let t = slice1(&t, "t")?;
     let (rows, cols) = (q_ref.shape()[0], q_ref.shape()[1]);
@@ -659,7 +662,7 @@ fn simulate_many<'py>(
             .iter()
             .map(|r| r as &dyn crate::servo::Reference)
             .collect();
-        crate::servo::run_many(&cfgs, &dyn_refs, Record::Times(t), &check)?
+        crate::servo::run_many(&cfgs, &dyn_refs, Record::Times(t), threads, &check)?
             .into_iter()
             .collect::<crate::Result<Vec<_>>>()
     })?;

@@ -11,6 +11,8 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use rayon::prelude::*;
+
 use super::config::{Controller, EcSource, IntegralForm, Method, ServoConfig};
 use super::metrics::Metrics;
 use super::reference::Reference;
@@ -202,12 +204,15 @@ fn compatible(a: &ServoConfig, b: &ServoConfig) -> bool {
 /// [`Servo::run`]'s for that configuration with its own schedule, bit for bit. Those the
 /// batch can take ([`batchable`], compatible with each other, at least five to a group
 /// of [`LANES`]) advance together; the rest, and any group the batch refuses or that
-/// fails, run one by one, so every failure is the single run's. `Err` only when
-/// interrupted or when the inputs do not pair up.
+/// fails, run one by one, so every failure is the single run's. The batches and single
+/// runs are spread over `threads` threads (0: one per core; 1: the calling thread); the
+/// results do not depend on the count. `Err` only when interrupted, when the inputs do
+/// not pair up, or when the threads cannot start.
 pub fn run_many(
     configs: &[ServoConfig],
     references: &[&dyn Reference],
     record: Record<'_>,
+    threads: usize,
     cancel: &dyn Cancel,
 ) -> Result<Vec<Result<Response>>> {
     if references.len() != configs.len() {
@@ -217,7 +222,9 @@ pub fn run_many(
             "one reference per configuration",
         ));
     }
-    let mut out: Vec<Option<Result<Response>>> = configs.iter().map(|_| None).collect();
+    if threads > 1024 {
+        return Err(Error::invalid("threads", threads, "0 (all cores) to 1024"));
+    }
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (i, c) in configs.iter().enumerate() {
         if !batchable(c) {
@@ -232,37 +239,63 @@ pub fn run_many(
             None => groups.push(vec![i]),
         }
     }
-    for group in &groups {
-        for chunk in group.chunks(LANES) {
-            // Below five lanes the 8-lane batch costs what single runs do (measured).
-            if chunk.len() * 2 <= LANES {
-                continue;
-            }
-            let cs: Vec<ServoConfig> = chunk.iter().map(|&i| configs[i].clone()).collect();
-            let rs: Vec<&dyn Reference> = chunk.iter().map(|&i| references[i]).collect();
+    // Jobs: the batches (below five lanes the 8-lane batch costs what single runs do,
+    // measured), then every configuration no batch took, one by one.
+    let mut jobs: Vec<Vec<usize>> = Vec::new();
+    let mut batched = vec![false; configs.len()];
+    for chunk in groups.iter().flat_map(|g| g.chunks(LANES)) {
+        if chunk.len() * 2 > LANES {
+            chunk.iter().for_each(|&i| batched[i] = true);
+            jobs.push(chunk.to_vec());
+        }
+    }
+    jobs.extend((0..configs.len()).filter(|&i| !batched[i]).map(|i| vec![i]));
+    let single = |i: usize, cancel: &dyn Cancel| {
+        let c = &configs[i];
+        Servo::new(c).and_then(|s| s.run(references[i], c.surface.schedule(), record, cancel))
+    };
+    let job = |members: &Vec<usize>, cancel: &dyn Cancel| -> Vec<(usize, Result<Response>)> {
+        if cancel.cancelled() {
+            return vec![(members[0], Err(Error::Interrupted))];
+        }
+        if members.len() > 1 {
+            let cs: Vec<ServoConfig> = members.iter().map(|&i| configs[i].clone()).collect();
+            let rs: Vec<&dyn Reference> = members.iter().map(|&i| references[i]).collect();
             match simulate_batch_responses(&cs, &rs, cs[0].surface.schedule(), record, cancel) {
-                Ok(v) => {
-                    for (&i, r) in chunk.iter().zip(v) {
-                        out[i] = Some(Ok(r));
-                    }
-                }
-                Err(Error::Interrupted) => return Err(Error::Interrupted),
+                Ok(v) => return members.iter().copied().zip(v.into_iter().map(Ok)).collect(),
+                Err(Error::Interrupted) => return vec![(members[0], Err(Error::Interrupted))],
                 Err(_) => {}
             }
         }
-    }
-    let mut results = Vec::with_capacity(configs.len());
-    for ((c, r), done) in configs.iter().zip(references).zip(out) {
-        let res = match done {
-            Some(res) => res,
-            None => Servo::new(c).and_then(|s| s.run(*r, c.surface.schedule(), record, cancel)),
-        };
-        if matches!(res, Err(Error::Interrupted)) {
+        members.iter().map(|&i| (i, single(i, cancel))).collect()
+    };
+    let done: Vec<Vec<(usize, Result<Response>)>> = if threads == 1 {
+        jobs.iter().map(|m| job(m, cancel)).collect()
+    } else {
+        crate::interrupt::watched(
+            threads,
+            "servo",
+            cancel,
+            || true,
+            |cancel, _| {
+                jobs.par_iter()
+                    .with_max_len(1)
+                    .map(|m| job(m, cancel))
+                    .collect()
+            },
+        )?
+    };
+    let mut out: Vec<Option<Result<Response>>> = configs.iter().map(|_| None).collect();
+    for (i, r) in done.into_iter().flatten() {
+        if matches!(r, Err(Error::Interrupted)) {
             return Err(Error::Interrupted);
         }
-        results.push(res);
+        out[i] = Some(r);
     }
-    Ok(results)
+    Ok(out
+        .into_iter()
+        .map(|r| r.unwrap_or(Err(Error::Interrupted)))
+        .collect())
 }
 
 fn run_lanes<const N: usize, const M: usize>(

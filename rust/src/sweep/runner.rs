@@ -7,9 +7,7 @@
 //! the time a simulation needs to notice.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc;
-use std::time::Duration;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -183,81 +181,46 @@ pub fn run(
     if threads > 1024 {
         return Err(Error::invalid("threads", threads, "0 (all cores) to 1024"));
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|k| format!("prp3-sweep-{k}"))
-        .build()
-        .map_err(|e| Error::Io(format!("cannot start the sweep's threads: {e}")))?;
-
-    let stop = AtomicBool::new(false);
     let done = AtomicUsize::new(0);
-    // Workers see a stop through this Cancel: the caller's cancel or our own flag.
-    struct Either<'a>(&'a dyn Cancel, &'a AtomicBool);
-    impl Cancel for Either<'_> {
-        fn cancelled(&self) -> bool {
-            self.1.load(Ordering::Relaxed) || self.0.cancelled()
-        }
-    }
-    let worker_cancel = Either(cancel, &stop);
-
-    // Groups of up to the scenario's batch width, but small enough to give every thread
-    // work; the grouping does not change a bit of the table (`Scenario::evaluate_many`).
-    let threads_used = if threads == 0 {
-        pool.current_num_threads()
-    } else {
-        threads
-    }
-    .max(1);
-    let width = scenario
-        .batch_width()
-        .clamp(1, 64)
-        .min(samples.len().div_ceil(threads_used).max(1));
-    let rows: Vec<Option<Row>> = std::thread::scope(|s| {
-        let (tx, rx) = mpsc::channel::<()>();
-        let (pool, samples, worker_cancel, done) = (&pool, samples, &worker_cancel, &done);
-        let handle = s.spawn(move || {
-            let out = pool.install(|| {
-                // Indexed map then a flatten: an unindexed parallel flat-map collects
-                // through a linked list of per-group vectors, seconds for millions of
-                // samples after a cancel.
-                let groups: Vec<Vec<Option<Row>>> = samples
-                    .par_chunks(width)
-                    .with_max_len(1)
-                    .map(|group| {
-                        if worker_cancel.cancelled() {
-                            return Vec::new();
-                        }
-                        let r = rows(scenario, plan, group, worker_cancel);
-                        done.fetch_add(r.iter().filter(|x| x.is_some()).count(), Ordering::Relaxed);
-                        r
-                    })
-                    .collect();
-                let mut flat = Vec::with_capacity(samples.len());
-                for (group, r) in samples.chunks(width).zip(groups) {
-                    if r.is_empty() {
-                        flat.extend(group.iter().map(|_| None));
-                    } else {
-                        flat.extend(r);
+    let rows: Vec<Option<Row>> = crate::interrupt::watched(
+        threads,
+        "sweep",
+        cancel,
+        || progress(done.load(Ordering::Relaxed)),
+        |worker_cancel, threads_used| {
+            // Groups of up to the scenario's batch width, but small enough to give every
+            // thread work; the grouping does not change a bit of the table
+            // (`Scenario::evaluate_many`).
+            let width = scenario
+                .batch_width()
+                .clamp(1, 64)
+                .min(samples.len().div_ceil(threads_used.max(1)).max(1));
+            // Indexed map then a flatten: an unindexed parallel flat-map collects through a
+            // linked list of per-group vectors, seconds for millions of samples after a
+            // cancel.
+            let groups: Vec<Vec<Option<Row>>> = samples
+                .par_chunks(width)
+                .with_max_len(1)
+                .map(|group| {
+                    if worker_cancel.cancelled() {
+                        return Vec::new();
                     }
-                }
-                flat
-            });
-            let _ = tx.send(());
-            out
-        });
-        loop {
-            match rx.recv_timeout(Duration::from_millis(50)) {
-                Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                Err(mpsc::RecvTimeoutError::Timeout) => {
-                    if cancel.cancelled() || !progress(done.load(Ordering::Relaxed)) {
-                        stop.store(true, Ordering::Relaxed);
-                    }
+                    let r = rows(scenario, plan, group, worker_cancel);
+                    done.fetch_add(r.iter().filter(|x| x.is_some()).count(), Ordering::Relaxed);
+                    r
+                })
+                .collect();
+            let mut flat = Vec::with_capacity(samples.len());
+            for (group, r) in samples.chunks(width).zip(groups) {
+                if r.is_empty() {
+                    flat.extend(group.iter().map(|_| None));
+                } else {
+                    flat.extend(r);
                 }
             }
-        }
-        handle.join()
-    })
-    .map_err(|_| Error::Io("internal error: a sweep thread panicked".into()))?;
+            flat
+        },
+    )?;
 
     let n_drawn = plan.perturbations().len();
     let n_out = scenario.controllers().len() * scenario.metrics().len();
