@@ -9,7 +9,7 @@
 
 use prp3::interrupt::Never;
 use prp3::paper::servo as preset;
-use prp3::servo::{Controller, GainSchedule, QuinticMove, Record, Reference, Servo};
+use prp3::servo::{Controller, QuinticMove, Record, Reference, Servo};
 
 const MOVE: QuinticMove = QuinticMove {
     t0: 0.05,
