@@ -3,11 +3,14 @@
 1. The linear PI cascade, 0.3 s on a 10⁻⁵ s grid: prp3's exact closed-loop method
    against scipy ``lsim`` of the same closed loop (balanced realisation built here).
 2. The fuzzy-PI cascade: prp3's trapezoidal method (0.3 s) against python-control
-   ``nlsys`` + ``input_output_response`` (Radau, rtol 1e-6) of the same continuous loop
-   with the same lookup surface, each with its error against a converged run (prp3 at an
-   eighth of its step), and prp3 also at 2.5× its step. The loop rests until the move starts at 0.05 s, so
-   python-control starts there from rest; the default ``--horizon 0.25`` runs it to
-   0.3 s, the whole run, measured (a shorter horizon is extrapolated linearly, and says so).
+   ``nlsys`` + ``input_output_response`` of the same continuous loop with the same lookup
+   surface: Radau (rtol 1e-6), and with ``--rk45`` also RK45 (rtol 1e-6, about 6
+   minutes), each with its error against a converged run (prp3 at an eighth of its
+   step), and prp3 also at 2.5× its step. Radau's long steps damp the fuzzy gains' limit
+   cycle (prp3.servo's docs), so its error stays ≈ 1.5·10⁻⁵ deg at any rtol; RK45
+   resolves it. The loop rests until the move starts at 0.05 s, so python-control starts
+   there from rest; the default ``--horizon 0.25`` runs it to 0.3 s, the whole run,
+   measured (a shorter horizon is extrapolated linearly, and says so).
 3. The same loop as python-control's *discrete* nonlinear system at the sampled loop's
    stable step (2·10⁻⁸ s, ZOH plant, rectangle integrators): ``--discrete-steps`` steps
    (default 2000) timed and extrapolated to the 1.5·10⁷ steps of a 0.3 s run (running it
@@ -15,7 +18,7 @@
 
 Usage::
 
-    python benches/python/servo.py [--repeat 5] [--horizon 0.25] [--discrete-steps 2000]
+    python benches/python/servo.py [--repeat 5] [--horizon 0.25] [--discrete-steps 2000] [--rk45]
 """
 
 from __future__ import annotations
@@ -86,7 +89,7 @@ def plant_ss():  # type: ignore[no-untyped-def]
     return balanced(a, b, c)
 
 
-def fuzzy(repeat: int, horizon: float) -> float:
+def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
     import control as ct
 
     lookup = gain_lookup()
@@ -129,20 +132,17 @@ def fuzzy(repeat: int, horizon: float) -> float:
     # rest (the same state prp3 has at 0.05 s) and runs `horizon` s into the move.
     tt = 0.05 + np.linspace(0.0, horizon, int(round(horizon / 1e-5)) + 1)
 
-    def run_ct() -> np.ndarray:
+    def run_ct(method: str) -> np.ndarray:
         resp = ct.input_output_response(
             sys,
             tt,
             np.zeros_like(tt),
             np.zeros(6),
-            solve_ivp_method="Radau",
+            solve_ivp_method=method,
             solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9},
         )
         return np.asarray(resp.outputs).ravel()
 
-    t0 = time.perf_counter()
-    y_ct = run_ct()
-    t_ct = time.perf_counter() - t0
     full = abs(0.05 + horizon - 0.3) < 1e-12
     tfull = np.linspace(0.0, 0.3, 30001)
     k0 = 5000
@@ -152,28 +152,38 @@ def fuzzy(repeat: int, horizon: float) -> float:
         return np.asarray(cascade.simulate(tfull, quintic(tfull)).output[k0 : k0 + tt.size])
 
     # Accuracy against a converged run: prp3 at an eighth of its preset step (its own
-    # method, converged to ≈ 10⁻⁶ deg; Radau at rtol 1e-9 approaches the same curve).
+    # method, converged to ≈ 10⁻⁶ deg; rust/tests/servo_limit_cycle.rs checks it against
+    # an independent RK4, and python-control's RK45 lands within 3·10⁻⁶ deg of it).
     preset_step = prp3.paper.cascade("fuzzy-pi").step
     converged = prp3_run(preset_step / 8)
-    err_ct = np.max(np.abs(y_ct - converged))
     err_prp3 = np.max(np.abs(prp3_run() - converged))
     t_prp3 = best_of(lambda: prp3_run(), repeat)
     coarse = 2.5 * preset_step
     err_coarse = np.max(np.abs(prp3_run(coarse) - converged))
     t_coarse = best_of(lambda: prp3_run(coarse), repeat)
-    per_03 = t_ct if full else t_ct * 0.3 / horizon
     how = "measured: the whole move, the loop rests before 0.05 s" if full else "extrapolated"
     print(f"fuzzy-PI loop, max |θ − converged| over [0.05, {0.05 + horizon:.3f}] s (converged: prp3 at step/8)")
-    print(f"  python-control    {t_ct:9.2f} s for {horizon} s  -> {per_03:.2f} s per 0.3 s ({how})")
-    print(f"                    error {err_ct:.1e} deg")
-    print(
-        f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s at {preset_step:.0e} s, error {err_prp3:.1e} deg "
-        f"({per_03 / t_prp3:.0f}x faster)"
-    )
-    print(
-        f"  prp3 trapezoidal  {t_coarse:9.3f} s for 0.3 s at {coarse:.0e} s, error {err_coarse:.1e} deg "
-        f"({per_03 / t_coarse:.0f}x faster{', still more accurate' if err_coarse < err_ct else ''})"
-    )
+    print(f"  prp3 trapezoidal  {t_prp3:9.3f} s for 0.3 s at {preset_step:.0e} s, error {err_prp3:.1e} deg")
+    print(f"  prp3 trapezoidal  {t_coarse:9.3f} s for 0.3 s at {coarse:.0e} s, error {err_coarse:.1e} deg")
+    for method in methods:
+        t0 = time.perf_counter()
+        y_ct = run_ct(method)
+        t_ct = time.perf_counter() - t0
+        err_ct = np.max(np.abs(y_ct - converged))
+        per_03 = t_ct if full else t_ct * 0.3 / horizon
+        print(f"  python-control {method:5s}  {t_ct:7.2f} s for {horizon} s -> {per_03:.2f} s per 0.3 s ({how})")
+        better, better_coarse = err_prp3 < err_ct, err_coarse < err_ct
+        print(
+            f"                    error {err_ct:.1e} deg; prp3 is {per_03 / t_prp3:.0f}x faster at the preset"
+            f"{' (more accurate)' if better else ''}, {per_03 / t_coarse:.0f}x at {coarse:.0e} s"
+            f"{' (more accurate)' if better_coarse else ''}"
+        )
+    if "Radau" in methods:
+        print(
+            "  (Radau's steps are far longer than the inner loop's period: it damps the gains' limit cycle,\n"
+            "   which starts near 0.124 s here, and follows the unstable smooth trajectory, so no rtol brings\n"
+            "   its error below about 1.5e-5 deg. RK45 (--rk45) resolves the cycle.)"
+        )
     return t_prp3
 
 
@@ -223,10 +233,11 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--horizon", type=float, default=0.25)
     ap.add_argument("--discrete-steps", type=int, default=2000)
+    ap.add_argument("--rk45", action="store_true", help="also time python-control's RK45 (about 6 minutes)")
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     linear(args.repeat)
-    t_prp3 = fuzzy(args.repeat, args.horizon)
+    t_prp3 = fuzzy(args.repeat, args.horizon, ["Radau"] + (["RK45"] if args.rk45 else []))
     discrete(args.discrete_steps, t_prp3)
 
 
