@@ -78,12 +78,14 @@ def cascade(controller: str = "pi", **options: Any) -> Cascade:
     -----
     Readings of section 3 taken by the preset (each an option): E = K_e·e and
     EC = K_ec·ec clamped to [−6, 6]; ΔK = K_u·u/60 (normalised outputs); ec = de/dt
-    exactly; u = K_P e + K_I ∫e; the printed tables on a 301 × 301 lookup surface. The
+    exactly; u = K_P e + K_I ∫e; the printed tables on a 1101 × 1101 lookup surface. The
     textbook output reading ΔK = K_u·u makes ΔK_P(0, 0) = 50 at rest and the loop diverge
     near 0.071 s on a 0 → 100 quintic; both readings with E = e/K_e diverge too. The
     paper's curves come from a continuous simulation: the PI preset discretises the
     closed loop exactly, the fuzzy preset integrates the continuous loop by the
     trapezoidal rule; a sampled controller would need steps below ≈ 3.1·10⁻⁸ s.
+    Under these readings the fuzzy PI's gains fall into a ≈ 97 kHz limit cycle in
+    mid-move (see :mod:`prp3.servo`); the preset step resolves it.
     """
     return Cascade(controller, **options)
 

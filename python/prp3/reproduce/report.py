@@ -281,7 +281,7 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     if errs:
         made.append(("fig14", ps.error_figure(errs), "Fig. 14 — tracking error of each joint"))
     if (3, "fuzzy_pi") in resp:
-        made.append(("gains", resp[(3, "fuzzy_pi")].plot("gains"), "Fuzzy-PI gains K_P(t), K_I(t), joint 3"))
+        made.append(("gains", resp[(3, "fuzzy_pi")].plot("gains"), "Fuzzy-PI gains K_P(t), K_I(t), joint 3 (a solid band: the ≈ 97 kHz limit cycle, sampled)"))
     written = []
     for name, fig, caption in made:
         file = f"figures/{name}.{fmt_ext}"
