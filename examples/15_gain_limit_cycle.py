@@ -3,7 +3,8 @@
 Under prp3's readings of the paper the fuzzy PI's speed error starts to oscillate at the
 inner speed loop's ≈ 97 kHz in mid-move; EC = K_ec·ec saturates and K_P swings over its
 whole range twice a period. Record finely enough to see it (10⁻⁶ s: ten samples a
-period), then count the swings with `ServoResponse.gain_swings`.
+period) and count the recorded swings with `ServoResponse.gain_swings`; the run counts
+them itself at every gain update (`metrics()["kp_swings"]`).
 """
 
 import os
@@ -26,9 +27,12 @@ side = np.sign(fuzzy.kp[window] - 0.5 * (sw["low"] + sw["high"]))
 crossings = np.count_nonzero(np.diff(side) != 0)
 print(f"         {crossings} crossings of mid-range in 1 ms from {t0:.3f} s: ≈ {crossings / 2 / 1e-3 / 1e3:.0f} kHz")
 
-# Recorded every 10⁻⁵ s, the cycle aliases into a slow wobble and looks like far fewer swings.
-coarse = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-5).gain_swings()
-print(f"recorded every 1e-5 s instead: {coarse['swings']} swings (aliased)")
+# Recorded every 10⁻⁵ s, the cycle aliases into a slow wobble and looks like far fewer
+# swings. The run's own count, made at every gain update, does not depend on the recording.
+coarse = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-5)
+print(f"recorded every 1e-5 s instead: {coarse.gain_swings()['swings']} swings (aliased)")
+m = coarse.metrics()
+print(f"the run's count, any recording: {m['kp_swings']:.0f} swings from t = {m['kp_first_swing_s']:.4f} s")
 
 # The joint hardly notices: its mean tracking error is the PI's to within about 10⁻⁵ deg.
 mf, mp = fuzzy.metrics()["mean_error_deg"], prp3.paper.cascade("pi").simulate_leg(3).metrics()["mean_error_deg"]

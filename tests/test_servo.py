@@ -204,6 +204,14 @@ def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None
     # Two swings per inner period for at least 0.05 s in all.
     assert sw["swings"] > 2 * 0.05 / 1.03e-5
     assert prp3.paper.cascade("pi").simulate_leg(3, record_step=1e-6).gain_swings()["swings"] == 0
+    # The run's own count (every gain update, the schedule's range) does not depend on the
+    # recording; the recorded range is a little narrower, so it counts about as many.
+    m, coarse = res.metrics(), prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-4).metrics()
+    assert (m["kp_swings"], m["kp_first_swing_s"]) == (coarse["kp_swings"], coarse["kp_first_swing_s"])
+    assert m["kp_swings"] == pytest.approx(sw["swings"], rel=0.02)
+    assert abs(m["kp_first_swing_s"] - sw["first_swing_s"]) < 1e-3
+    pm = prp3.paper.cascade("pi").simulate_leg(3).metrics()
+    assert pm["kp_swings"] == 0 and np.isnan(pm["kp_first_swing_s"])
 
 
 def test_literal_reading_diverges_with_the_time() -> None:
@@ -370,9 +378,8 @@ def test_sigint_stops_simulate_many_on_its_threads() -> None:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
-    proc = subprocess.Popen(
-        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=deliverable
-    )
+    pipe = subprocess.PIPE
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=pipe, stderr=pipe, text=True, preexec_fn=deliverable)
     assert proc.stdout is not None
     assert proc.stdout.readline().strip() == "start"
     time.sleep(1.0)

@@ -57,6 +57,12 @@ e = output − reference (actual minus desired, deg):
     How much later the output than the reference first leaves the band around its start.
 ``peak_effort``, ``peak_speed_deg_s``, ``kp_min`` … ``ki_max``
     max |u|, max |speed|, and the ranges of the speed PI's gains.
+``kp_swings``, ``kp_first_swing_s``
+    Passages of K_P from the bottom quarter of the range its schedule allows
+    (K_P0 + K_up·[min, max] of the surface, under the output reading) to the top quarter
+    or back, counted by the run at *every* gain update, so no recording aliases them; and
+    the time of the first (NaN: none). 0 for the PI. The fuzzy PI's limit cycle (below)
+    shows as thousands.
 
 The fuzzy PI's gain limit cycle
 -------------------------------
@@ -123,7 +129,9 @@ class ServoResponse:
     kp, ki : ndarray
         Speed PI gains in use (constant for the PI).
     meta : dict
-        ``controller``, ``method``, ``step`` (s), ``steps`` and the metric options.
+        ``controller``, ``method``, ``step`` (s), ``steps``, the metric options, and
+        ``kp_swings``, ``kp_first_swing_s``: K_P's swings as the run counted them at every
+        gain update (see :meth:`gain_swings`; the metrics report them too).
     """
 
     t: FloatArray
@@ -172,6 +180,8 @@ class ServoResponse:
                 float(o.get("band", 0.02) if band is None else band),
                 float(o.get("lag_max", 0.1) if lag_max is None else lag_max),
                 float(o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
+                int(self.meta.get("kp_swings", 0)),
+                float(self.meta.get("kp_first_swing_s", math.nan)),
             )
         )
 
@@ -186,7 +196,9 @@ class ServoResponse:
         ≈ 97 kHz from mid-move, swings twice per inner period (see
         ``rust/tests/servo_limit_cycle.rs``). The count is only as good as the recording:
         sample at least ≈ 4 times per oscillation period (10⁻⁶ s for the paper's loop), or
-        the oscillation aliases into a slow one.
+        the oscillation aliases into a slow one. The run itself also counts K_P's swings,
+        at every gain update and against the range its schedule allows, so no recording
+        aliases them: ``metrics()["kp_swings"]``.
 
         Parameters
         ----------
@@ -233,7 +245,8 @@ class ServoResponse:
 
 
 def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
-    meta = dict(meta, steps=int(d["steps"]))
+    swings = {"kp_swings": int(d["kp_swings"]), "kp_first_swing_s": float(d["kp_first_swing_s"])}
+    meta = dict(meta, steps=int(d["steps"]), **swings)
     arrays: dict[str, FloatArray] = {k: np.asarray(d[k], dtype=np.float64) for k in _FIELDS}
     return ServoResponse(**arrays, meta=meta)
 

@@ -140,6 +140,16 @@ fn the_fuzzy_loop_falls_into_a_gain_limit_cycle_in_mid_move() {
     }
     let onset = onset.expect("K_P never chatters");
     eprintln!("first swing at {onset} s, {swings} swings");
+    // The run counts the same swings at every step, against the same quarters; sampling
+    // every 10⁻⁶ s misses at most a few, and the first falls within a sample.
+    let first = r.kp_first_swing_s.expect("the run counted no swing");
+    eprintln!("the run counted {} from {first} s", r.kp_swings);
+    assert!(r.kp_swings >= swings as u64 && (r.kp_swings - swings as u64) * 100 <= r.kp_swings);
+    assert!(first <= onset && onset - first <= 1e-6 + 1e-12);
+    // Counted in the run, the swings do not depend on what is recorded.
+    let coarse: Vec<f64> = (0..=250).map(|i| 0.05 + i as f64 * 1e-3).collect();
+    let rc = trapezoidal(&coarse);
+    assert_eq!((rc.kp_swings, rc.kp_first_swing_s), (r.kp_swings, r.kp_first_swing_s));
     assert!((0.11..0.135).contains(&onset), "onset at {onset} s");
     // Two swings per inner period from the onset to the end of the move at 0.25 s.
     let expected = 2.0 * (0.25 - onset) / 1.03e-5;

@@ -45,7 +45,7 @@ def run(
         raise PresetError(f"format = {fmt!r}: allowed 'png' or 'svg'")
     with staged(Path(out), force) as stage:
         say(f"planning and simulating preset '{p.name}'")
-        outcome = run_preset(p, keep=True, progress=say, chatter=True)
+        outcome = run_preset(p, keep=True, progress=say)
         studied = run_readings(p, progress=say) if readings else {}
         say("writing figures and report")
         written = write(outcome, studied, stage, fmt, plots)

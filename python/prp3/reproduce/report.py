@@ -281,7 +281,13 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     if errs:
         made.append(("fig14", ps.error_figure(errs), "Fig. 14 — tracking error of each joint"))
     if (3, "fuzzy_pi") in resp:
-        made.append(("gains", resp[(3, "fuzzy_pi")].plot("gains"), "Fuzzy-PI gains K_P(t), K_I(t), joint 3 (a solid band: the ≈ 97 kHz limit cycle, sampled)"))
+        made.append(
+            (
+                "gains",
+                resp[(3, "fuzzy_pi")].plot("gains"),
+                "Fuzzy-PI gains K_P(t), K_I(t), joint 3 (a solid band: the ≈ 97 kHz limit cycle, sampled)",
+            )
+        )
     written = []
     for name, fig, caption in made:
         file = f"figures/{name}.{fmt_ext}"
@@ -318,17 +324,19 @@ def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
     sw = [(leg, m) for leg, m in sw if "kp_swings" in m]
     if sw:
         each = "; ".join(
-            f"joint {leg}: {int(m['kp_swings'])} swings from t = {fmt(m['kp_first_swing_s'], 4)} s" for leg, m in sw
+            f"joint {leg}: {int(m['kp_swings'])} swings"
+            + (f" from t = {fmt(m['kp_first_swing_s'], 4)} s" if m["kp_swings"] > 0 else "")
+            for leg, m in sw
         )
         if max(m["kp_swings"] for _, m in sw) > 100:
             lines.append(
-                "The fuzzy gains chatter: recorded every 10⁻⁶ s, K_P swings between the bottom and top quarters of "
-                f"its range ({each}), twice per period of the inner speed loop's oscillation (≈ 97 kHz), which "
-                "grows in mid-move until EC saturates. The cycle is in the model (exact inference, the sampled loop "
-                "and an independent RK4 show it; prp3.servo documents it); it moves the joint angle by ≈ 10⁻⁵ deg."
+                "The fuzzy gains chatter: counted at every gain update, K_P swings between the bottom and top quarters "
+                f"of its allowed range ({each}), twice per period of the inner speed loop's oscillation (≈ 97 kHz), "
+                "which grows in mid-move until EC saturates. The cycle is in the model (exact inference, the sampled "
+                "loop and an independent RK4 show it; prp3.servo documents it); it moves the joint angle by ≈ 10⁻⁵ deg."
             )
         else:
-            lines.append(f"The fuzzy gains do not chatter (recorded every 10⁻⁶ s, K_P swings: {each}).")
+            lines.append(f"The fuzzy gains do not chatter (K_P swings, counted at every gain update: {each}).")
     failed = [k for k, r in readings.items() if isinstance(r, Outcome) and any(not x.ok for x in r.runs.values())]
     if failed:
         times = []

@@ -113,31 +113,15 @@ class Run:
         return self.failure is None
 
 
-#: Recording step of the run that looks for the fuzzy gains' limit cycle: ten samples per
-#: period of the inner speed loop (≈ 1.03·10⁻⁵ s), so the cycle does not alias.
-CHATTER_RECORD_STEP_S = 1e-6
-
-
-def simulate(ref: Reference, cascade: Cascade, leg: int, controller: str, keep: bool, chatter: bool = False) -> Run:
-    """Simulate one leg; a diverging loop is a result (with its time), not an abort.
-
-    With ``chatter`` (fuzzy PI only) a second run of the same reference, recorded every
-    :data:`CHATTER_RECORD_STEP_S`, adds ``kp_swings`` and ``kp_first_swing_s``
-    (:meth:`~prp3.servo.ServoResponse.gain_swings`). The reference is linear between its
-    samples either way, so both runs follow the same reference."""
+def simulate(ref: Reference, cascade: Cascade, leg: int, controller: str, keep: bool) -> Run:
+    """Simulate one leg; a diverging loop is a result (with its time), not an abort."""
     try:
         resp = cascade.simulate(ref.joints.t, ref.leg(leg))
-        metrics = resp.metrics()
-        if chatter and controller == "fuzzy_pi":
-            t = ref.joints.t
-            fine = np.linspace(t[0], t[-1], int(round((t[-1] - t[0]) / CHATTER_RECORD_STEP_S)) + 1)
-            sw = cascade.simulate(fine, np.interp(fine, t, ref.leg(leg))).gain_swings()
-            metrics.update(kp_swings=float(sw["swings"]), kp_first_swing_s=sw["first_swing_s"])
     except DivergenceError as exc:
         return Run(leg, controller, {}, None, f"diverged: {exc}", getattr(exc, "time", None))
     except Prp3Error as exc:
         return Run(leg, controller, {}, None, f"{type(exc).__name__}: {exc}")
-    return Run(leg, controller, metrics, resp if keep else None)
+    return Run(leg, controller, resp.metrics(), resp if keep else None)
 
 
 def improvement_pct(pi: Run, fuzzy: Run) -> float:
@@ -172,10 +156,8 @@ def run_preset(
     keep: bool = False,
     progress: Progress = _quiet,
     workers: int = 2,
-    chatter: bool = False,
 ) -> Outcome:
-    """Simulate ``legs`` (default the preset's ``simulation.joints``) under ``controllers``
-    (``chatter``: also count the fuzzy gains' swings, see :func:`simulate`).
+    """Simulate ``legs`` (default the preset's ``simulation.joints``) under ``controllers``.
 
     The simulations release the GIL, so ``workers`` threads run them in parallel."""
     legs = tuple(preset.simulation.get("joints", (1, 2, 3)) if legs is None else legs)
@@ -189,7 +171,7 @@ def run_preset(
 
     def one(job: tuple[int, str]) -> Run:
         leg, c = job
-        return simulate(ref, cascades[c], leg, c, keep, chatter)
+        return simulate(ref, cascades[c], leg, c, keep)
 
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         for (leg, c), run in zip(jobs, pool.map(one, jobs)):

@@ -113,11 +113,30 @@ pub struct Surface {
     values: std::sync::Arc<[f64]>,
     /// Per output, the largest |surface − exact| on the midpoint grid.
     max_error: Vec<f64>,
+    /// Per output, [min, max] over the nodes (a bilinear surface stays within them):
+    /// computed once, since a servo run asks for them and the table is large.
+    ranges: Vec<[f64; 2]>,
     inv_dx: f64,
     inv_dy: f64,
 }
 
+/// Per output k, [min, max] of `values[i·n_out + k]`.
+fn node_ranges(values: &[f64], n_out: usize) -> Vec<[f64; 2]> {
+    let mut r = vec![[f64::INFINITY, f64::NEG_INFINITY]; n_out];
+    for node in values.chunks_exact(n_out) {
+        for (b, &x) in r.iter_mut().zip(node) {
+            *b = [b[0].min(x), b[1].max(x)];
+        }
+    }
+    r
+}
+
 impl Surface {
+    /// [min, max] of output `k` over the nodes, hence over the whole surface (None: no
+    /// such output).
+    pub fn output_range(&self, k: usize) -> Option<[f64; 2]> {
+        self.ranges.get(k).copied()
+    }
     /// Tabulate `fis` (two inputs) on an `nx × ny` grid spanning the input universes and
     /// measure the interpolation error. Exact inference uses `fis`'s own resolution.
     pub fn from_fis(
@@ -193,6 +212,7 @@ impl Surface {
             ny,
             n_out,
             method,
+            ranges: node_ranges(&values, n_out),
             values: values.into(),
             max_error: vec![f64::NAN; n_out],
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),
@@ -338,6 +358,7 @@ impl Surface {
             ny,
             n_out,
             method,
+            ranges: node_ranges(&values, n_out),
             values: values.into(),
             max_error,
             inv_dx: (nx - 1) as f64 / (x_range[1] - x_range[0]),

@@ -418,6 +418,8 @@ fn response_dict<'py>(py: Python<'py>, r: Response) -> PyResult<Bound<'py, PyDic
     d.set_item("u", vector(py, r.u))?;
     d.set_item("kp", vector(py, r.kp))?;
     d.set_item("ki", vector(py, r.ki))?;
+    d.set_item("kp_swings", r.kp_swings)?;
+    d.set_item("kp_first_swing_s", r.kp_first_swing_s.unwrap_or(f64::NAN))?;
     Ok(d)
 }
 
@@ -442,6 +444,8 @@ fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict
     d.set_item("kp_max", m.kp_max)?;
     d.set_item("ki_min", m.ki_min)?;
     d.set_item("ki_max", m.ki_max)?;
+    d.set_item("kp_swings", m.kp_swings)?;
+    d.set_item("kp_first_swing_s", m.kp_first_swing_s)?;
     d.set_item("duration_s", m.duration_s)?;
     Ok(d)
 }
@@ -674,7 +678,7 @@ fn simulate_many<'py>(
 
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (t, reference, output, speed, u, kp, ki, band, lag_max, lag_resolution))]
+#[pyo3(signature = (t, reference, output, speed, u, kp, ki, band, lag_max, lag_resolution, kp_swings = 0, kp_first_swing_s = f64::NAN))]
 fn servo_metrics<'py>(
     py: Python<'py>,
     t: PyReadonlyArray1<'py, f64>,
@@ -687,6 +691,8 @@ fn servo_metrics<'py>(
     band: f64,
     lag_max: f64,
     lag_resolution: f64,
+    kp_swings: u64,
+    kp_first_swing_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let arrays = [
         ("t", slice1(&t, "t")?),
@@ -738,6 +744,8 @@ fn servo_metrics<'py>(
             kp: arrays[5].1.to_vec(),
             ki: arrays[6].1.to_vec(),
             steps: 0,
+            kp_swings,
+            kp_first_swing_s: (!kp_first_swing_s.is_nan()).then_some(kp_first_swing_s),
         };
         resp.metrics(&refr, 1.0, &o)
     })?;

@@ -18,7 +18,7 @@ use super::metrics::Metrics;
 use super::reference::Reference;
 use super::run::{
     check_times, diverged, every_times, plan, reading_in, reading_out, Record, Response, Servo,
-    DIVERGENCE_CHECK,
+    Swings, DIVERGENCE_CHECK,
 };
 use super::schedule::GainSchedule;
 use super::trapezoid::setup;
@@ -440,6 +440,15 @@ fn lanes<const N: usize, const M: usize>(
     let mut fz_count = 0usize;
     let hf2 = 0.5 * (h * c0.fuzzy_every as f64);
     let mut ec_prev = [f64::NAN; LANES];
+    // K_P's swings lane by lane, as `Swings::update` counts them, in plain lane arrays.
+    let mut swings: Vec<Swings> = servos.iter().map(|s| Swings::new(s, schedule)).collect();
+    let (mut sw_lo, mut sw_hi) = ([f64::NEG_INFINITY; LANES], [f64::INFINITY; LANES]);
+    for (l, sw) in swings.iter().enumerate() {
+        (sw_lo[l], sw_hi[l]) = sw.thresholds();
+    }
+    // In f64 lane arrays (side ±1 or 0, counts exact to 2⁵³) so the update vectorises.
+    let (mut sw_side, mut sw_count, mut sw_first) =
+        ([0.0f64; LANES], [0.0f64; LANES], [f64::NAN; LANES]);
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let theta = dot_lanes(&cth, &xs);
@@ -481,6 +490,21 @@ fn lanes<const N: usize, const M: usize>(
                 kp[l] = kp0[l] + reading_out(&f, up[l], kup[l]);
                 ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
             }
+            // One lane-array operation at a time, as the step's arithmetic is written.
+            let above: Lanes = std::array::from_fn(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
+            let below: Lanes = std::array::from_fn(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
+            let side: Lanes = std::array::from_fn(|l| above[l] - below[l]);
+            let turn: Lanes = std::array::from_fn(|l| side[l] * sw_side[l]);
+            let swing: Lanes = std::array::from_fn(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
+            sw_count = std::array::from_fn(|l| sw_count[l] + swing[l]);
+            sw_side = std::array::from_fn(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
+            sw_first = std::array::from_fn(|l| {
+                if swing[l] > 0.0 && sw_first[l].is_nan() {
+                    t
+                } else {
+                    sw_first[l]
+                }
+            });
             fz_count = c0.fuzzy_every;
         }
         if fuzzy {
@@ -548,8 +572,10 @@ fn lanes<const N: usize, const M: usize>(
         }
         q = qn;
     }
-    for rs in &mut resp {
+    for (l, (rs, sw)) in resp.iter_mut().zip(&mut swings).enumerate() {
         rs.steps = n_steps;
+        sw.set(sw_count[l] as u64, sw_first[l]);
+        sw.finish(rs);
     }
     if resp.first().is_some_and(|r| r.t.len() != times.len()) {
         return Err(Error::invalid(

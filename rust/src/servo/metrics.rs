@@ -19,6 +19,10 @@
 //! - `onset_delay_s`: first time |y − y₀| exceeds the band minus the first time
 //!   |r − r₀| does (how late the joint starts to move).
 //! - `peak_effort` = max |u|; `peak_speed_deg_s` = max |w|; K_P and K_I ranges.
+//! - `kp_swings`, `kp_first_swing_s`: passages of K_P from the bottom quarter of the range
+//!   its schedule allows to the top quarter or back, counted by the run at every gain
+//!   update (not from the recorded samples, which would alias a fast cycle), and the time
+//!   of the first.
 
 use super::config::MetricOptions;
 use super::reference::Reference;
@@ -66,6 +70,11 @@ pub struct Metrics {
     pub ki_min: f64,
     /// max K_I over the run.
     pub ki_max: f64,
+    /// Swings of K_P across its allowed range, counted at every gain update (the run's
+    /// [`Response::kp_swings`]); the fuzzy gains' limit cycle shows as thousands.
+    pub kp_swings: f64,
+    /// Time of the first swing, s (NaN: none).
+    pub kp_first_swing_s: f64,
     /// T, s.
     pub duration_s: f64,
     /// Steps the run took.
@@ -275,6 +284,8 @@ pub fn compute(
         kp_max,
         ki_min,
         ki_max,
+        kp_swings: resp.kp_swings as f64,
+        kp_first_swing_s: resp.kp_first_swing_s.unwrap_or(f64::NAN),
         duration_s: big_t,
         steps: resp.steps,
     })

@@ -58,6 +58,82 @@ pub struct Response {
     pub ki: Vec<f64>,
     /// Steps taken.
     pub steps: u64,
+    /// Swings of K_P between the bottom and top quarters of the range its schedule allows,
+    /// counted at every gain update (see [`Swings`]); 0 for a fixed-gain PI.
+    pub kp_swings: u64,
+    /// Time of the first swing, s.
+    pub kp_first_swing_s: Option<f64>,
+}
+
+/// Counts the swings of K_P on every gain update: passages from the bottom quarter of the
+/// range the schedule allows, [K_P0 + ΔK_P,min, K_P0 + ΔK_P,max], to the top quarter or
+/// back (a Schmitt trigger: a gain that wanders about one threshold is not counted).
+/// Why in the run: the paper's fuzzy PI falls into a limit cycle at the inner loop's
+/// ≈ 97 kHz, two swings a period, which any recording coarser than ≈ 2.5·10⁻⁶ s aliases.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Swings {
+    low: f64,
+    high: f64,
+    side: i8,
+    count: u64,
+    first: f64,
+}
+
+impl Swings {
+    /// For `servo` under `schedule`; counts nothing when the gains cannot move.
+    pub(crate) fn new(servo: &Servo, schedule: &dyn GainSchedule) -> Self {
+        let c = servo.config();
+        let [bp, _] = schedule.output_bounds();
+        let kp0 = servo.gains().kp;
+        let (a, b) = (
+            kp0 + reading_out(&c.fuzzy, bp[0], c.fuzzy.k_up),
+            kp0 + reading_out(&c.fuzzy, bp[1], c.fuzzy.k_up),
+        );
+        let (lo, hi) = (a.min(b), a.max(b));
+        let moving = c.controller == Controller::FuzzyPi && hi > lo;
+        Swings {
+            low: if moving {
+                lo + 0.25 * (hi - lo)
+            } else {
+                f64::NEG_INFINITY
+            },
+            high: if moving {
+                hi - 0.25 * (hi - lo)
+            } else {
+                f64::INFINITY
+            },
+            side: 0,
+            count: 0,
+            first: f64::NAN,
+        }
+    }
+    /// The gain `kp` read at time `t` s. Branch-free but for the first swing, so a
+    /// chattering gain costs no mispredictions.
+    #[inline(always)]
+    pub(crate) fn update(&mut self, kp: f64, t: f64) {
+        let side = (kp > self.high) as i8 - (kp < self.low) as i8;
+        // A swing: in one band now, in the other one last time (sides are ±1 or 0).
+        let swing = side * self.side < 0;
+        self.count += swing as u64;
+        self.side = if side != 0 { side } else { self.side };
+        if swing && self.count == 1 {
+            self.first = t;
+        }
+    }
+    /// Thresholds (bottom, top) of the quarters.
+    pub(crate) fn thresholds(&self) -> (f64, f64) {
+        (self.low, self.high)
+    }
+    /// From a batch's lane counters (see [`Swings::update`]).
+    pub(crate) fn set(&mut self, count: u64, first: f64) {
+        self.count = count;
+        self.first = first;
+    }
+    /// Into the response's fields.
+    pub(crate) fn finish(&self, r: &mut Response) {
+        r.kp_swings = self.count;
+        r.kp_first_swing_s = (self.count > 0).then_some(self.first);
+    }
 }
 
 pub(crate) const FIELDS: usize = 9;
@@ -78,6 +154,8 @@ impl Response {
             kp: v(),
             ki: v(),
             steps: 0,
+            kp_swings: 0,
+            kp_first_swing_s: None,
         }
     }
     pub(crate) fn push(&mut self, s: &Sample) {
@@ -878,6 +956,7 @@ fn sampled<const N: usize>(
     let mut pos_count = 0usize;
     let mut fz_count = 0usize;
     let bound = c.divergence_bound;
+    let mut swings = Swings::new(servo, schedule);
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let mut theta = 0.0;
@@ -922,6 +1001,7 @@ fn sampled<const N: usize>(
                 g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
             });
             (kp, ki) = scheduled_gains(&f, schedule, e, ec, g.kp, g.ki);
+            swings.update(kp, t);
             fz_count = c.fuzzy_every;
         }
         if fuzzy {
@@ -995,6 +1075,7 @@ fn sampled<const N: usize>(
         return Err(diverged(out.t[k], out.output[k], bound));
     }
     out.steps = n_steps;
+    swings.finish(&mut out);
     Ok(out)
 }
 

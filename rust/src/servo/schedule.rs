@@ -191,19 +191,9 @@ impl GainSchedule for crate::fuzzy::Surface {
         }
     }
     fn output_bounds(&self) -> [[f64; 2]; 2] {
-        let (_, _, n_out) = self.shape();
-        let k1 = usize::from(n_out > 1);
-        let v = self.values();
-        let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
-        for (i, x) in v.iter().enumerate() {
-            for (slot, k) in [(0, 0), (1, k1)] {
-                if i % n_out == k {
-                    b[slot][0] = b[slot][0].min(*x);
-                    b[slot][1] = b[slot][1].max(*x);
-                }
-            }
-        }
-        b
+        // u_I is output 1 when there is one, else the single output again.
+        let up = self.output_range(0).unwrap_or([0.0, 0.0]);
+        [up, self.output_range(1).unwrap_or(up)]
     }
 }
 

@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use super::config::{Controller, EcSource, IntegralForm};
 use super::reference::Reference;
 use super::run::{
-    diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, DIVERGENCE_CHECK, FIELDS,
+    diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, Swings, DIVERGENCE_CHECK, FIELDS,
 };
 use super::schedule::GainSchedule;
 use crate::error::{Error, Result};
@@ -333,6 +333,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
     let hf2 = 0.5 * hf;
     let analytic = fuzzy && f.ec_source == EcSource::Analytic;
     let mut ec_prev = f64::NAN;
+    let mut swings = Swings::new(servo, schedule);
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
@@ -376,6 +377,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
                 (e, ec)
             };
             (kp, ki) = scheduled_gains(&f, schedule, eg, ecg, kp0, ki0);
+            swings.update(kp, t);
             fz_count = c.fuzzy_every;
         }
         if fuzzy {
@@ -443,5 +445,6 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         ));
     }
     out.steps = n_steps;
+    swings.finish(&mut out);
     Ok(out)
 }

@@ -168,7 +168,7 @@ pub struct ServoStudy {
 }
 
 /// Metrics of one joint, in order.
-const JOINT_METRICS: [&str; 7] = [
+const JOINT_METRICS: [&str; 8] = [
     "mean_error_deg",
     "rms_error_deg",
     "max_abs_error_deg",
@@ -176,6 +176,7 @@ const JOINT_METRICS: [&str; 7] = [
     "adjustment_time_s",
     "settling_time_s",
     "peak_effort",
+    "kp_swings",
 ];
 
 impl ServoStudy {
@@ -458,6 +459,7 @@ impl ServoStudy {
                 m.adjustment_time_s,
                 m.settling_time_s,
                 m.peak_effort,
+                m.kp_swings,
             ]);
             let joint: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
             outputs.push((*j, resp.t, joint));
