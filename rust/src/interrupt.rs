@@ -94,3 +94,35 @@ pub fn watched<T: Send>(
     })
     .map_err(|_| crate::Error::Io(format!("internal error: a {name} thread panicked")))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicUsize;
+
+    #[test]
+    fn watched_returns_the_work_and_stops_it_on_a_cancel_or_a_false_poll() {
+        let v = watched(2, "test", &Never, || true, |_, n| n).unwrap();
+        assert_eq!(v, 2);
+        // A raised caller flag: the workers' Cancel reports it from the start.
+        let flag = Flag::new();
+        flag.raise();
+        assert!(watched(2, "test", &flag, || true, |c, _| c.cancelled()).unwrap());
+        // A poll that says stop: the work, spinning until told, ends.
+        let polls = AtomicUsize::new(0);
+        let stopped = watched(
+            1,
+            "test",
+            &Never,
+            || polls.fetch_add(1, Ordering::Relaxed) < 2,
+            |c, _| {
+                while !c.cancelled() {
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+                true
+            },
+        )
+        .unwrap();
+        assert!(stopped && polls.load(Ordering::Relaxed) >= 3);
+    }
+}

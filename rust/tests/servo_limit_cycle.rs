@@ -149,7 +149,10 @@ fn the_fuzzy_loop_falls_into_a_gain_limit_cycle_in_mid_move() {
     // Counted in the run, the swings do not depend on what is recorded.
     let coarse: Vec<f64> = (0..=250).map(|i| 0.05 + i as f64 * 1e-3).collect();
     let rc = trapezoidal(&coarse);
-    assert_eq!((rc.kp_swings, rc.kp_first_swing_s), (r.kp_swings, r.kp_first_swing_s));
+    assert_eq!(
+        (rc.kp_swings, rc.kp_first_swing_s),
+        (r.kp_swings, r.kp_first_swing_s)
+    );
     assert!((0.11..0.135).contains(&onset), "onset at {onset} s");
     // Two swings per inner period from the onset to the end of the move at 0.25 s.
     let expected = 2.0 * (0.25 - onset) / 1.03e-5;
