@@ -214,6 +214,18 @@ def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None
     assert pm["kp_swings"] == 0 and np.isnan(pm["kp_first_swing_s"])
 
 
+def test_digital_drive_retunes_the_fuzzy_pi_and_runs() -> None:
+    kp, ki = 1.25e-3, 0.25
+    drive = prp3.paper.digital_drive("fuzzy-pi")
+    assert drive.stability()["stable"]
+    m = drive.simulate_leg(3).metrics()
+    # The gains move by the paper's fractions of the base PI (its K_P spans 20.7…60.4 on 40).
+    assert 0.5 < m["kp_min"] / kp < 0.8 and 1.3 < m["kp_max"] / kp < 1.52
+    assert 0.5 < m["ki_min"] / ki < 1.0 < m["ki_max"] / ki < 1.52
+    pi = prp3.paper.digital_drive("pi").simulate_leg(3).metrics()
+    assert abs(m["rms_error_deg"] - pi["rms_error_deg"]) < 0.01 * pi["rms_error_deg"]
+
+
 def test_literal_reading_diverges_with_the_time() -> None:
     t = np.linspace(0.0, 0.3, 3001)
     with pytest.raises(DivergenceError) as info:

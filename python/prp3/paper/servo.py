@@ -97,7 +97,17 @@ def digital_drive(controller: str = "pi", **options: Any) -> Cascade:
     position PI, |u| ≤ 1 with clamping anti-windup, a 17-bit encoder. The paper's
     K_P0 = 40 puts the speed crossover at 6·10⁵ rad/s, which no sampled drive realises.
     ``velocity_feedforward=1.0`` cuts the lag from ≈ 33 ms to ≈ 0.3 ms. Options as
-    :func:`cascade`."""
+    :func:`cascade`.
+
+    With ``"fuzzy-pi"`` the fuzzy factors are retuned too (the paper's would add
+    ΔK_P ≈ 0.83 at rest to K_P = 1.25·10⁻³ and make the loop unstable): K_e = 0.1 and
+    K_ec = 0.0025 map the drive PI's peak speed error on joint 3's path (57 deg/s) and its
+    rate (≈ 2 300 deg/s²) onto ≈ ±6; K_up, K_ui are the paper's scaled by K_P/40 and
+    K_I/3, so the gains move by the same fractions as in the paper (K_P within
+    0.52…1.51 × K_P); ec is a backward difference over the 20 kHz sample. Its gains still
+    swing a few hundred times a run (``metrics()["kp_swings"]``): the ec-dependent gain
+    has a limit cycle of its own. A lower ``k_ec`` (e.g. 2.5·10⁻⁴) trades it for less
+    scheduling."""
     return Cascade(controller, **dict({"preset": "digital-drive"}, **options))
 
 

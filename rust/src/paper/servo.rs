@@ -226,6 +226,15 @@ pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
     }
 }
 
+/// The digital drive's speed PI: K_P (crossover ≈ 2000 rad/s) and K_I (see [`digital_drive`]).
+pub const DRIVE_SPEED_KP: f64 = 1.25e-3;
+/// See [`DRIVE_SPEED_KP`].
+pub const DRIVE_SPEED_KI: f64 = 0.25;
+/// The digital drive's quantisation factor for e: 6 / 60 deg/s (see [`digital_drive`]).
+pub const DRIVE_K_E: f64 = 0.1;
+/// The digital drive's quantisation factor for ec: 6 / 2400 deg/s² (see [`digital_drive`]).
+pub const DRIVE_K_EC: f64 = 0.0025;
+
 /// A realistic digital drive for the paper's motor (beyond the paper, prp3's choice): a
 /// speed loop sampled at 20 kHz (5·10⁻⁵ s) with a one-sample computation delay, the
 /// speed PI retuned for it (K_P = 1.25·10⁻³, a crossover near 2000 rad/s where
@@ -233,14 +242,28 @@ pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
 /// |u| ≤ 1 with clamping anti-windup and a 17-bit encoder (360/2¹⁷ deg). The paper's
 /// K_P0 = 40 puts the crossover at 6·10⁵ rad/s, which no sampled drive can realise.
 /// Set `velocity_feedforward = 1` to cut the lag from ≈ 33 ms to ≈ 0.3 ms.
+///
+/// The fuzzy PI is retuned with it (the paper's factors would add ΔK_P ≈ 0.83 at rest to
+/// K_P = 1.25·10⁻³ and make the sampled loop unstable):
+/// - K_e = [`DRIVE_K_E`], K_ec = [`DRIVE_K_EC`]: the textbook quantisation factor n/x_max,
+///   mapping the drive PI's peak speed error on joint 3's path (57 deg/s) and the peak of
+///   its rate (≈ 2 300 deg/s² before encoder quantisation) onto ≈ ±6.
+/// - K_up, K_ui: the paper's, scaled by K_P/K_P0 and K_I/K_I0, so the fuzzy PI moves the
+///   gains by the same fractions of the base PI as in the paper (ΔK_P within ±36 %).
+/// - ec as a backward difference over the 20 kHz sample: what a drive can compute.
 pub fn digital_drive(controller: Controller) -> ServoConfig {
     let mut c = config(controller);
     c.method = Method::Sampled;
     c.step_s = 5e-5;
     c.discretisation = Discretisation::Zoh;
     c.computation_delay = true;
-    c.speed_kp = 1.25e-3;
-    c.speed_ki = 0.25;
+    c.speed_kp = DRIVE_SPEED_KP;
+    c.speed_ki = DRIVE_SPEED_KI;
+    c.fuzzy.k_e = DRIVE_K_E;
+    c.fuzzy.k_ec = DRIVE_K_EC;
+    c.fuzzy.k_up = K_UP * DRIVE_SPEED_KP / SPEED_KP0;
+    c.fuzzy.k_ui = K_UI * DRIVE_SPEED_KI / SPEED_KI0;
+    c.fuzzy.ec_source = EcSource::Difference;
     c.saturation = Some(crate::servo::Saturation {
         limit: 1.0,
         anti_windup: crate::servo::AntiWindup::Clamping,
