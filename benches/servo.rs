@@ -66,6 +66,11 @@ fn fuzzy_step(c: &mut Criterion) {
     g.bench_function("fuzzy_pi_batch8_per_system_step", |b| {
         b.iter(|| black_box(simulate_batch(&configs, &r, sch, &Never)))
     });
+    // Four configurations take the 4-lane batch.
+    g.throughput(Throughput::Elements(4 * STEPS));
+    g.bench_function("fuzzy_pi_batch4_per_system_step", |b| {
+        b.iter(|| black_box(simulate_batch(&configs[..4], &r, sch, &Never)))
+    });
     g.throughput(Throughput::Elements(STEPS));
     g.bench_function("tight_loop_same_arithmetic", |b| {
         let servo = Servo::new(&configs[0]).expect("config");

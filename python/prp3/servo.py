@@ -365,9 +365,9 @@ def simulate_many(
 
     Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
-    advance together, eight at a time, in the servo's vectorised batch: about 2.6× the
-    single-run rate per cascade. Groups of fewer than five, and every other cascade, run
-    one by one. The batches and single runs spread over ``threads`` threads (default: one
+    advance together, up to eight at a time, in the servo's vectorised batch (a 4-lane
+    batch for groups of two to four): 1.2× the one-by-one rate for two, 2.5× for four and
+    3.6× for eight (measured). A lone cascade, and every other one, runs by itself. The batches and single runs spread over ``threads`` threads (default: one
     per core; ``1`` runs in the calling thread); the results do not depend on the count.
     The call releases the GIL, and Ctrl-C stops it.
 

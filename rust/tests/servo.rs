@@ -441,6 +441,32 @@ fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
 
 /// Each lane of a batch on its own reference records exactly what `Servo::run` records
 /// with `Record::Every` for that configuration and reference (the sweep relies on it).
+/// A batch of `n` fuzzy-PI configurations (each its own gain) on one reference gives each
+/// the single run's response, bit for bit.
+fn batch_of(n: usize) {
+    let q = quintic(0.02);
+    let configs: Vec<ServoConfig> = (0..n)
+        .map(|i| {
+            let mut c = preset::config(Controller::FuzzyPi);
+            c.duration_s = 0.02;
+            c.speed_kp = 35.0 + 2.0 * i as f64;
+            c
+        })
+        .collect();
+    let refs: Vec<&dyn Reference> = configs.iter().map(|_| &q as &dyn Reference).collect();
+    let sch = configs[0].surface.schedule();
+    let batch =
+        prp3::servo::simulate_batch_responses(&configs, &refs, sch, Record::Every(40), &Never)
+            .unwrap();
+    for (c, b) in configs.iter().zip(&batch) {
+        let single = Servo::new(c)
+            .unwrap()
+            .run(&q, sch, Record::Every(40), &Never)
+            .unwrap();
+        assert_eq!(format!("{single:?}"), format!("{b:?}"), "{n} lanes");
+    }
+}
+
 /// `run_many` spreads batches and single runs over threads: the same results (bits and
 /// failures, in order) on one thread and on three, and a raised flag interrupts it.
 #[test]
@@ -479,6 +505,11 @@ fn run_many_gives_the_same_results_on_any_thread_count() {
 
 #[test]
 fn batch_responses_on_their_own_references_are_the_single_runs() {
+    // Three lanes run in the 4-lane batch; the 8-lane one is checked below and in
+    // `a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit`.
+    for n in [2, 4, 5] {
+        batch_of(n);
+    }
     let base = preset::config(Controller::FuzzyPi);
     let (mut configs, mut refs) = (vec![], vec![]);
     for i in 0..3 {

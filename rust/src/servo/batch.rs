@@ -27,6 +27,13 @@ use crate::interrupt::Cancel;
 
 /// Lanes advanced together.
 pub const LANES: usize = 8;
+/// Width of the batch for a chunk of at most this many configurations: one 256-bit vector
+/// per operation, so two to four systems do not pay for eight.
+pub const HALF_LANES: usize = 4;
+/// The fewest configurations worth a batch. Measured (a `/tmp` harness, 0.02 s of the
+/// paper's fuzzy PI, setup included): 2, 3, 4 in the 4-lane batch run 1.2, 2.0, 2.5× faster
+/// than one by one; 5 and 8 in the 8-lane one 2.3 and 3.6×.
+pub const MIN_BATCH: usize = 2;
 
 fn same(name: &str, ok: bool) -> Result<()> {
     if ok {
@@ -175,8 +182,9 @@ pub fn simulate_batch_responses(
     for (chunk, refs) in servos.chunks(LANES).zip(references.chunks(LANES)) {
         macro_rules! dispatch {
             ($($k:literal),*) => {
-                match n {
-                    $( $k => run_lanes::<$k, { $k + 2 }>(chunk, refs, schedule, &times, cancel)?, )*
+                match (n, chunk.len() <= HALF_LANES) {
+                    $( ($k, true) => run_lanes::<$k, { $k + 2 }, HALF_LANES>(chunk, refs, schedule, &times, cancel)?,
+                       ($k, false) => run_lanes::<$k, { $k + 2 }, LANES>(chunk, refs, schedule, &times, cancel)?, )*
                     _ => return Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
             };
@@ -202,8 +210,8 @@ fn compatible(a: &ServoConfig, b: &ServoConfig) -> bool {
 
 /// Every configuration on its own reference, recorded by `record`: each result is
 /// [`Servo::run`]'s for that configuration with its own schedule, bit for bit. Those the
-/// batch can take ([`batchable`], compatible with each other, at least five to a group
-/// of [`LANES`]) advance together; the rest, and any group the batch refuses or that
+/// batch can take ([`batchable`], compatible with each other, at least [`MIN_BATCH`] to
+/// a group of up to [`LANES`]) advance together; the rest, and any group the batch refuses or that
 /// fails, run one by one, so every failure is the single run's. The batches and single
 /// runs are spread over `threads` threads (0: one per core; 1: the calling thread); the
 /// results do not depend on the count. `Err` only when interrupted, when the inputs do
@@ -239,12 +247,12 @@ pub fn run_many(
             None => groups.push(vec![i]),
         }
     }
-    // Jobs: the batches (below five lanes the 8-lane batch costs what single runs do,
-    // measured), then every configuration no batch took, one by one.
+    // Jobs: the batches (from [`MIN_BATCH`] configurations), then every configuration
+    // no batch took, one by one.
     let mut jobs: Vec<Vec<usize>> = Vec::new();
     let mut batched = vec![false; configs.len()];
     for chunk in groups.iter().flat_map(|g| g.chunks(LANES)) {
-        if chunk.len() * 2 > LANES {
+        if chunk.len() >= MIN_BATCH {
             chunk.iter().for_each(|&i| batched[i] = true);
             jobs.push(chunk.to_vec());
         }
@@ -298,7 +306,7 @@ pub fn run_many(
         .collect())
 }
 
-fn run_lanes<const N: usize, const M: usize>(
+fn run_lanes<const N: usize, const M: usize, const L: usize>(
     servos: &[Servo],
     references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
@@ -314,39 +322,39 @@ fn run_lanes<const N: usize, const M: usize>(
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::detect` saw AVX2 and FMA (AVX-512 implies both).
         crate::isa::Isa::Avx512 | crate::isa::Isa::Avx2 => unsafe {
-            lanes_avx2::<N, M>(servos, references, schedule, times, cancel)
+            lanes_avx2::<N, M, L>(servos, references, schedule, times, cancel)
         },
-        crate::isa::Isa::Baseline => lanes::<N, M>(servos, references, schedule, times, cancel),
+        crate::isa::Isa::Baseline => lanes::<N, M, L>(servos, references, schedule, times, cancel),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn lanes_avx2<const N: usize, const M: usize>(
+unsafe fn lanes_avx2<const N: usize, const M: usize, const L: usize>(
     servos: &[Servo],
     references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
     times: &[f64],
     cancel: &dyn Cancel,
 ) -> Result<Vec<Response>> {
-    lanes::<N, M>(servos, references, schedule, times, cancel)
+    lanes::<N, M, L>(servos, references, schedule, times, cancel)
 }
 
-type Lanes = [f64; LANES];
+type Lanes<const L: usize> = [f64; L];
 
 /// Σᵢ a[i]·x[i] per lane, in the scalar step's order (even and odd terms apart).
 #[inline(always)]
-fn dot_lanes<const M: usize>(a: &[Lanes; M], x: &[Lanes; M]) -> Lanes {
-    let (mut even, mut odd) = ([0.0; LANES], [0.0; LANES]);
+fn dot_lanes<const M: usize, const L: usize>(a: &[Lanes<L>; M], x: &[Lanes<L>; M]) -> Lanes<L> {
+    let (mut even, mut odd) = ([0.0; L], [0.0; L]);
     for i in 0..M {
         // Two loops rather than a reference to the accumulator: the compiler then keeps
         // both in vector registers.
         if i % 2 == 0 {
-            for l in 0..LANES {
+            for l in 0..L {
                 even[l] += a[i][l] * x[i][l];
             }
         } else {
-            for l in 0..LANES {
+            for l in 0..L {
                 odd[l] += a[i][l] * x[i][l];
             }
         }
@@ -355,7 +363,7 @@ fn dot_lanes<const M: usize>(a: &[Lanes; M], x: &[Lanes; M]) -> Lanes {
 }
 
 #[inline(always)]
-fn lanes<const N: usize, const M: usize>(
+fn lanes<const N: usize, const M: usize, const L: usize>(
     servos: &[Servo],
     references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
@@ -368,7 +376,7 @@ fn lanes<const N: usize, const M: usize>(
         s.check_stability(schedule)?;
     }
     // Structure-of-arrays constants; unused lanes copy lane 0 and are ignored.
-    let z = [0.0; LANES];
+    let z = [0.0; L];
     let (mut ce, mut cth, mut cw, mut cwa, mut cen) = ([z; M], [z; M], [z; M], [z; M], [z; M]);
     let (mut wb, mut wz, mut wzp, mut xs) = ([z; M], [z; M], [z; M], [z; M]);
     // N by columns: ncols[j][i] = N[i][j].
@@ -378,20 +386,20 @@ fn lanes<const N: usize, const M: usize>(
     let (mut cewb, mut cewz, mut cewzp) = (z, z, z);
     let mut hh = 0.0;
     // Unused lanes run lane 0's system on lane 0's reference and are not recorded.
-    let refs: [&dyn Reference; LANES] = std::array::from_fn(|l| references[l.min(used - 1)]);
+    let refs: [&dyn Reference; L] = std::array::from_fn(|l| references[l.min(used - 1)]);
     for r in &refs {
         super::run::covers(c0, *r)?;
     }
     // One evaluation a step when every lane follows the same reference.
     let shared = refs.iter().all(|r| std::ptr::addr_eq(*r, refs[0]));
-    let eval = |t: f64| -> [[f64; 3]; LANES] {
+    let eval = |t: f64| -> [[f64; 3]; L] {
         if shared {
-            [refs[0].eval(t); LANES]
+            [refs[0].eval(t); L]
         } else {
             std::array::from_fn(|l| refs[l].eval(t))
         }
     };
-    for l in 0..LANES {
+    for l in 0..L {
         let s = &servos[l.min(used - 1)];
         let st = setup::<N, M>(s, schedule, refs[l])?;
         let g = s.gains();
@@ -429,7 +437,7 @@ fn lanes<const N: usize, const M: usize>(
         .ceil()
         .max(0.0) as u64;
     let wants = plan(times, t0, h);
-    crate::error::sample_count("recording", times.len() * LANES)?;
+    crate::error::sample_count("recording", times.len() * L)?;
     let mut resp: Vec<Response> = (0..used)
         .map(|_| Response::with_capacity(times.len()))
         .collect();
@@ -439,24 +447,23 @@ fn lanes<const N: usize, const M: usize>(
     let bound = c0.divergence_bound;
     let mut fz_count = 0usize;
     let hf2 = 0.5 * (h * c0.fuzzy_every as f64);
-    let mut ec_prev = [f64::NAN; LANES];
+    let mut ec_prev = [f64::NAN; L];
     // K_P's swings lane by lane, as `Swings::update` counts them, in plain lane arrays.
     let mut swings: Vec<Swings> = servos.iter().map(|s| Swings::new(s, schedule)).collect();
-    let (mut sw_lo, mut sw_hi) = ([f64::NEG_INFINITY; LANES], [f64::INFINITY; LANES]);
+    let (mut sw_lo, mut sw_hi) = ([f64::NEG_INFINITY; L], [f64::INFINITY; L]);
     for (l, sw) in swings.iter().enumerate() {
         (sw_lo[l], sw_hi[l]) = sw.thresholds();
     }
     // In f64 lane arrays (side ±1 or 0, counts exact to 2⁵³) so the update vectorises.
-    let (mut sw_side, mut sw_count, mut sw_first) =
-        ([0.0f64; LANES], [0.0f64; LANES], [f64::NAN; LANES]);
+    let (mut sw_side, mut sw_count, mut sw_first) = ([0.0f64; L], [0.0f64; L], [f64::NAN; L]);
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let theta = dot_lanes(&cth, &xs);
         let w = dot_lanes(&cw, &xs);
         let cex = dot_lanes(&ce, &xs);
-        let r: Lanes = std::array::from_fn(|l| tr[l] * q[l][0]);
-        let s_in: Lanes = std::array::from_fn(|l| kpp[l] * r[l]);
-        let e: Lanes = std::array::from_fn(|l| cex[l] + s_in[l]);
+        let r: Lanes<L> = std::array::from_fn(|l| tr[l] * q[l][0]);
+        let s_in: Lanes<L> = std::array::from_fn(|l| kpp[l] * r[l]);
+        let e: Lanes<L> = std::array::from_fn(|l| cex[l] + s_in[l]);
         if k & (DIVERGENCE_CHECK - 1) == 0 {
             for l in 0..used {
                 if theta[l].is_nan() || theta[l].abs() > bound {
@@ -470,7 +477,7 @@ fn lanes<const N: usize, const M: usize>(
         if fuzzy && fz_count == 0 {
             let cwax = dot_lanes(&cwa, &xs);
             let (mut qe, mut qec) = (z, z);
-            for l in 0..LANES {
+            for l in 0..L {
                 let rd = tr[l] * q[l][1];
                 let wdot = cwb[l] * uprev[l] + cwax[l];
                 let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
@@ -486,16 +493,16 @@ fn lanes<const N: usize, const M: usize>(
             } else {
                 schedule.outputs_lanes(&qe, &qec, &mut up, &mut ui);
             }
-            for l in 0..LANES {
+            for l in 0..L {
                 kp[l] = kp0[l] + reading_out(&f, up[l], kup[l]);
                 ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
             }
             // One lane-array operation at a time, as the step's arithmetic is written.
-            let above: Lanes = std::array::from_fn(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
-            let below: Lanes = std::array::from_fn(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
-            let side: Lanes = std::array::from_fn(|l| above[l] - below[l]);
-            let turn: Lanes = std::array::from_fn(|l| side[l] * sw_side[l]);
-            let swing: Lanes = std::array::from_fn(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
+            let above: Lanes<L> = std::array::from_fn(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
+            let below: Lanes<L> = std::array::from_fn(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
+            let side: Lanes<L> = std::array::from_fn(|l| above[l] - below[l]);
+            let turn: Lanes<L> = std::array::from_fn(|l| side[l] * sw_side[l]);
+            let swing: Lanes<L> = std::array::from_fn(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
             sw_count = std::array::from_fn(|l| sw_count[l] + swing[l]);
             sw_side = std::array::from_fn(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
             sw_first = std::array::from_fn(|l| {
@@ -510,7 +517,7 @@ fn lanes<const N: usize, const M: usize>(
         if fuzzy {
             fz_count -= 1;
         }
-        let u: Lanes = std::array::from_fn(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
+        let u: Lanes<L> = std::array::from_fn(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
         uprev = u;
         // Every wanted time sits on a step (`Record::Every`); it is recorded as planned.
         while wi < wants.len() && wants[wi].0 == k {
@@ -538,22 +545,22 @@ fn lanes<const N: usize, const M: usize>(
         // in column order), so each row's sums stay in registers.
         let mut nx = [z; M];
         for i in 0..M {
-            let col: [Lanes; M] = std::array::from_fn(|j| ncols[j][i]);
+            let col: [Lanes<L>; M] = std::array::from_fn(|j| ncols[j][i]);
             nx[i] = dot_lanes(&col, &xs);
         }
         let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
-        let rn: Lanes = std::array::from_fn(|l| tr[l] * qn[l][0]);
-        let ss: Lanes = std::array::from_fn(|l| s_in[l] + kpp[l] * rn[l]);
-        let hg: Lanes = std::array::from_fn(|l| hh * (r[l] + rn[l]));
+        let rn: Lanes<L> = std::array::from_fn(|l| tr[l] * qn[l][0]);
+        let ss: Lanes<L> = std::array::from_fn(|l| s_in[l] + kpp[l] * rn[l]);
+        let hg: Lanes<L> = std::array::from_fn(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
         for i in 0..M {
-            for l in 0..LANES {
+            for l in 0..L {
                 y0[i][l] = nx[i][l] + wzp[i][l] * hg[l];
             }
         }
         let (mut t1, mut t2) = (z, z);
-        for l in 0..LANES {
+        for l in 0..L {
             let alpha = kp[l] * ss[l];
             let cey0 = cenx[l] + cewzp[l] * hg[l];
             let dk = ki[l] * dz[l];
@@ -566,7 +573,7 @@ fn lanes<const N: usize, const M: usize>(
             t2[l] = b;
         }
         for i in 0..M {
-            for l in 0..LANES {
+            for l in 0..L {
                 xs[i][l] = y0[i][l] + wb[i][l] * t1[l] + wz[i][l] * t2[l];
             }
         }

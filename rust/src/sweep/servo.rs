@@ -562,9 +562,7 @@ impl Scenario for ServoStudy {
                 .filter_map(|(k, p)| p.as_ref().ok().map(|p| (k, &p.runs[run])))
                 .filter(|(_, r)| crate::servo::batchable(&r.1))
                 .collect();
-            // The batch advances all its lanes whatever number are used: with fewer
-            // than five of eight it costs about what the single runs do (measured).
-            if lanes.len() * 2 <= crate::servo::LANES {
+            if lanes.len() < crate::servo::batch::MIN_BATCH {
                 continue;
             }
             let configs: Vec<ServoConfig> = lanes.iter().map(|(_, r)| r.1.clone()).collect();
