@@ -367,9 +367,10 @@ def simulate_many(
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
     advance together, up to eight at a time, in the servo's vectorised batch (a 4-lane
     batch for groups of two to four): 1.2× the one-by-one rate for two, 2.5× for four and
-    3.6× for eight (measured). A lone cascade, and every other one, runs by itself. The batches and single runs spread over ``threads`` threads (default: one
-    per core; ``1`` runs in the calling thread); the results do not depend on the count.
-    The call releases the GIL, and Ctrl-C stops it.
+    3.6× for eight (measured). A lone cascade, and every other one, runs by itself. The
+    batches and single runs spread over ``threads`` threads (default: one per core; ``1``
+    runs in the calling thread); the results do not depend on the count. The call
+    releases the GIL, and Ctrl-C stops it.
 
     Raises
     ------
