@@ -194,6 +194,13 @@ def test_gain_swings_count_a_square_wave_and_nothing_on_a_smooth_gain() -> None:
         with pytest.raises(InvalidParameterError) as info:
             response(smooth).gain_swings(**kwargs)
         assert info.value.parameter == name
+    # Gains that cannot be counted: non-finite, or not one per time.
+    bad = smooth.copy()
+    bad[7] = np.nan
+    for r in (response(bad), prp3.servo.ServoResponse(t, z, z, z, z, z, z, z, smooth[:-1], smooth)):
+        with pytest.raises(InvalidParameterError) as info:
+            r.gain_swings()
+        assert info.value.parameter == "kp"
 
 
 def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None:
@@ -348,9 +355,12 @@ def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
     for threads in (1, 3):
         for a, b in zip(prp3.servo.simulate_many(cascades, t, refs, threads=threads), many, strict=True):
             assert np.array_equal(a.output, b.output) and np.array_equal(a.kp, b.kp)
-    # One reference for all broadcasts; nothing to run is an empty list.
-    shared = prp3.servo.simulate_many(cascades[:2], t, q)
-    assert np.array_equal(shared[1].output, cascades[1].simulate(t, q).output)
+    # One reference for all broadcasts (the batch then shares it across its lanes);
+    # nothing to run is an empty list.
+    shared = prp3.servo.simulate_many(cascades[:4], t, q)
+    for c, res in zip(cascades[:4], shared, strict=True):
+        alone = c.simulate(t, q)
+        assert np.array_equal(res.output, alone.output) and np.array_equal(res.kp, alone.kp)
     assert prp3.servo.simulate_many([], t, q) == []
 
 

@@ -217,7 +217,11 @@ class ServoResponse:
             raise _invalid("gain", repr(gain), "'kp' or 'ki'")
         if not 0.0 < fraction < 0.5:
             raise _invalid("fraction", fraction, "a fraction in (0, 0.5)")
-        k = self.kp if gain == "kp" else self.ki
+        k = np.asarray(self.kp if gain == "kp" else self.ki, dtype=np.float64)
+        if k.shape != np.shape(self.t):
+            raise _invalid(gain, f"{k.size} samples", f"one per time ({np.size(self.t)})")
+        if not np.all(np.isfinite(k)):
+            raise _invalid(gain, "non-finite values", "finite gains")
         lo, hi = (float(k.min()), float(k.max())) if k.size else (0.0, 0.0)
         low, high = lo + fraction * (hi - lo), hi - fraction * (hi - lo)
         if not hi > lo:
@@ -366,8 +370,9 @@ def simulate_many(
     Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
     advance together, up to eight at a time, in the servo's vectorised batch (a 4-lane
-    batch for groups of two to four): 1.2× the one-by-one rate for two, 2.5× for four and
-    3.6× for eight (measured). A lone cascade, and every other one, runs by itself. The
+    batch for groups of three or four; cascades on the same reference share it): 1.6× a
+    loop of :meth:`Cascade.simulate` for three, 1.9× for four, 2.6× for eight, on one
+    thread (``benches/python/many.py``). Pairs and every other cascade run one by one. The
     batches and single runs spread over ``threads`` threads (default: one per core; ``1``
     runs in the calling thread); the results do not depend on the count. The call
     releases the GIL, and Ctrl-C stops it.

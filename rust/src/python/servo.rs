@@ -654,17 +654,34 @@ fn simulate_many<'py>(
     let check = SignalCheck::new();
     let responses = run(py, || {
         crate::error::sample_count("q_ref", rows.saturating_mul(cols))?;
-        let refs: Vec<Sampled> = (0..rows)
-            .map(|i| Sampled::new(t.to_vec(), q[i * cols..(i + 1) * cols].to_vec()))
-            .collect::<crate::Result<_>>()?;
+        // One reference per distinct row: cascades on the same reference then share it,
+        // and the batch evaluates it once a step for all its lanes.
+        // Rows are matched by their bits through a hash, so many distinct rows cost one
+        // pass, not a comparison of every pair.
+        let row = |i: usize| &q[i * cols..(i + 1) * cols];
+        let mut refs: Vec<Sampled> = Vec::new();
+        let mut of_row: Vec<usize> = Vec::with_capacity(rows);
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+        for i in 0..rows {
+            let bits: Vec<u64> = row(i).iter().map(|v| v.to_bits()).collect();
+            let k = match seen.get(&bits) {
+                Some(&k) => k,
+                None => {
+                    refs.push(Sampled::new(t.to_vec(), row(i).to_vec())?);
+                    seen.insert(bits, refs.len() - 1);
+                    refs.len() - 1
+                }
+            };
+            of_row.push(k);
+        }
         let cfgs: Vec<ServoConfig> = configs
             .into_iter()
-            .zip(&refs)
-            .map(|(c, r)| simulation_config(c, r))
+            .zip(&of_row)
+            .map(|(c, &k)| simulation_config(c, &refs[k]))
             .collect();
-        let dyn_refs: Vec<&dyn crate::servo::Reference> = refs
+        let dyn_refs: Vec<&dyn crate::servo::Reference> = of_row
             .iter()
-            .map(|r| r as &dyn crate::servo::Reference)
+            .map(|&k| &refs[k] as &dyn crate::servo::Reference)
             .collect();
         crate::servo::run_many(&cfgs, &dyn_refs, Record::Times(t), threads, &check)?
             .into_iter()

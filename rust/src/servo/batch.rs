@@ -28,12 +28,12 @@ use crate::interrupt::Cancel;
 /// Lanes advanced together.
 pub const LANES: usize = 8;
 /// Width of the batch for a chunk of at most this many configurations: one 256-bit vector
-/// per operation, so two to four systems do not pay for eight.
+/// per operation, so three or four systems do not pay for eight.
 pub const HALF_LANES: usize = 4;
-/// The fewest configurations worth a batch. Measured (a `/tmp` harness, 0.02 s of the
-/// paper's fuzzy PI, setup included): 2, 3, 4 in the 4-lane batch run 1.2, 2.0, 2.5× faster
-/// than one by one; 5 and 8 in the 8-lane one 2.3 and 3.6×.
-pub const MIN_BATCH: usize = 2;
+/// The fewest configurations worth a batch. Measured (`benches/python/many.py`, 0.3 s
+/// runs of the paper's fuzzy PI through `simulate_many`): two in the 4-lane batch run at
+/// 0.96× the one-by-one rate, three and four at 1.4× and 1.7×.
+pub const MIN_BATCH: usize = 3;
 
 fn same(name: &str, ok: bool) -> Result<()> {
     if ok {
