@@ -41,6 +41,9 @@ impl Cancel for Flag {
     }
 }
 
+/// The most threads [`watched`] starts.
+pub const MAX_THREADS: usize = 1024;
+
 /// Run `work` on a pool of `threads` threads (0: one per core, or `RAYON_NUM_THREADS`)
 /// while the calling thread watches. Every 50 ms it asks `cancel` and `poll` (false:
 /// stop); the [`Cancel`] handed to `work`, with the pool's thread count, then reports
@@ -55,6 +58,13 @@ pub fn watched<T: Send>(
 ) -> crate::Result<T> {
     use std::sync::mpsc;
     use std::time::Duration;
+    if threads > MAX_THREADS {
+        return Err(crate::Error::invalid(
+            "threads",
+            threads,
+            format!("0 (all cores) to {MAX_THREADS}"),
+        ));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .thread_name({

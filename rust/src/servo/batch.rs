@@ -31,8 +31,8 @@ pub const LANES: usize = 8;
 /// per operation, so three or four systems do not pay for eight.
 pub const HALF_LANES: usize = 4;
 /// The fewest configurations worth a batch. Measured (`benches/python/many.py`, 0.3 s
-/// runs of the paper's fuzzy PI through `simulate_many`): two in the 4-lane batch run at
-/// 0.96× the one-by-one rate, three and four at 1.4× and 1.7×.
+/// runs of the paper's fuzzy PI through `simulate_many`, BENCHMARKS.md): two in the
+/// 4-lane batch ran at 0.96× a loop of single runs, three and four at 1.6× and 1.9×.
 pub const MIN_BATCH: usize = 3;
 
 fn same(name: &str, ok: bool) -> Result<()> {
@@ -211,8 +211,8 @@ fn compatible(a: &ServoConfig, b: &ServoConfig) -> bool {
 /// Every configuration on its own reference, recorded by `record`: each result is
 /// [`Servo::run`]'s for that configuration with its own schedule, bit for bit. Those the
 /// batch can take ([`batchable`], compatible with each other, at least [`MIN_BATCH`] to
-/// a group of up to [`LANES`]) advance together; the rest, and any group the batch refuses or that
-/// fails, run one by one, so every failure is the single run's. The batches and single
+/// a group of up to [`LANES`]) advance together; the rest, and any group the batch
+/// refuses or that fails, run one by one, so every failure is the single run's. The batches and single
 /// runs are spread over `threads` threads (0: one per core; 1: the calling thread); the
 /// results do not depend on the count. `Err` only when interrupted, when the inputs do
 /// not pair up, or when the threads cannot start.
@@ -229,9 +229,6 @@ pub fn run_many(
             format!("{} for {} configurations", references.len(), configs.len()),
             "one reference per configuration",
         ));
-    }
-    if threads > 1024 {
-        return Err(Error::invalid("threads", threads, "0 (all cores) to 1024"));
     }
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (i, c) in configs.iter().enumerate() {

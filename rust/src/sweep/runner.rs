@@ -178,9 +178,6 @@ pub fn run(
             "strictly increasing sample indices",
         ));
     }
-    if threads > 1024 {
-        return Err(Error::invalid("threads", threads, "0 (all cores) to 1024"));
-    }
     let done = AtomicUsize::new(0);
     let rows: Vec<Option<Row>> = crate::interrupt::watched(
         threads,
