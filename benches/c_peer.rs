@@ -1,0 +1,169 @@
+//! prp3's fuzzy-PI step against the same loop in C, same machine, same run.
+//!
+//! The issue's per-step targets come from a hand-written C loop (gcc -O3 -march=native)
+//! on another machine. This bench writes prp3's constants for the paper's preset (eight
+//! lanes with K_P0 = 40 … 47, as `benches/servo.rs`), compiles `benches/c/fuzzy_pi_step.c`
+//! three ways, and alternates rounds of the C loops and of prp3's runs so that both see
+//! the same clock. It prints the best ns a step of each, their ratio, and how far the
+//! final angles of the two are apart (the C loops are checked to do prp3's arithmetic).
+//!
+//! `cargo bench --bench c_peer` (needs gcc; prints why and stops without it).
+//! Options after `--`: `--rounds R` (default 5), `--steps S` trapezoidal steps a run
+//! (default 100 000; the sampled loop runs the same count).
+
+use prp3::interrupt::Never;
+use prp3::paper::servo as preset;
+use prp3::servo::{simulate_batch_responses, Method, Record, Reference, Servo, ServoConfig};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[path = "c/peer.rs"]
+mod peer;
+use peer::{compile, config, quintic, run_c, write_constants, BUILDS, LANES};
+
+fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut t_best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..reps {
+        let t = Instant::now();
+        let r = f();
+        t_best = t_best.min(t.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    (t_best, last.expect("reps > 0"))
+}
+
+/// (ns a step, final angle) of prp3's runs: the trapezoidal single run, the 8-lane batch
+/// (per system-step), the sampled single run.
+fn run_prp3(steps: u64) -> Vec<(String, f64, f64)> {
+    let mut rows = vec![];
+    let ct = config(Method::Trapezoidal, 0, steps);
+    let sch = ct.surface.schedule();
+    let servo = Servo::new(&ct).expect("config");
+    let r = quintic(ct.duration_s);
+    let rec = Record::Every(steps as usize);
+    let (t, resp) = best(3, || servo.run(&r, sch, rec, &Never).expect("run"));
+    let last = |o: &[f64]| *o.last().expect("recorded");
+    rows.push((
+        "trapezoidal".into(),
+        t * 1e9 / steps as f64,
+        last(&resp.output),
+    ));
+    let cs: Vec<ServoConfig> = (0..LANES)
+        .map(|l| config(Method::Trapezoidal, l, steps))
+        .collect();
+    let refs: Vec<&dyn Reference> = vec![&r; LANES];
+    let (t, resp) = best(3, || {
+        simulate_batch_responses(&cs, &refs, sch, rec, &Never).expect("batch")
+    });
+    rows.push((
+        "trapezoidal_lanes8".into(),
+        t * 1e9 / (steps * LANES as u64) as f64,
+        last(&resp[0].output),
+    ));
+    let c = config(Method::Sampled, 0, steps);
+    let servo = Servo::new(&c).expect("config");
+    let r = quintic(c.duration_s);
+    let (t, resp) = best(3, || servo.run(&r, sch, rec, &Never).expect("run"));
+    rows.push(("sampled".into(), t * 1e9 / steps as f64, last(&resp.output)));
+    rows
+}
+
+fn arg(name: &str, default: u64) -> u64 {
+    let a: Vec<String> = std::env::args().collect();
+    a.iter()
+        .position(|s| s == name)
+        .and_then(|i| a.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() {
+    let rounds = arg("--rounds", 5) as usize;
+    let steps = arg("--steps", 100_000);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("c_peer");
+    std::fs::create_dir_all(&dir).expect("bench directory");
+    let constants = dir.join("constants.bin");
+    write_constants(&constants, steps);
+    let flags: Vec<&[&str]> = BUILDS.iter().map(|b| b.1).collect();
+    let exes = match compile(&dir, "gcc", &flags) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("c_peer: {e}; stopping");
+            return;
+        }
+    };
+    // Per loop: the best C ns of each build and the first build's final angle; prp3's.
+    let names = [
+        "trapezoidal",
+        "trapezoidal_lanes8",
+        "sampled",
+        "sampled_lanes8",
+    ];
+    let mut c_ns = vec![[f64::INFINITY; 3]; names.len()];
+    let mut c_theta = vec![f64::NAN; names.len()];
+    let mut p_ns = vec![f64::INFINITY; names.len()];
+    let mut p_theta = vec![f64::NAN; names.len()];
+    let idx = |n: &str| names.iter().position(|m| *m == n).expect("known loop");
+    for round in 0..rounds {
+        for (b, exe) in exes.iter().enumerate() {
+            for row in run_c(exe, &constants, steps, 3) {
+                let i = idx(&row.name);
+                c_ns[i][b] = c_ns[i][b].min(row.ns);
+                if b == 0 {
+                    c_theta[i] = row.theta;
+                }
+            }
+        }
+        for (n, ns, th) in run_prp3(steps) {
+            let i = idx(&n);
+            p_ns[i] = p_ns[i].min(ns);
+            p_theta[i] = th;
+        }
+        eprint!("\rc_peer: round {}/{rounds}", round + 1);
+    }
+    eprintln!();
+    let mut o = std::io::stdout().lock();
+    writeln!(
+        o,
+        "{steps} steps a run (trapezoidal {:.0e} s, sampled {:.0e} s), best of {rounds} rounds × 3",
+        preset::TRAPEZOIDAL_STEP_S,
+        preset::SAMPLED_STEP_S
+    )
+    .ok();
+    writeln!(
+        o,
+        "{:<20} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}",
+        "loop (ns a step)", "gcc", "512-bit", "no FMA", "prp3", "prp3/C", "|Δθ| deg"
+    )
+    .ok();
+    for (i, n) in names.iter().enumerate() {
+        let (pn, dth) = if p_ns[i].is_finite() {
+            (
+                format!("{:.2}", p_ns[i]),
+                format!("{:.1e}", (p_theta[i] - c_theta[i]).abs()),
+            )
+        } else {
+            ("—".into(), "—".into())
+        };
+        let ratio = if p_ns[i].is_finite() {
+            format!("{:.2}", p_ns[i] / c_ns[i][0])
+        } else {
+            "—".into()
+        };
+        writeln!(
+            o,
+            "{n:<20} {:>10.2} {:>10.2} {:>10.2} {pn:>10} {ratio:>10} {dth:>12}",
+            c_ns[i][0], c_ns[i][1], c_ns[i][2]
+        )
+        .ok();
+    }
+    writeln!(
+        o,
+        "columns: C built with {}; {}; {} (prp3's arithmetic: no fused multiply-add); prp3; \
+         prp3 over the first C build; final angle of lane 0, prp3 against the first C build",
+        BUILDS[0].0, BUILDS[1].0, BUILDS[2].0
+    )
+    .ok();
+}
