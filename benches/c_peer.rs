@@ -70,18 +70,28 @@ fn run_prp3(steps: u64) -> Vec<(String, f64, f64)> {
     rows
 }
 
-fn arg(name: &str, default: u64) -> u64 {
+/// The value after `name` on the command line, `default` without it; a value that is not
+/// a whole number from `min` up stops the bench with a message naming the option.
+fn arg(name: &str, default: u64, min: u64) -> u64 {
     let a: Vec<String> = std::env::args().collect();
-    a.iter()
-        .position(|s| s == name)
-        .and_then(|i| a.get(i + 1))
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
+    let Some(i) = a.iter().position(|s| s == name) else {
+        return default;
+    };
+    match a.get(i + 1).and_then(|s| s.parse::<u64>().ok()) {
+        Some(v) if v >= min => v,
+        _ => {
+            eprintln!(
+                "c_peer: {name} takes a whole number >= {min}, got {:?}",
+                a.get(i + 1)
+            );
+            std::process::exit(2);
+        }
+    }
 }
 
 fn main() {
-    let rounds = arg("--rounds", 5) as usize;
-    let steps = arg("--steps", 100_000);
+    let rounds = arg("--rounds", 5, 1) as usize;
+    let steps = arg("--steps", 100_000, 1_000);
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("c_peer");
     std::fs::create_dir_all(&dir).expect("bench directory");
     let constants = dir.join("constants.bin");

@@ -37,10 +37,6 @@ pub fn config(method: Method, lane: usize, steps: u64) -> ServoConfig {
     c
 }
 
-pub fn push(out: &mut Vec<f64>, v: impl IntoIterator<Item = f64>) {
-    out.extend(v);
-}
-
 /// One lane's constants in the order of the C file's `Lane` struct (all doubles).
 pub fn lane_constants(lane: usize, steps: u64) -> Vec<f64> {
     let ct = config(Method::Trapezoidal, lane, steps);
@@ -61,10 +57,10 @@ pub fn lane_constants(lane: usize, steps: u64) -> Vec<f64> {
     for x in [
         &st.ce, &st.cth, &st.cw, &st.cwa, &st.cen, &st.wb, &st.wz, &st.wzp, &st.xs,
     ] {
-        push(&mut v, x.iter().copied());
+        v.extend(x.iter().copied());
     }
     for i in 0..6 {
-        push(&mut v, (0..6).map(|j| st.nmat[(i, j)]));
+        v.extend((0..6).map(|j| st.nmat[(i, j)]));
     }
     // The sampled method's ZOH plant at its step.
     let cs = config(Method::Sampled, lane, steps);
@@ -73,28 +69,25 @@ pub fn lane_constants(lane: usize, steps: u64) -> Vec<f64> {
     let b = nalgebra::DMatrix::from_column_slice(4, 1, p.ss.b.as_slice());
     let d = discretise(&p.ss.a, &b, cs.step_s, Discretisation::Zoh).expect("ZOH");
     for i in 0..4 {
-        push(&mut v, (0..4).map(|j| d.phi[(i, j)]));
+        v.extend((0..4).map(|j| d.phi[(i, j)]));
     }
-    push(&mut v, (0..4).map(|i| d.gamma0[(i, 0)] + d.gamma1[(i, 0)]));
-    push(&mut v, p.ss.c.iter().copied());
-    push(&mut v, p.c_w.iter().copied());
-    push(&mut v, (p.ss.a.transpose() * &p.c_w).iter().copied());
-    push(&mut v, [p.c_w.dot(&p.ss.b), cs.step_s]);
-    push(
-        &mut v,
-        [
-            g.kpp,
-            g.kpi,
-            g.kp,
-            g.ki,
-            f.k_e,
-            f.k_ec,
-            f.k_up / f.output_range,
-            f.k_ui / f.output_range,
-            f.input_range,
-            ct.step_s,
-        ],
-    );
+    v.extend((0..4).map(|i| d.gamma0[(i, 0)] + d.gamma1[(i, 0)]));
+    v.extend(p.ss.c.iter().copied());
+    v.extend(p.c_w.iter().copied());
+    v.extend((p.ss.a.transpose() * &p.c_w).iter().copied());
+    v.extend([p.c_w.dot(&p.ss.b), cs.step_s]);
+    v.extend([
+        g.kpp,
+        g.kpi,
+        g.kp,
+        g.ki,
+        f.k_e,
+        f.k_ec,
+        f.k_up / f.output_range,
+        f.k_ui / f.output_range,
+        f.input_range,
+        ct.step_s,
+    ]);
     assert_eq!(v.len(), 141, "the C struct Lane has 141 doubles");
     v
 }
@@ -107,7 +100,7 @@ pub fn write_constants(path: &Path, steps: u64) {
     );
     for h in [ht, hs] {
         let m = quintic(h);
-        push(&mut v, [m.from, m.to, m.duration]);
+        v.extend([m.from, m.to, m.duration]);
     }
     let c = preset::config(Controller::FuzzyPi);
     let SurfaceSpec::Surface(s) = &c.surface else {
@@ -116,18 +109,15 @@ pub fn write_constants(path: &Path, steps: u64) {
     let (nx, ny, n_out) = s.shape();
     assert_eq!(n_out, 2);
     let ([x0, x1], [y0, y1]) = (s.x_range(), s.y_range());
-    push(
-        &mut v,
-        [
-            nx as f64,
-            ny as f64,
-            x0,
-            y0,
-            (nx - 1) as f64 / (x1 - x0),
-            (ny - 1) as f64 / (y1 - y0),
-        ],
-    );
-    push(&mut v, s.values().iter().copied());
+    v.extend([
+        nx as f64,
+        ny as f64,
+        x0,
+        y0,
+        (nx - 1) as f64 / (x1 - x0),
+        (ny - 1) as f64 / (y1 - y0),
+    ]);
+    v.extend(s.values().iter().copied());
     let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
     std::fs::write(path, bytes).expect("write constants");
 }
