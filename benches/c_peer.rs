@@ -13,7 +13,10 @@
 
 use prp3::interrupt::Never;
 use prp3::paper::servo as preset;
-use prp3::servo::{simulate_batch_responses, Method, Record, Reference, Servo, ServoConfig};
+use prp3::servo::{
+    simulate_batch_responses, AntiWindup, LoadStep, Method, Record, Reference, Saturation, Servo,
+    ServoConfig,
+};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -34,22 +37,61 @@ fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (t_best, last.expect("reps > 0"))
 }
 
-/// (ns a step, final angle) of prp3's runs: the trapezoidal single run, the 8-lane batch
-/// (per system-step), the sampled single run.
-fn run_prp3(steps: u64) -> Vec<(String, f64, f64)> {
+/// `c` with an option set that changes nothing (an infinite saturation limit, a load
+/// after the run), so the run takes the loop compiled with every option (same bits).
+fn general(mut c: ServoConfig) -> ServoConfig {
+    match c.method {
+        Method::Sampled => {
+            c.saturation = Some(Saturation {
+                limit: f64::INFINITY,
+                anti_windup: AntiWindup::None,
+            })
+        }
+        _ => {
+            c.load = Some(LoadStep {
+                time_s: 2.0 * c.duration_s,
+                value: 0.0,
+            })
+        }
+    }
+    c
+}
+
+/// One row of prp3's: a loop's name, ns a step (a system-step for the batch), final angle,
+/// and ns a step of the loop with every option compiled in (single runs).
+type Row = (String, f64, f64, Option<f64>);
+
+/// prp3's runs: the trapezoidal single run, the 8-lane batch, the sampled single run.
+fn run_prp3(steps: u64) -> Vec<Row> {
     let mut rows = vec![];
+    let rec = Record::Every(steps as usize);
+    let last = |o: &[f64]| *o.last().expect("recorded");
+    // One single run of `method`, lean and general alternated.
+    let single = |method: Method| -> Row {
+        let c = config(method, 0, steps);
+        let r = quintic(c.duration_s);
+        let sch = c.surface.schedule();
+        let (lean, full) = (
+            Servo::new(&c).expect("config"),
+            Servo::new(&general(c.clone())).expect("config"),
+        );
+        let (mut t, mut tg, mut th) = (f64::INFINITY, f64::INFINITY, f64::NAN);
+        for _ in 0..3 {
+            let (a, resp) = best(1, || lean.run(&r, sch, rec, &Never).expect("run"));
+            let (b, _) = best(1, || full.run(&r, sch, rec, &Never).expect("run"));
+            (t, tg, th) = (t.min(a), tg.min(b), last(&resp.output));
+        }
+        let name = match method {
+            Method::Sampled => "sampled",
+            _ => "trapezoidal",
+        };
+        let per = |x: f64| x * 1e9 / steps as f64;
+        (name.into(), per(t), th, Some(per(tg)))
+    };
+    rows.push(single(Method::Trapezoidal));
     let ct = config(Method::Trapezoidal, 0, steps);
     let sch = ct.surface.schedule();
-    let servo = Servo::new(&ct).expect("config");
     let r = quintic(ct.duration_s);
-    let rec = Record::Every(steps as usize);
-    let (t, resp) = best(3, || servo.run(&r, sch, rec, &Never).expect("run"));
-    let last = |o: &[f64]| *o.last().expect("recorded");
-    rows.push((
-        "trapezoidal".into(),
-        t * 1e9 / steps as f64,
-        last(&resp.output),
-    ));
     let cs: Vec<ServoConfig> = (0..LANES)
         .map(|l| config(Method::Trapezoidal, l, steps))
         .collect();
@@ -61,12 +103,9 @@ fn run_prp3(steps: u64) -> Vec<(String, f64, f64)> {
         "trapezoidal_lanes8".into(),
         t * 1e9 / (steps * LANES as u64) as f64,
         last(&resp[0].output),
+        None,
     ));
-    let c = config(Method::Sampled, 0, steps);
-    let servo = Servo::new(&c).expect("config");
-    let r = quintic(c.duration_s);
-    let (t, resp) = best(3, || servo.run(&r, sch, rec, &Never).expect("run"));
-    rows.push(("sampled".into(), t * 1e9 / steps as f64, last(&resp.output)));
+    rows.push(single(Method::Sampled));
     rows
 }
 
@@ -115,6 +154,7 @@ fn main() {
     let mut c_theta = vec![f64::NAN; names.len()];
     let mut p_ns = vec![f64::INFINITY; names.len()];
     let mut p_theta = vec![f64::NAN; names.len()];
+    let mut p_general = vec![f64::INFINITY; names.len()];
     let idx = |n: &str| names.iter().position(|m| *m == n).expect("known loop");
     for round in 0..rounds {
         for (b, exe) in exes.iter().enumerate() {
@@ -126,10 +166,11 @@ fn main() {
                 }
             }
         }
-        for (n, ns, th) in run_prp3(steps) {
+        for (n, ns, th, g) in run_prp3(steps) {
             let i = idx(&n);
             p_ns[i] = p_ns[i].min(ns);
             p_theta[i] = th;
+            p_general[i] = p_general[i].min(g.unwrap_or(f64::INFINITY));
         }
         eprint!("\rc_peer: round {}/{rounds}", round + 1);
     }
@@ -144,8 +185,8 @@ fn main() {
     .ok();
     writeln!(
         o,
-        "{:<20} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}",
-        "loop (ns a step)", "gcc", "512-bit", "no FMA", "prp3", "prp3/C", "|Δθ| deg"
+        "{:<20} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10}",
+        "loop (ns a step)", "gcc", "512-bit", "no FMA", "prp3", "prp3/C", "|Δθ| deg", "general"
     )
     .ok();
     for (i, n) in names.iter().enumerate() {
@@ -157,14 +198,18 @@ fn main() {
         } else {
             ("—".into(), "—".into())
         };
-        let ratio = if p_ns[i].is_finite() {
-            format!("{:.2}", p_ns[i] / c_ns[i][0])
-        } else {
-            "—".into()
+        let show = |v: f64| {
+            if v.is_finite() {
+                format!("{v:.2}")
+            } else {
+                "—".into()
+            }
         };
+        let ratio = show(p_ns[i] / c_ns[i][0]);
+        let gen = show(p_general[i]);
         writeln!(
             o,
-            "{n:<20} {:>10.2} {:>10.2} {:>10.2} {pn:>10} {ratio:>10} {dth:>12}",
+            "{n:<20} {:>10.2} {:>10.2} {:>10.2} {pn:>10} {ratio:>10} {dth:>12} {gen:>10}",
             c_ns[i][0], c_ns[i][1], c_ns[i][2]
         )
         .ok();
@@ -172,7 +217,8 @@ fn main() {
     writeln!(
         o,
         "columns: C built with {}; {}; {} (prp3's arithmetic: no fused multiply-add); prp3; \
-         prp3 over the first C build; final angle of lane 0, prp3 against the first C build",
+         prp3 over the first C build; final angle of lane 0, prp3 against the first C build; \
+         prp3's loop with every option compiled in (an inert option set), same bits",
         BUILDS[0].0, BUILDS[1].0, BUILDS[2].0
     )
     .ok();

@@ -193,6 +193,70 @@ fn fuzzy_with_a_zero_surface_is_the_pi_bit_for_bit() {
     }
 }
 
+/// Every recorded field of two responses, bit for bit.
+fn same_bits(a: &prp3::servo::Response, b: &prp3::servo::Response) -> bool {
+    let fields = |r: &prp3::servo::Response| {
+        [
+            &r.t,
+            &r.reference,
+            &r.output,
+            &r.error,
+            &r.speed,
+            &r.speed_reference,
+            &r.speed_error,
+            &r.u,
+            &r.kp,
+            &r.ki,
+        ]
+        .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>())
+    };
+    fields(a) == fields(b) && a.kp_swings == b.kp_swings && a.steps == b.steps
+}
+
+#[test]
+fn the_lean_loops_are_the_general_loops_bit_for_bit() {
+    // Configurations without options run a loop compiled without them; an option that
+    // is set but inert (an infinite saturation limit, a load after the run) takes the
+    // general loop, which must give the same bits.
+    for method in [Method::Sampled, Method::Trapezoidal] {
+        let mut lean = preset::config(Controller::FuzzyPi);
+        lean.method = method;
+        (lean.step_s, lean.discretisation) = preset::method_defaults(method);
+        lean.duration_s = 1e5 * lean.step_s;
+        let r = QuinticMove {
+            t0: 0.0,
+            duration: lean.duration_s,
+            from: 0.0,
+            to: 10.0,
+            horizon: lean.duration_s,
+        };
+        let mut general = lean.clone();
+        match method {
+            Method::Sampled => {
+                general.saturation = Some(Saturation {
+                    limit: f64::INFINITY,
+                    anti_windup: AntiWindup::None,
+                })
+            }
+            _ => {
+                general.load = Some(prp3::servo::LoadStep {
+                    time_s: 1.0,
+                    value: 0.0,
+                })
+            }
+        }
+        let run = |c: &ServoConfig| {
+            Servo::new(c)
+                .unwrap()
+                .run(&r, c.surface.schedule(), Record::Every(10), &Never)
+                .unwrap()
+        };
+        let (a, b) = (run(&lean), run(&general));
+        assert!(a.kp.iter().any(|&k| k != a.kp[0]), "{method:?}: gains move");
+        assert!(same_bits(&a, &b), "{method:?}");
+    }
+}
+
 #[test]
 fn the_literal_reading_of_section_3_diverges_near_0_071_s() {
     // E = K_e·e with raw outputs: ΔK_P(0, 0) = 23 × 2.18 = 50, the inner oscillation

@@ -483,8 +483,10 @@ impl Servo {
             ($($k:literal),*) => {
                 match (c.method, n) {
                     $( (Method::Exact, $k) => exact::<$k, { $k + 2 }>(self, reference, &times, cancel), )*
-                    $( (Method::Sampled, $k) => sampled::<$k>(self, reference, schedule, &times, cancel), )*
-                    $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Sampled, $k) if lean(self) => sampled::<$k, true>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Sampled, $k) => sampled::<$k, false>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) if super::trapezoid::lean(self) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, false>(self, reference, schedule, &times, cancel), )*
                     _ => Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
             };
@@ -864,8 +866,28 @@ pub(crate) fn emit(
     }
 }
 
-/// The sampled-data loop with a ZOH plant of order N.
-fn sampled<const N: usize>(
+/// Whether the sampled loop can drop its options: no measurement errors, saturation,
+/// load, computation delay or feedforward, and every loop at the step's rate. Why: each
+/// option left in costs the loop an operation or two on its chain from one state to the
+/// next (the zero feedforward terms alone are three additions), 10 % of its time by the C
+/// peer (`cargo bench --bench c_peer`). Dropping a term that is exactly zero changes no
+/// bit but the sign of a zero sum.
+fn lean(servo: &Servo) -> bool {
+    let c = &servo.config;
+    c.encoder_resolution_deg == 0.0
+        && c.angle_noise_deg == 0.0
+        && c.speed_noise_deg_s == 0.0
+        && c.saturation.is_none()
+        && c.load.is_none()
+        && !c.computation_delay
+        && c.position_every == 1
+        && c.fuzzy_every == 1
+        && servo.gains.kv == 0.0
+        && servo.gains.ka == 0.0
+}
+
+/// The sampled-data loop with a ZOH plant of order N; `LEAN` only where [`lean`] holds.
+fn sampled<const N: usize, const LEAN: bool>(
     servo: &Servo,
     reference: &dyn Reference,
     schedule: &dyn GainSchedule,
@@ -939,8 +961,8 @@ fn sampled<const N: usize>(
     let (mut kp, mut ki) = (g.kp, g.ki);
     let mut ec_state = ErrorRate::new();
     let mut rng = Xoshiro256pp::new(c.seed);
-    let noisy = c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0;
-    let quant = c.encoder_resolution_deg;
+    let noisy = !LEAN && (c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0);
+    let quant = if LEAN { 0.0 } else { c.encoder_resolution_deg };
     let (sat, aw) = match c.saturation {
         Some(s) => (s.limit, s.anti_windup),
         None => (f64::INFINITY, AntiWindup::None),
@@ -981,24 +1003,31 @@ fn sampled<const N: usize>(
             theta_m += c.angle_noise_deg * rng.normal();
             w_m += c.speed_noise_deg_s * rng.normal();
         }
-        if pos_count == 0 {
+        if LEAN || pos_count == 0 {
             let q = reference.eval(t);
             (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
             let eps = r - theta_m;
-            wr = g.kpp * eps + g.kpi * zp + g.kv * rd;
+            wr = g.kpp * eps + g.kpi * zp;
+            if !LEAN {
+                wr += g.kv * rd;
+            }
             zp += hp * eps;
             pos_count = c.position_every;
         }
         pos_count -= 1;
         let e = wr - w_m;
-        if fuzzy && fz_count == 0 {
+        if fuzzy && (LEAN || fz_count == 0) {
             let ec = ec_state.next(f.ec_source, e, hf, || {
                 // d/dt (w_r − w) of the continuous model at this instant.
                 let mut wdot = cwb * uprev;
                 for j in 0..N {
                     wdot += cwa[j] * x[j];
                 }
-                g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+                let mut rate = g.kpp * (rd - w) + g.kpi * (r - theta);
+                if !LEAN {
+                    rate += g.kv * rdd;
+                }
+                rate - wdot
             });
             (kp, ki) = scheduled_gains(&f, schedule, e, ec, g.kp, g.ki);
             swings.update(kp, t);
@@ -1011,13 +1040,17 @@ fn sampled<const N: usize>(
             IntegralForm::GainOutside => ki * zs,
             IntegralForm::GainInside => zs,
         };
-        let u_raw = kp * e + integral + g.ka * rdd;
-        let u = u_raw.clamp(-sat, sat);
+        let mut u_raw = kp * e + integral;
+        if !LEAN {
+            u_raw += g.ka * rdd;
+        }
+        let u = if LEAN { u_raw } else { u_raw.clamp(-sat, sat) };
         let de = match c.integral_form {
             IntegralForm::GainOutside => e,
             IntegralForm::GainInside => ki * e,
         };
         match aw {
+            _ if LEAN => zs += h * de,
             AntiWindup::None => zs += h * de,
             AntiWindup::Clamping => {
                 // Conditional integration: hold while saturated and the error pushes
@@ -1051,9 +1084,17 @@ fn sampled<const N: usize>(
         if k == n_steps {
             break;
         }
-        let ua = if c.computation_delay { uprev } else { u };
+        let ua = if !LEAN && c.computation_delay {
+            uprev
+        } else {
+            u
+        };
         uprev = u;
-        let ui = ua + if t >= load_t { load_v } else { 0.0 };
+        let ui = if LEAN {
+            ua
+        } else {
+            ua + if t >= load_t { load_v } else { 0.0 }
+        };
         let mut xn = [0.0; N];
         for i in 0..N {
             let mut acc = gam[i] * ui;

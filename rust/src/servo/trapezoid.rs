@@ -258,8 +258,22 @@ pub fn columns<const M: usize>(m: &SMatrix<f64, M, M>) -> [[f64; M]; M] {
     std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]))
 }
 
-/// Run the trapezoidal method for a plant of order N (M = N + 2 loop states).
-pub(crate) fn trapezoidal<const N: usize, const M: usize>(
+/// Whether the trapezoidal loop can drop its options: no measurement errors, load or
+/// feedforward (see [`super::run`]'s `lean` for why; the batch's conditions imply it).
+pub(crate) fn lean(servo: &Servo) -> bool {
+    let c = servo.config();
+    let g = servo.gains();
+    c.encoder_resolution_deg == 0.0
+        && c.angle_noise_deg == 0.0
+        && c.speed_noise_deg_s == 0.0
+        && c.load.is_none()
+        && g.kv == 0.0
+        && g.ka == 0.0
+}
+
+/// Run the trapezoidal method for a plant of order N (M = N + 2 loop states); `LEAN`
+/// only where [`lean`] holds.
+pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     servo: &Servo,
     reference: &dyn Reference,
     schedule: &dyn GainSchedule,
@@ -317,8 +331,8 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         _ => 0.0,
     };
     let bound = c.divergence_bound;
-    let quant = c.encoder_resolution_deg;
-    let noisy = c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0;
+    let quant = if LEAN { 0.0 } else { c.encoder_resolution_deg };
+    let noisy = !LEAN && (c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0);
     let mut rng = super::noise::Xoshiro256pp::new(c.seed);
     let mut out = Response::with_capacity(times.len());
     let mut wi = 0usize;
@@ -384,7 +398,10 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
             fz_count -= 1;
         }
         let z = dz * xs[iz];
-        let u = kp * e + if inside { z } else { ki * z } + g.ka * rdd;
+        let mut u = kp * e + if inside { z } else { ki * z };
+        if !LEAN {
+            u += g.ka * rdd;
+        }
         uprev = u;
         if k == next_k {
             let smp: Sample = [t, r, theta, w, e + w, e, u, kp, ki];
@@ -408,7 +425,14 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize>(
         let s_n = g.kpp * rn + g.kv * rdn + de;
         // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
         let ss = s_in + s_n;
-        let alpha = kp * ss + g.ka * (rdd + rddn) + load(t) + load(tn);
+        // The zero terms left out when lean: each is an addition on the chain from the
+        // gains to the next state.
+        let mut alpha = kp * ss;
+        if !LEAN {
+            alpha += g.ka * (rdd + rddn);
+            alpha += load(t);
+            alpha += load(tn);
+        }
         let gamma = r + rn - 2.0 * dth;
         // The gain-free part y₀ = N X + (h/2) γ M⁻¹e_∫ε, and c_e·y₀ straight from X.
         let nx = matvec(&ncols, &xs);
