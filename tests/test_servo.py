@@ -280,6 +280,58 @@ def test_options_beyond_the_paper() -> None:
     assert ff["rms_error_deg"] < nf["rms_error_deg"]
 
 
+def saturating_pi_reference(anti_windup: str, t: np.ndarray, limit: float, kb: float) -> np.ndarray:
+    """θ(t) of the PI cascade with |u| ≤ limit, by scipy's Radau on the continuous loop
+    built here: the motor's balanced companion realisation, the position PI 28 + 1.8/s,
+    the speed PI 40 + 3/s and the anti-windup scheme written out (clamping: hold ∫e while
+    saturated with the error pushing further; back-calculation: ż = e + (k_b/K_I)(u − u_raw))."""
+    from scipy.integrate import solve_ivp
+
+    a, b, c, _ = signal.tf2ss(NUM, DEN)
+    _, (sc, _) = matrix_balance(a, separate=True)
+    a = a * (1.0 / sc)[:, None] * sc[None, :]
+    b, c = (b / sc[:, None]).ravel(), (c * sc[None, :]).ravel()
+    cw = c @ a  # w = θ' (c·b = 0: relative degree 3)
+
+    def rhs(tt: float, state: np.ndarray) -> np.ndarray:
+        x, z_eps, z = state[:4], state[4], state[5]
+        g = min(max(tt / 0.002, 0.0), 1.0)
+        r = 0.5 * g**3 * (10 - 15 * g + 6 * g**2)
+        eps = r - c @ x
+        e = 28.0 * eps + 1.8 * z_eps - cw @ x
+        u_raw = 40.0 * e + 3.0 * z
+        u = min(max(u_raw, -limit), limit)
+        dz = e
+        if anti_windup == "clamping" and u != u_raw and (u_raw > u) == (e > 0):
+            dz = 0.0
+        elif anti_windup == "back-calculation":
+            dz = e + kb / 3.0 * (u - u_raw)
+        return np.concatenate([a @ x + b * u, [eps, dz]])
+
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(6), method="Radau", t_eval=t, rtol=1e-10, atol=1e-12)
+    assert sol.status == 0
+    return np.asarray(c @ sol.y[:4])
+
+
+@pytest.mark.parametrize(("anti_windup", "tol"), [("none", 2e-7), ("clamping", 2e-7), ("back-calculation", 5e-6)])
+def test_trapezoidal_saturation_matches_scipy_on_the_saturating_pi_loop(anti_windup: str, tol: float) -> None:
+    # 0.5 deg in 2 ms with |u| ≤ 0.004: saturated from ≈ 0.3 ms to ≈ 7 ms. The trapezoidal
+    # method reads the saturation at each step's start (first order where it switches).
+    t = np.linspace(0.0, 0.012, 12001)
+    g = np.clip(t / 0.002, 0.0, 1.0)
+    q = 0.5 * g**3 * (10 - 15 * g + 6 * g**2)
+    limit, kb = 0.004, 2000.0
+    kw = dict(method="trapezoidal", saturation=limit, anti_windup=anti_windup, back_calculation_gain=kb)
+    r = prp3.paper.cascade("pi", **kw).simulate(t, q)
+    ref = saturating_pi_reference(anti_windup, t, limit, kb)
+    assert np.max(np.abs(r.output - ref)) < tol
+    assert np.max(np.abs(r.u)) == limit
+    # Each scheme is told apart from integrating regardless by far more than the tolerance.
+    if anti_windup != "none":
+        free = prp3.paper.cascade("pi", **dict(kw, anti_windup="none")).simulate(t, q)
+        assert np.max(np.abs(free.output - r.output)) > 10 * tol
+
+
 def test_results_and_cascades_pickle() -> None:
     t = np.linspace(0.0, 0.02, 21)
     c = prp3.paper.cascade("fuzzy-pi", surface="paper-corrected", k_up=10.0)
@@ -305,6 +357,8 @@ def test_results_and_cascades_pickle() -> None:
         ({"no_such_option": 1}, "no_such_option"),
         ({"method": "euler"}, "method"),
         ({"saturation": 1.0}, "method"),
+        ({"saturation": 1.0, "method": "trapezoidal", "integral_form": "inside"}, "method"),
+        ({"saturation": 0.0, "method": "trapezoidal"}, "saturation"),
     ],
 )
 def test_bad_options_name_the_parameter(kwargs: dict, name: str) -> None:
@@ -337,11 +391,12 @@ def test_bad_references_name_the_parameter() -> None:
 
 def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
     t = np.linspace(0.0, 0.05, 501)
-    q = quintic(t)
-    # Six batchable fuzzy-PI cascades (one group), one with a load step and a PI (one by
-    # one), each on its own reference.
+    q = quintic(t, t0=0.0, dur=0.05, s=10.0)  # peak |u| ≈ 0.05
+    # Six batchable fuzzy-PI cascades (one group), one with a load step, one saturating
+    # and a PI (one by one), each on its own reference.
     cascades = [prp3.paper.cascade("fuzzy-pi", speed_kp=35.0 + i) for i in range(6)]
     cascades.append(prp3.paper.cascade("fuzzy-pi", load=10.0, load_time=0.02))
+    cascades.append(prp3.paper.cascade("fuzzy-pi", saturation=0.03, anti_windup="clamping"))
     cascades.append(prp3.paper.cascade("pi"))
     refs = np.array([q * (1.0 + 0.1 * i) for i in range(len(cascades))])
     many = prp3.servo.simulate_many(cascades, t, refs)

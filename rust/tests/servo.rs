@@ -257,6 +257,112 @@ fn the_lean_loops_are_the_general_loops_bit_for_bit() {
     }
 }
 
+/// The PI loop saturating on a short move (0.5 deg in 2 ms, |u| ≤ 0.004): saturated from
+/// ≈ 0.3 ms to ≈ 7 ms, so every anti-windup scheme acts and the loop comes out of the limit.
+fn saturating(method: Method, step: f64, anti_windup: AntiWindup) -> prp3::servo::Response {
+    let mut c = preset::config(Controller::Pi);
+    c.method = method;
+    c.step_s = step;
+    c.discretisation = Discretisation::Zoh;
+    c.duration_s = 0.012;
+    c.saturation = Some(Saturation {
+        limit: 0.004,
+        anti_windup,
+    });
+    let r = QuinticMove {
+        t0: 0.0,
+        duration: 0.002,
+        from: 0.0,
+        to: 0.5,
+        horizon: 0.012,
+    };
+    Servo::new(&c)
+        .unwrap()
+        .run(
+            &r,
+            &Zero,
+            Record::Every((1e-5 / step).round() as usize),
+            &Never,
+        )
+        .unwrap()
+}
+
+#[test]
+fn trapezoidal_saturation_agrees_with_the_fine_sampled_loop() {
+    // The sampled loop at 5·10⁻⁹ s is first order, ≈ 10⁻⁸ deg from converged here; the
+    // trapezoidal method reads the saturation at each step's start, first order at the
+    // instants it switches (scipy's Radau on the same loop in tests/test_servo.py).
+    let schemes = [
+        (AntiWindup::None, 2e-7),
+        (AntiWindup::Clamping, 2e-7),
+        (AntiWindup::BackCalculation { gain: 2000.0 }, 5e-6),
+    ];
+    let mut outputs = vec![];
+    for (aw, tol) in schemes {
+        let a = saturating(Method::Trapezoidal, 2e-7, aw);
+        let b = saturating(Method::Sampled, 5e-9, aw);
+        assert_eq!(a.t.len(), b.t.len());
+        let d = a
+            .output
+            .iter()
+            .zip(&b.output)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(d < tol, "{aw:?}: {d:e} deg");
+        // The limit holds and is reached.
+        assert!(a.u.iter().all(|u| u.abs() <= 0.004), "{aw:?}");
+        let held = a.u.iter().filter(|u| u.abs() == 0.004).count();
+        assert!(held > 100, "{aw:?}: {held} samples at the limit");
+        assert!(
+            a.u.last().unwrap().abs() < 0.004,
+            "{aw:?}: out of the limit"
+        );
+        outputs.push(a.output);
+    }
+    // The schemes differ by far more than the tolerance, so each is tested.
+    let gap = |i: usize, j: usize| {
+        outputs[i]
+            .iter()
+            .zip(&outputs[j])
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(gap(0, 1) > 3e-6, "clamping against none: {:e}", gap(0, 1));
+    assert!(
+        gap(0, 2) > 1e-2,
+        "back-calculation against none: {:e}",
+        gap(0, 2)
+    );
+}
+
+#[test]
+fn a_limit_the_loop_never_reaches_changes_no_bit() {
+    let lim = |limit: f64| {
+        let mut c = preset::config(Controller::FuzzyPi);
+        c.duration_s = 0.01;
+        c.saturation = (limit > 0.0).then_some(Saturation {
+            limit,
+            anti_windup: AntiWindup::Clamping,
+        });
+        let r = QuinticMove {
+            t0: 0.0,
+            duration: 0.01,
+            from: 0.0,
+            to: 10.0,
+            horizon: 0.01,
+        };
+        Servo::new(&c)
+            .unwrap()
+            .run(&r, c.surface.schedule(), Record::Every(10), &Never)
+            .unwrap()
+    };
+    let free = lim(0.0);
+    let peak = free.u.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+    assert!(same_bits(&free, &lim(1.5 * peak)));
+    // And one it does reach changes the run.
+    assert!(!same_bits(&free, &lim(0.5 * peak)));
+}
+
 #[test]
 fn the_literal_reading_of_section_3_diverges_near_0_071_s() {
     // E = K_e·e with raw outputs: ΔK_P(0, 0) = 23 × 2.18 = 50, the inner oscillation
@@ -409,6 +515,18 @@ fn bad_input_names_the_parameter() {
             limit: 1.0,
             anti_windup: AntiWindup::None
         })),
+        "method"
+    );
+    // The trapezoidal method saturates with the gain outside the integral only.
+    assert_eq!(
+        bad(&|c| {
+            c.method = Method::Trapezoidal;
+            c.integral_form = prp3::servo::IntegralForm::GainInside;
+            c.saturation = Some(Saturation {
+                limit: 1.0,
+                anti_windup: AntiWindup::Clamping,
+            })
+        }),
         "method"
     );
     // A reference shorter than the run.

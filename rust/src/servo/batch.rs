@@ -48,8 +48,8 @@ fn same(name: &str, ok: bool) -> Result<()> {
 }
 
 /// Whether `c` is a configuration the batch can advance (trapezoidal method, gain outside
-/// the integral, analytic ec, no measurement noise or quantisation, no feedforward or
-/// load); the rest of the batch's conditions compare configurations with each other.
+/// the integral, analytic ec, no measurement noise or quantisation, no feedforward, load
+/// or saturation); the rest of the batch's conditions compare configurations with each other.
 pub fn batchable(c: &ServoConfig) -> bool {
     c.method == Method::Trapezoidal
         && c.integral_form == IntegralForm::GainOutside
@@ -60,6 +60,7 @@ pub fn batchable(c: &ServoConfig) -> bool {
         && c.velocity_feedforward == 0.0
         && c.acceleration_feedforward == 0.0
         && c.load.is_none()
+        && c.saturation.is_none()
 }
 
 /// Simulate every configuration on `reference` with `schedule` and return each one's
@@ -152,6 +153,13 @@ pub fn simulate_batch_responses(
             return Err(Error::invalid(
                 "angle_noise_deg",
                 "measurement noise or encoder quantisation set",
+                "none in a batch (use single runs)",
+            ));
+        }
+        if c.saturation.is_some() {
+            return Err(Error::invalid(
+                "saturation",
+                "set",
                 "none in a batch (use single runs)",
             ));
         }

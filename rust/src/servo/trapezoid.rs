@@ -28,12 +28,19 @@
 //! 2·10⁻⁷ s and 3·10⁻⁶ deg at 5·10⁻⁷ s. (At 10⁻⁶ s the explicit gain update makes the
 //! paper's loop diverge.) With ec as a backward difference — what a drive computes — the
 //! gains stay at the sample, as in the sampled loop.
+//!
+//! An actuator limit (gain outside the integral) is read the same way: from u at the
+//! step's start, held over the step. A saturated step applies u = ±limit at both ends, so
+//! the controller's rank-one term leaves the loop, and the anti-windup scheme changes only
+//! the integrator's row (see `saturated`): first order at the instants the limit switches
+//! (measured: 5·10⁻⁸ deg from scipy's Radau on a saturating 0.5 deg PI move at 2·10⁻⁷ s,
+//! 6·10⁻⁷ deg with back-calculation, `tests/test_servo.py`).
 
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use super::config::{Controller, EcSource, IntegralForm};
+use super::config::{AntiWindup, Controller, EcSource, IntegralForm};
 use super::reference::Reference;
 use super::run::{
     diverged, scheduled_gains, ErrorRate, Response, Sample, Servo, Swings, DIVERGENCE_CHECK, FIELDS,
@@ -258,12 +265,79 @@ pub fn columns<const M: usize>(m: &SMatrix<f64, M, M>) -> [[f64; M]; M] {
     std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]))
 }
 
+/// The step's gain-free quantities a saturated step reads (balanced coordinates; see the
+/// module note): c_e·X, c_e·y₀, c_e·M⁻¹B, c_e·M⁻¹e_z, and the integrator's entries of X,
+/// y₀, M⁻¹B and M⁻¹e_z.
+struct Step {
+    hh: f64,
+    dz: f64,
+    cex: f64,
+    cey0: f64,
+    cewb: f64,
+    cewz: f64,
+    zx: f64,
+    zy: f64,
+    wbz: f64,
+    wzz: f64,
+}
+
+/// What a saturated step holds: the applied u = ±limit, the loads at both ends, the sum
+/// s + s⁺ of the speed error's input, whether clamping holds the integrator, the gains
+/// and k_a (r̈ + r̈⁺).
+struct Held {
+    u: f64,
+    loads: f64,
+    ss: f64,
+    freeze: bool,
+    kp: f64,
+    ki: f64,
+    ka_rdd: f64,
+}
+
+/// (T₁, T₂) of a step with the actuator saturated (gain outside the integral), so that
+/// X⁺ = y₀ + T₁ M⁻¹B + T₂ M⁻¹e_z as in the linear step.
+///
+/// The saturation is read at the step's start and held over it, as the gains are: the
+/// plant input is u = ±limit at both ends, so the controller's rank-one term leaves the
+/// loop and T₁ = (h/2)(2u + loads). The integrator's row is what changes:
+/// - integrating regardless (no anti-windup, or clamping while the error pulls out of the
+///   limit): z' = e, the fixed part's own row, so T₂ = (h/2)(s + s⁺);
+/// - clamping: z' = 0, the fixed part minus e_z c_eᵀ and without the input s, a rank-one
+///   change (p = e_z, q = −c_e) solved by Sherman–Morrison on M as the linear step is;
+/// - back-calculation with gain k_b: z' = e + (k_b/K_I)(u − u_raw) with
+///   u_raw = K_P e + K_I z + k_a r̈, the fixed part plus p = e_z,
+///   q = −(k_b K_P/K_I) c_e − k_b d_z e_z and the input (k_b/K_I)(u − K_P s − k_a r̈).
+fn saturated(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
+    let hh = st.hh;
+    let t1 = hh * (2.0 * held.u + held.loads);
+    match aw {
+        AntiWindup::Clamping if held.freeze => {
+            let t2a = -hh * st.cex;
+            let cey = st.cey0 + st.cewb * t1 + st.cewz * t2a;
+            (t1, t2a - hh * cey / (1.0 + hh * st.cewz))
+        }
+        AntiWindup::BackCalculation { gain } if held.ki != 0.0 => {
+            let beta = gain * held.kp / held.ki;
+            let gz = gain * st.dz;
+            let input = -beta * held.ss + gain / held.ki * (2.0 * held.u - held.ka_rdd);
+            let t2a = hh * (held.ss + input) - hh * (beta * st.cex + gz * st.zx);
+            let qy = -beta * (st.cey0 + st.cewb * t1 + st.cewz * t2a)
+                - gz * (st.zy + st.wbz * t1 + st.wzz * t2a);
+            let qw = -beta * st.cewz - gz * st.wzz;
+            (t1, t2a + hh * qy / (1.0 - hh * qw))
+        }
+        _ => (t1, hh * held.ss),
+    }
+}
+
 /// Whether the trapezoidal loop can drop its options: no measurement errors, load or
-/// feedforward (see [`super::run`]'s `lean` for why; the batch's conditions imply it).
+/// feedforward or saturation (see [`super::run`]'s `lean` for why; the batch's conditions
+/// imply it).
 pub(crate) fn lean(servo: &Servo) -> bool {
     let c = servo.config();
     let g = servo.gains();
-    c.encoder_resolution_deg == 0.0
+    c.saturation.is_none()
+        && c.encoder_resolution_deg == 0.0
         && c.angle_noise_deg == 0.0
         && c.speed_noise_deg_s == 0.0
         && c.load.is_none()
@@ -348,6 +422,10 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     let analytic = fuzzy && f.ec_source == EcSource::Analytic;
     let mut ec_prev = f64::NAN;
     let mut swings = Swings::new(servo, schedule);
+    let (sat, aw) = match c.saturation {
+        Some(s) if !LEAN => (s.limit, s.anti_windup),
+        _ => (f64::INFINITY, AntiWindup::None),
+    };
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
@@ -402,6 +480,11 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         if !LEAN {
             u += g.ka * rdd;
         }
+        // Saturation is read at the step's start and held over it (see `saturated`).
+        let u_raw = u;
+        if !LEAN && u.abs() > sat {
+            u = sat.copysign(u);
+        }
         uprev = u;
         if k == next_k {
             let smp: Sample = [t, r, theta, w, e + w, e, u, kp, ki];
@@ -439,6 +522,38 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let hg = hh * gamma;
         let y0: [f64; M] = std::array::from_fn(|i| nx[i] + wzp[i] * hg);
         let cey0 = dot(&cen, &xs) + cewzp * hg;
+        if !LEAN && !inside && u != u_raw {
+            let (t1, t2) = saturated(
+                &Step {
+                    hh,
+                    dz,
+                    cex,
+                    cey0,
+                    cewb,
+                    cewz,
+                    zx: xs[iz],
+                    zy: y0[iz],
+                    wbz: wb[iz],
+                    wzz: wz[iz],
+                },
+                Held {
+                    u,
+                    loads: load(t) + load(tn),
+                    ss,
+                    // The held-back error pushes further into the limit.
+                    freeze: (u_raw > u) == (e > 0.0),
+                    kp,
+                    ki,
+                    ka_rdd: g.ka * (rdd + rddn),
+                },
+                aw,
+            );
+            for i in 0..M {
+                xs[i] = y0[i] + wb[i] * t1 + wz[i] * t2;
+            }
+            q = qn;
+            continue;
+        }
         // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
         let (t1, t2) = if inside {
             // p = K_P B + K_I e_z, q = c_e.
