@@ -456,7 +456,11 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         if fuzzy && fz_count == 0 {
             let ec = ec_state.next(f.ec_source, e, hf, || {
                 let wdot = cwb * uprev + dot(&cwa, &xs);
-                g.kpp * (rd - w) + g.kpi * (r - theta) + g.kv * rdd - wdot
+                let mut rate = g.kpp * (rd - w) + g.kpi * (r - theta);
+                if !LEAN {
+                    rate += g.kv * rdd;
+                }
+                rate - wdot
             });
             // The gains hold over the update interval; with the model's own rate they
             // are read at its midpoint, e + (H/2)·ec and ec extrapolated from the last
