@@ -372,6 +372,21 @@ def test_servo_registry_names_every_documented_group() -> None:
         sweep.Study("servo", ("pi",), options={"colour": "red"}).describe()
 
 
+def test_servo_noise_runs_the_continuous_loop_and_keeps_the_limit_cycle_count() -> None:
+    # Measurement noise takes both controllers to the trapezoidal method (the exact one is
+    # linear). A faint noise then leaves the fuzzy PI's cycle where the noise-free run has
+    # it; the sampled loop at its 1e-8 s counted ≈ 30 % more swings.
+    study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
+    faint = sweep.run(study, [sweep.Perturbation("noise.angle_deg", "choice", (1e-9,))], 1, 0)
+    clean = sweep.run(study, [], 1, 0)
+    names = list(faint.metric_names)
+    rms, swings = names.index("j3.rms_error_deg"), names.index("j3.kp_swings")
+    for c in (0, 1):
+        assert abs(faint.metrics[0, c, rms] - clean.metrics[0, c, rms]) < 1e-5
+    n_faint, n_clean = faint.metrics[0, 1, swings], clean.metrics[0, 1, swings]
+    assert n_clean > 1000 and abs(n_faint - n_clean) < 0.05 * n_clean
+
+
 def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:
     study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
     res = sweep.run(study, [], 1, 0)

@@ -135,13 +135,13 @@ pub fn servo_parameters() -> Vec<Parameter> {
             "noise.angle_deg",
             "deg",
             0.0,
-            "sd of white noise on the measured angle",
+            "sd of white noise on the measured angle, drawn each 2e-7 s step",
         ),
         Parameter::new(
             "noise.speed_deg_s",
             "deg/s",
             0.0,
-            "sd of white noise on the measured speed",
+            "sd of white noise on the measured speed, drawn each 2e-7 s step",
         ),
         Parameter::new(
             "encoder.resolution_deg",
@@ -333,10 +333,14 @@ impl ServoStudy {
         let nonlinear_sensing = c.angle_noise_deg != 0.0
             || c.speed_noise_deg_s != 0.0
             || c.encoder_resolution_deg != 0.0;
-        if nonlinear_sensing {
-            // Only the sampled loop models noise and quantisation.
-            c.method = Method::Sampled;
-            (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Sampled);
+        if nonlinear_sensing && c.method == Method::Exact {
+            // The exact method is the linear loop's; the trapezoidal one (the fuzzy
+            // preset's) draws noise and quantises each step and holds them over it. Not
+            // the sampled loop: at its 10⁻⁸ s it is 20× slower a run and misreads the
+            // fuzzy PI's limit cycle (joint 3: 14 622 swings and peak |u| 17.6 against the
+            // converged 11 588 and 12.0).
+            c.method = Method::Trapezoidal;
+            (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Trapezoidal);
         }
         if controller == Controller::FuzzyPi && self.corrected_rules {
             c.surface = paper::servo::paper_surface(true, false)?;
