@@ -13,16 +13,16 @@ import numpy as np
 import prp3
 
 pi = prp3.paper.cascade("pi").simulate_leg(3).metrics()
-print(f"PI, no limit:                          peak |u| {pi['peak_effort']:5.2f}, rms error {pi['rms_error_deg']:.4f} deg")
+print(f"{'PI, no limit':<38} peak |u| {pi['peak_effort']:5.2f}, rms error {pi['rms_error_deg']:.4f} deg")
 for limit, anti_windup in [(None, "none"), (3.0, "clamping"), (1.0, "clamping"), (1.0, "back-calculation")]:
     options = {} if limit is None else dict(saturation=limit, anti_windup=anti_windup, back_calculation_gain=2000.0)
     run = prp3.paper.cascade("fuzzy-pi", **options).simulate_leg(3)
     half = prp3.paper.cascade("fuzzy-pi", step=1e-7, **options).simulate_leg(3)
     m = run.metrics()
-    label = "no limit" if limit is None else f"|u| <= {limit:g}, {anti_windup}"
+    label = "fuzzy PI, " + ("no limit" if limit is None else f"|u| <= {limit:g}, {anti_windup}")
     first = f" from {m['kp_first_swing_s']:.4f} s" if m["kp_swings"] else ""
     print(
-        f"fuzzy PI, {label:<28} peak |u| {m['peak_effort']:5.2f}, rms error {m['rms_error_deg']:.4f} deg, "
+        f"{label:<38} peak |u| {m['peak_effort']:5.2f}, rms error {m['rms_error_deg']:.4f} deg, "
         f"K_P swings {m['kp_swings']:5.0f}{first}; "
         f"half the step moves the angle by {np.max(np.abs(half.output - run.output)):.1e} deg"
     )
