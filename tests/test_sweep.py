@@ -387,6 +387,28 @@ def test_servo_noise_runs_the_continuous_loop_and_keeps_the_limit_cycle_count() 
     assert n_clean > 1000 and abs(n_faint - n_clean) < 0.05 * n_clean
 
 
+def test_servo_actuator_limit_saturates_and_decides_the_limit_cycle() -> None:
+    # |u| <= 1 with clamping keeps the fuzzy PI's cycle from starting, |u| <= 3 does not
+    # (as the single runs of examples/16 show); the PI, which needs 0.73, is held at 0.5.
+    study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
+    res = sweep.run(study, [sweep.Perturbation("actuator.limit", "choice", (0.5, 1.0, 3.0))], 6, 1)
+    names = list(res.metric_names)
+    effort, swings = names.index("j3.peak_effort"), names.index("j3.kp_swings")
+    limits = res.drawn[:, list(res.parameters).index("actuator.limit")]
+    assert set(limits) == {0.5, 1.0, 3.0}
+    for lim, m in zip(limits, res.metrics, strict=True):
+        # The PI: held at 0.5, free (≈ 0.73) under the higher limits.
+        assert m[0, effort] == 0.5 if lim == 0.5 else 0.7 < m[0, effort] < 0.75
+        assert m[1, effort] <= lim
+        if lim == 1.0:
+            assert m[1, swings] == 0
+        if lim == 3.0:
+            assert m[1, swings] > 1000 and m[1, effort] == 3.0
+    # Off by default: the nominal is no limit.
+    nominal = {p.name: p.nominal for p in study.parameters}
+    assert nominal["actuator.limit"] == 0.0
+
+
 def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:
     study = sweep.Study("servo", ("pi", "fuzzy-pi"), options={"joints": "3"})
     res = sweep.run(study, [], 1, 0)

@@ -25,8 +25,8 @@ use crate::kinematics::{Kinematics, SpatialParams, SpatialPrp3};
 use crate::paper;
 use crate::planner::{GatePath, Profile};
 use crate::servo::{
-    Controller, GainSchedule, InputScaling, LoadStep, Method, OutputScaling, PlantSpec, Record,
-    Sampled, Servo, ServoConfig,
+    AntiWindup, Controller, GainSchedule, InputScaling, LoadStep, Method, OutputScaling, PlantSpec,
+    Record, Sampled, Saturation, Servo, ServoConfig,
 };
 
 /// Step of the sampled joint reference, s (the paper preset's recording step).
@@ -40,6 +40,7 @@ const GAIN: usize = 23;
 const FUZZY: usize = 27;
 const LOAD: usize = 31;
 const NOISE: usize = 33;
+const ACTUATOR: usize = 36;
 
 /// The servo study's parameter registry, nominal values from the paper presets.
 pub fn servo_parameters() -> Vec<Parameter> {
@@ -148,6 +149,12 @@ pub fn servo_parameters() -> Vec<Parameter> {
             "deg",
             0.0,
             "encoder resolution (0: ideal)",
+        ),
+        Parameter::new(
+            "actuator.limit",
+            "u",
+            0.0,
+            "actuator limit |u| <= value, clamping anti-windup (0: none)",
         ),
     ]);
     p
@@ -322,6 +329,12 @@ impl ServoStudy {
         c.angle_noise_deg = v[NOISE];
         c.speed_noise_deg_s = v[NOISE + 1];
         c.encoder_resolution_deg = v[NOISE + 2];
+        if v[ACTUATOR] != 0.0 {
+            c.saturation = Some(Saturation {
+                limit: v[ACTUATOR],
+                anti_windup: AntiWindup::Clamping,
+            });
+        }
         c.seed = seed;
         if let Some(x) = self.input_scaling {
             c.fuzzy.input_scaling = x;
@@ -333,9 +346,10 @@ impl ServoStudy {
         let nonlinear_sensing = c.angle_noise_deg != 0.0
             || c.speed_noise_deg_s != 0.0
             || c.encoder_resolution_deg != 0.0;
-        if nonlinear_sensing && c.method == Method::Exact {
+        if (nonlinear_sensing || c.saturation.is_some()) && c.method == Method::Exact {
             // The exact method is the linear loop's; the trapezoidal one (the fuzzy
-            // preset's) draws noise and quantises each step and holds them over it. Not
+            // preset's) draws noise, quantises and saturates at each step's start and holds
+            // them over the step. Not
             // the sampled loop: at its 10⁻⁸ s it is 20× slower a run and misreads the
             // fuzzy PI's limit cycle (joint 3: 14 622 swings and peak |u| 17.6 against the
             // converged 11 588 and 12.0).
@@ -615,5 +629,26 @@ impl Scenario for ServoStudy {
                 self.finish(v, *seed, kind, &p, done, cancel)
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn group_indices_point_at_their_groups() {
+        let p = servo_parameters();
+        let name = |i: usize| p[i].name.as_str();
+        assert_eq!(name(PATH), "path.start_x");
+        assert_eq!(name(GEOMETRY), "geometry.link_length");
+        assert_eq!(name(PLANT), "plant.gain");
+        assert_eq!(name(GAIN), "gain.position_kp");
+        assert_eq!(name(FUZZY), "fuzzy.k_e");
+        assert_eq!(name(LOAD), "load.value");
+        assert_eq!(name(NOISE), "noise.angle_deg");
+        assert_eq!(name(NOISE + 2), "encoder.resolution_deg");
+        assert_eq!(name(ACTUATOR), "actuator.limit");
+        assert_eq!(p.len(), ACTUATOR + 1);
     }
 }
