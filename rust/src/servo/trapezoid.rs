@@ -526,8 +526,9 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let hg = hh * gamma;
         let y0: [f64; M] = std::array::from_fn(|i| nx[i] + wzp[i] * hg);
         let cey0 = dot(&cen, &xs) + cewzp * hg;
-        if !LEAN && !inside && u != u_raw {
-            let (t1, t2) = saturated(
+        // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
+        let (t1, t2) = if !LEAN && !inside && u != u_raw {
+            saturated(
                 &Step {
                     hh,
                     dz,
@@ -551,15 +552,8 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
                     ka_rdd: g.ka * (rdd + rddn),
                 },
                 aw,
-            );
-            for i in 0..M {
-                xs[i] = y0[i] + wb[i] * t1 + wz[i] * t2;
-            }
-            q = qn;
-            continue;
-        }
-        // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
-        let (t1, t2) = if inside {
+            )
+        } else if inside {
             // p = K_P B + K_I e_z, q = c_e.
             let a = hh * (alpha + kp * cex);
             let b = hh * (ki * ss + ki * cex);
