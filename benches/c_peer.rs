@@ -9,7 +9,8 @@
 //!
 //! `cargo bench --bench c_peer` (needs gcc; prints why and stops without it).
 //! Options after `--`: `--rounds R` (default 5), `--steps S` trapezoidal steps a run
-//! (default 100 000; the sampled loop runs the same count).
+//! (default 100 000; the sampled loop runs the same count). A `cargo bench` filter that
+//! `c_peer` does not contain skips it.
 
 use prp3::interrupt::Never;
 use prp3::paper::servo as preset;
@@ -128,7 +129,28 @@ fn arg(name: &str, default: u64, min: u64) -> u64 {
     }
 }
 
+/// Whether `cargo bench` was given a filter this bench does not match (criterion's rule:
+/// a filter is a substring of the bench's name), so `cargo bench --bench servo fuzzy`-style
+/// runs of the other benches do not pay for this one.
+fn filtered_out() -> bool {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let mut filters = vec![];
+    let mut i = 0;
+    while i < a.len() {
+        match a[i].as_str() {
+            "--rounds" | "--steps" => i += 1,
+            s if s.starts_with('-') => {}
+            s => filters.push(s.to_string()),
+        }
+        i += 1;
+    }
+    !filters.is_empty() && !filters.iter().any(|f| "c_peer".contains(f.as_str()))
+}
+
 fn main() {
+    if filtered_out() {
+        return;
+    }
     let rounds = arg("--rounds", 5, 1) as usize;
     let steps = arg("--steps", 100_000, 1_000);
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("c_peer");
