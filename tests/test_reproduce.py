@@ -53,6 +53,15 @@ def test_files_exist(run: tuple[Path, dict[str, Any]]) -> None:
     assert not list(out.parent.glob(".out.*")), "staging folder left behind"
 
 
+def test_reading_study_counts_each_readings_gain_swings(run: tuple[Path, dict[str, Any]]) -> None:
+    out, data = run
+    md = (out / "report.md").read_text()
+    swings = int(data["joints"]["3"]["fuzzy_pi"]["kp_swings"])
+    assert swings > 1000
+    # The preset's row of the reading study carries the run's own count.
+    assert f"K_P swings {swings}" in md
+
+
 def test_json_shape(run: tuple[Path, dict[str, Any]]) -> None:
     _, data = run
     assert data["prp3_version"] == prp3.__version__

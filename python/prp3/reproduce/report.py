@@ -208,6 +208,10 @@ def _reading_rows(key: str, title: str, result: Outcome | str, base: Outcome) ->
                 continue
             m = run.metrics
             d_mean = m["mean_error_deg"] - base.metric(leg, ctrl, "mean_error_deg")
+            note = f"Δ mean error vs preset {fmt(d_mean, 3)} deg"
+            if ctrl == "fuzzy_pi" and "kp_swings" in m:
+                # Which readings fall into the gains' limit cycle (counted at every update).
+                note += f"; K_P swings {int(m['kp_swings'])}"
             rows.append(
                 [
                     title,
@@ -216,7 +220,7 @@ def _reading_rows(key: str, title: str, result: Outcome | str, base: Outcome) ->
                     fmt(m["mean_error_deg"]),
                     fmt(m["lag_s"]),
                     fmt(m.get("adjustment_time_s")),
-                    f"Δ mean error vs preset {fmt(d_mean, 3)} deg",
+                    note,
                 ]
             )
     return rows
