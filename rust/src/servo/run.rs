@@ -485,7 +485,7 @@ impl Servo {
                     $( (Method::Exact, $k) => exact::<$k, { $k + 2 }>(self, reference, &times, cancel), )*
                     $( (Method::Sampled, $k) if lean(self) => sampled::<$k, true>(self, reference, schedule, &times, cancel), )*
                     $( (Method::Sampled, $k) => sampled::<$k, false>(self, reference, schedule, &times, cancel), )*
-                    $( (Method::Trapezoidal, $k) if super::trapezoid::lean(self) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) if options_off(self) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true>(self, reference, schedule, &times, cancel), )*
                     $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, false>(self, reference, schedule, &times, cancel), )*
                     _ => Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
@@ -874,14 +874,19 @@ pub(crate) fn emit(
 /// bit but the sign of a zero sum.
 fn lean(servo: &Servo) -> bool {
     let c = &servo.config;
+    options_off(servo) && !c.computation_delay && c.position_every == 1 && c.fuzzy_every == 1
+}
+
+/// No measurement errors, saturation, load or feedforward: the options both loops can
+/// compile out (the sampled loop's `lean` adds its delay and rates; the trapezoidal
+/// loop's lean copy is taken on this alone).
+pub(crate) fn options_off(servo: &Servo) -> bool {
+    let c = &servo.config;
     c.encoder_resolution_deg == 0.0
         && c.angle_noise_deg == 0.0
         && c.speed_noise_deg_s == 0.0
         && c.saturation.is_none()
         && c.load.is_none()
-        && !c.computation_delay
-        && c.position_every == 1
-        && c.fuzzy_every == 1
         && servo.gains.kv == 0.0
         && servo.gains.ka == 0.0
 }

@@ -330,23 +330,9 @@ fn saturated(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
     }
 }
 
-/// Whether the trapezoidal loop can drop its options: no measurement errors, load or
-/// feedforward or saturation (see [`super::run`]'s `lean` for why; the batch's conditions
-/// imply it).
-pub(crate) fn lean(servo: &Servo) -> bool {
-    let c = servo.config();
-    let g = servo.gains();
-    c.saturation.is_none()
-        && c.encoder_resolution_deg == 0.0
-        && c.angle_noise_deg == 0.0
-        && c.speed_noise_deg_s == 0.0
-        && c.load.is_none()
-        && g.kv == 0.0
-        && g.ka == 0.0
-}
-
 /// Run the trapezoidal method for a plant of order N (M = N + 2 loop states); `LEAN`
-/// only where [`lean`] holds.
+/// only where `run::options_off` holds (see `run`'s `lean` for why; the batch's
+/// conditions imply it).
 pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     servo: &Servo,
     reference: &dyn Reference,
