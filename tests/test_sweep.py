@@ -5,6 +5,7 @@ CSV round trip, Ctrl-C."""
 from __future__ import annotations
 
 import concurrent.futures as cf
+import hashlib
 import json
 import multiprocessing as mp
 import os
@@ -184,8 +185,20 @@ def test_checkpoint_resume_and_refusal(reference: sweep.SweepResult, tmp_path: P
         sweep.run(GATE, SPREADS, 600, 1, checkpoint=ck)
     with pytest.raises(sweep.CheckpointError, match="perturbations"):
         sweep.run(GATE, SPREADS[:2], 600, 12345, checkpoint=ck)
+    # A model that changed inside one version (the fingerprint cannot see it): a chunk
+    # written by "another build" (a metric moved by one ulp, checksum valid) is refused.
     chunk = sorted(ck.glob("chunk-*.json"))[0]
-    doc = json.loads(chunk.read_text())
+    pristine = chunk.read_text()
+    doc = json.loads(pristine)
+    del doc["sha256"]
+    doc["metrics"][1] = float.hex(np.nextafter(float.fromhex(doc["metrics"][1]), np.inf))
+    doc["sha256"] = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+    chunk.write_text(json.dumps(doc))
+    with pytest.raises(sweep.CheckpointError, match=r"sample 0 no longer reproduces .*metrics\[1\]"):
+        sweep.run(GATE, SPREADS, 600, 12345, checkpoint=ck)
+    chunk.write_text(pristine)
+    same_bits(reference, sweep.run(GATE, SPREADS, 600, 12345, checkpoint=ck))
+    doc = json.loads(pristine)
     doc["drawn"][0] = float.hex(1.0)
     chunk.write_text(json.dumps(doc))
     with pytest.raises(sweep.CheckpointError, match="corrupt"):

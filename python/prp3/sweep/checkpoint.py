@@ -2,7 +2,12 @@
 chunk, each written atomically (temporary file, then rename) and carrying a SHA-256 of its
 content. Resuming reads every chunk back bit-exact (floats stored as hex) and skips those
 samples; a chunk or header that fails its checksum, or that belongs to another sweep
-(other seed, study, perturbations or prp3 version), is refused with a clear message."""
+(other seed, study, perturbations or prp3 version), is refused with a clear message.
+
+The fingerprint cannot see a change of the model inside one version (a development build,
+a fix that moves a method's bits), so a resume also evaluates the first stored sample
+again and refuses the folder unless it comes out bit for bit as stored: stored and new
+samples are then known to come from the same model, never mixed."""
 
 from __future__ import annotations
 
@@ -100,6 +105,33 @@ class Checkpoint:
             if samples.shape != (n,):
                 raise _error(path, "malformed chunk (sample count)")
             yield samples, drawn, metrics, failures
+
+    def verify(self, stored: Chunk, fresh: Chunk) -> None:
+        """Refuse the folder unless ``fresh`` (the first sample of ``stored``, evaluated
+        again by this build) has the stored sample's bits: drawn values, metrics and
+        failures."""
+        sample = int(stored[0][0])
+        if len(fresh[0]) != 1 or int(fresh[0][0]) != sample:
+            raise Prp3Error(f"internal error: the resume check evaluated {fresh[0]!r}, not sample {sample}")
+        pairs = (("drawn values", stored[1][0], fresh[1][0]), ("metrics", stored[2][0], fresh[2][0]))
+        for what, old, new in pairs:
+            old, new = np.asarray(old, dtype=np.float64), np.asarray(new, dtype=np.float64)
+            if old.tobytes() != new.tobytes():
+                k = int(np.flatnonzero(old.view(np.uint64) != new.view(np.uint64))[0])
+                raise _error(
+                    self.folder,
+                    f"sample {sample} no longer reproduces with this build of prp3 ({what}[{k}] is "
+                    f"{new[k]!r}, the checkpoint holds {old[k]!r}): the model changed since it was written, "
+                    "and resuming would mix results of two models",
+                )
+        old_f = sorted(f for f in stored[3] if f[0] == sample)
+        new_f = sorted(fresh[3])
+        if old_f != new_f:
+            raise _error(
+                self.folder,
+                f"sample {sample} no longer reproduces with this build of prp3 (failures {new_f!r}, "
+                f"the checkpoint holds {old_f!r}): the model changed since it was written",
+            )
 
     def save(self, chunk: Chunk) -> None:
         """Store one chunk (no-op for an empty one)."""

@@ -80,7 +80,8 @@ def run(
         ``retries`` times.
     checkpoint : path, optional
         A folder: completed chunks are saved as they arrive, and a rerun with the same
-        arguments skips them. A corrupt folder, or one of another sweep, is refused.
+        arguments skips them. A corrupt folder, one of another sweep, or one whose first
+        sample this build no longer reproduces bit for bit (the model changed), is refused.
     progress : bool or callable
         True for a tqdm bar (when tqdm is installed); a callable gets (done, total).
 
@@ -117,7 +118,12 @@ def run(
             fingerprint(study, perturbations, seed),
             describe(study, perturbations, seed),
         )
-        for c in store.chunks():
+        stored = list(store.chunks())
+        first = next((c for c in stored if len(c[0])), None)
+        if first is not None:
+            # The same model wrote the folder? One sample again, bit for bit (see checkpoint).
+            store.verify(first, _evaluate(study_args, pert_args, seed, [int(first[0][0])], 1))
+        for c in stored:
             keep = c[0] < total
             chunks.append((c[0][keep], c[1][keep], c[2][keep], [f for f in c[3] if f[0] < total]))
     done = np.zeros(total, dtype=bool)
