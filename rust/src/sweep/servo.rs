@@ -12,8 +12,8 @@
 //!    perturbed plant, gains, fuzzy factors, load and noise (`paper::servo::config`
 //!    otherwise: the exact closed-loop method for the PI and the trapezoidal continuous
 //!    loop for the fuzzy PI with the paper's rule base on its lookup surface; measurement
-//!    noise or encoder quantisation switch either to the sampled loop at its default step,
-//!    the only method that models them);
+//!    noise, encoder quantisation or an actuator limit take the PI to the trapezoidal
+//!    loop too, as the exact method cannot model them);
 //! 3. the platform error: the *perturbed* robot's forward kinematics of the joints'
 //!    actual positions against the commanded path.
 
@@ -349,10 +349,9 @@ impl ServoStudy {
         if (nonlinear_sensing || c.saturation.is_some()) && c.method == Method::Exact {
             // The exact method is the linear loop's; the trapezoidal one (the fuzzy
             // preset's) draws noise, quantises and saturates at each step's start and holds
-            // them over the step. Not
-            // the sampled loop: at its 10⁻⁸ s it is 20× slower a run and misreads the
-            // fuzzy PI's limit cycle (joint 3: 14 622 swings and peak |u| 17.6 against the
-            // converged 11 588 and 12.0).
+            // them over the step. Not the sampled loop: at its 10⁻⁸ s it is 20× slower a
+            // run and misreads the fuzzy PI's limit cycle (joint 3: 14 622 swings and peak
+            // |u| 17.6 against the converged 11 588 and 12.0).
             c.method = Method::Trapezoidal;
             (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Trapezoidal);
         }
