@@ -3,8 +3,9 @@
 //! The issue's per-step targets come from a hand-written C loop (gcc -O3 -march=native)
 //! on another machine. This bench writes prp3's constants for the paper's preset (eight
 //! lanes with K_P0 = 40 … 47, as `benches/servo.rs`), compiles `benches/c/fuzzy_pi_step.c`
-//! three ways, and alternates rounds of the C loops and of prp3's runs so that both see
-//! the same clock. It prints the best ns a step of each, their ratio, and how far the
+//! three ways with gcc and, when clang is installed, two ways with clang (LLVM, prp3's
+//! own back end), and alternates rounds of the C loops and of prp3's runs so that both
+//! see the same clock. It prints the best ns a step of each, their ratio, and how far the
 //! final angles of the two are apart (the C loops are checked to do prp3's arithmetic).
 //!
 //! `cargo bench --bench c_peer` (needs gcc; prints why and stops without it).
@@ -24,7 +25,7 @@ use std::time::Instant;
 
 #[path = "c/peer.rs"]
 mod peer;
-use peer::{compile, config, quintic, run_c, write_constants, BUILDS, LANES};
+use peer::{compile, config, quintic, run_c, write_constants, BUILDS, CLANG_BUILDS, LANES};
 
 fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut t_best = f64::INFINITY;
@@ -158,11 +159,22 @@ fn main() {
     let constants = dir.join("constants.bin");
     write_constants(&constants, steps);
     let flags: Vec<&[&str]> = BUILDS.iter().map(|b| b.1).collect();
-    let exes = match compile(&dir, "gcc", &flags) {
+    let mut exes = match compile(&dir, "gcc", &flags) {
         Ok(e) => e,
         Err(e) => {
             eprintln!("c_peer: {e}; stopping");
             return;
+        }
+    };
+    let clang_flags: Vec<&[&str]> = CLANG_BUILDS.iter().map(|b| b.1).collect();
+    let clang = match compile(&dir, "clang", &clang_flags) {
+        Ok(e) => {
+            exes.extend(e);
+            true
+        }
+        Err(e) => {
+            eprintln!("c_peer: {e}; the clang columns stay empty");
+            false
         }
     };
     // Per loop: the best C ns of each build and the first build's final angle; prp3's.
@@ -172,7 +184,7 @@ fn main() {
         "sampled",
         "sampled_lanes8",
     ];
-    let mut c_ns = vec![[f64::INFINITY; 3]; names.len()];
+    let mut c_ns = vec![[f64::INFINITY; BUILDS.len() + CLANG_BUILDS.len()]; names.len()];
     let mut c_theta = vec![f64::NAN; names.len()];
     let mut p_ns = vec![f64::INFINITY; names.len()];
     let mut p_theta = vec![f64::NAN; names.len()];
@@ -207,8 +219,18 @@ fn main() {
     .ok();
     writeln!(
         o,
-        "{:<20} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10}",
-        "loop (ns a step)", "gcc", "512-bit", "no FMA", "prp3", "prp3/C", "|Δθ| deg", "general"
+        "{:<20} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>10} {:>8}",
+        "loop (ns a step)",
+        "gcc",
+        "512-bit",
+        "no FMA",
+        "clang",
+        "cl. noFMA",
+        "prp3",
+        "prp3/C",
+        "/no FMA",
+        "|Δθ| deg",
+        "general"
     )
     .ok();
     for (i, n) in names.iter().enumerate() {
@@ -228,20 +250,28 @@ fn main() {
             }
         };
         let ratio = show(p_ns[i] / c_ns[i][0]);
+        let ratio_plain = show(p_ns[i] / c_ns[i][2]);
         let gen = show(p_general[i]);
+        let (cl, cl_plain) = (show(c_ns[i][3]), show(c_ns[i][4]));
         writeln!(
             o,
-            "{n:<20} {:>10.2} {:>10.2} {:>10.2} {pn:>10} {ratio:>10} {dth:>12} {gen:>10}",
+            "{n:<20} {:>8.2} {:>8.2} {:>8.2} {cl:>8} {cl_plain:>9} {pn:>8} {ratio:>8} {ratio_plain:>8} {dth:>10} {gen:>8}",
             c_ns[i][0], c_ns[i][1], c_ns[i][2]
         )
         .ok();
     }
     writeln!(
         o,
-        "columns: C built with {}; {}; {} (prp3's arithmetic: no fused multiply-add); prp3; \
-         prp3 over the first C build; final angle of lane 0, prp3 against the first C build; \
-         prp3's loop with every option compiled in (an inert option set), same bits",
-        BUILDS[0].0, BUILDS[1].0, BUILDS[2].0
+        "columns: C built with {}; {}; {} (prp3's arithmetic: no fused multiply-add); {}; {}{}; \
+         prp3; prp3 over the first C build; over the gcc build without fused multiply-adds (the \
+         same arithmetic); final angle of lane 0, prp3 against the first C build; prp3's loop \
+         with every option compiled in (an inert option set), same bits",
+        BUILDS[0].0,
+        BUILDS[1].0,
+        BUILDS[2].0,
+        CLANG_BUILDS[0].0,
+        CLANG_BUILDS[1].0,
+        if clang { "" } else { " (clang not installed)" }
     )
     .ok();
 }

@@ -136,13 +136,29 @@ pub const BUILDS: [(&str, &[&str]); 3] = [
     ),
 ];
 
+/// The same loop through LLVM (clang), when it is installed: with and without fused
+/// multiply-adds. Why: prp3 is compiled by LLVM, so these tell a gap that is the
+/// compiler's from one that is the code's.
+pub const CLANG_BUILDS: [(&str, &[&str]); 2] = [
+    ("clang -O3 -march=native", &["-O3", "-march=native"]),
+    (
+        "clang … -ffp-contract=off",
+        &["-O3", "-march=native", "-ffp-contract=off"],
+    ),
+];
+
 /// Build `fuzzy_pi_step.c` with `compiler` once per flag set into `dir`; the error says
 /// which build failed and why.
 pub fn compile(dir: &Path, compiler: &str, builds: &[&[&str]]) -> Result<Vec<PathBuf>, String> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/c/fuzzy_pi_step.c");
     let mut out = vec![];
     for (i, flags) in builds.iter().enumerate() {
-        let exe = dir.join(format!("fuzzy_pi_step_{i}"));
+        // One name per compiler and build, so two compilers' builds can share `dir`.
+        let tag: String = compiler
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        let exe = dir.join(format!("fuzzy_pi_step_{tag}_{i}"));
         let res = Command::new(compiler)
             .args(*flags)
             .arg("-o")

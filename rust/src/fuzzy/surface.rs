@@ -557,8 +557,39 @@ impl Surface {
     pub fn pairs_lanes<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
         let k1 = if self.n_out > 1 { 1 } else { 0 };
         let (mut a, mut b) = ([0.0; L], [0.0; L]);
+        if self.values.len() > u32::MAX as usize {
+            for l in 0..L {
+                [a[l], b[l]] = self.bilinear2(0, k1, x[l], y[l]);
+            }
+            return [a, b];
+        }
+        // `bilinear2` lane by lane, with the cell's index in 32-bit arithmetic: a 64-bit
+        // multiply has no AVX2 vector form, so in `usize` the compiler left the cells'
+        // location scalar, lane after lane. The loads stay per lane. Same values, same bits.
+        let (nx, n) = (self.nx as u32, self.n_out as u32);
+        let (mut base, mut fx, mut fy) = ([0u32; L], [0.0; L], [0.0; L]);
         for l in 0..L {
-            [a[l], b[l]] = self.bilinear2(0, k1, x[l], y[l]);
+            let (ix, f) = Self::locate(x[l], self.x_range[0], self.inv_dx, self.nx);
+            let (iy, g) = Self::locate(y[l], self.y_range[0], self.inv_dy, self.ny);
+            // ix < nx and iy < ny − 1 (locate), so this is below values.len() ≤ u32::MAX.
+            base[l] = (iy as u32 * nx + ix as u32) * n;
+            (fx[l], fy[l]) = (f, g);
+        }
+        let v = self.values.as_ptr();
+        let row = (nx * n) as usize;
+        let n = n as usize;
+        for l in 0..L {
+            let b0 = base[l] as usize;
+            let r0 = b0 + row;
+            let lerp = |k: usize| {
+                // SAFETY: as in `bilinear2` (the same indices).
+                unsafe {
+                    let t = *v.add(b0 + k) + fx[l] * (*v.add(b0 + n + k) - *v.add(b0 + k));
+                    let u = *v.add(r0 + k) + fx[l] * (*v.add(r0 + n + k) - *v.add(r0 + k));
+                    t + fy[l] * (u - t)
+                }
+            };
+            (a[l], b[l]) = (lerp(0), lerp(k1));
         }
         [a, b]
     }

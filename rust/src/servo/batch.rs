@@ -347,6 +347,18 @@ unsafe fn lanes_avx2<const N: usize, const M: usize, const L: usize>(
 
 type Lanes<const L: usize> = [f64; L];
 
+/// The lane array `f(0) … f(L − 1)`. Not `std::array::from_fn`: its closure, reached
+/// through a chain of generic calls, is not always inlined, and then runs compiled for
+/// the baseline CPU (outside the AVX2 build's features) behind a call each step.
+#[inline(always)]
+fn lanes_of<const L: usize>(f: impl Fn(usize) -> f64) -> Lanes<L> {
+    let mut out = [0.0; L];
+    for l in 0..L {
+        out[l] = f(l);
+    }
+    out
+}
+
 /// Σᵢ a[i]·x[i] per lane, in the scalar step's order (even and odd terms apart).
 #[inline(always)]
 fn dot_lanes<const M: usize, const L: usize>(a: &[Lanes<L>; M], x: &[Lanes<L>; M]) -> Lanes<L> {
@@ -364,7 +376,7 @@ fn dot_lanes<const M: usize, const L: usize>(a: &[Lanes<L>; M], x: &[Lanes<L>; M
             }
         }
     }
-    std::array::from_fn(|l| even[l] + odd[l])
+    lanes_of(|l| even[l] + odd[l])
 }
 
 #[inline(always)]
@@ -384,8 +396,8 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
     let z = [0.0; L];
     let (mut ce, mut cth, mut cw, mut cwa, mut cen) = ([z; M], [z; M], [z; M], [z; M], [z; M]);
     let (mut wb, mut wz, mut wzp, mut xs) = ([z; M], [z; M], [z; M], [z; M]);
-    // N by columns: ncols[j][i] = N[i][j].
-    let mut ncols = [[z; M]; M];
+    // N by rows: nrows[i][j] = N[i][j] (a row is what `dot_lanes` reads).
+    let mut nrows = [[z; M]; M];
     let (mut cwb, mut dz, mut kpp, mut kpi, mut kp0, mut ki0) = (z, z, z, z, z, z);
     let (mut ke, mut kec, mut kup, mut kui, mut tr, mut uprev) = (z, z, z, z, z, z);
     let (mut cewb, mut cewz, mut cewzp) = (z, z, z);
@@ -420,7 +432,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
             wzp[i][l] = st.wzp[i];
             xs[i][l] = st.xs[i];
             for j in 0..M {
-                ncols[j][i][l] = st.nmat[(i, j)];
+                nrows[i][j][l] = st.nmat[(i, j)];
             }
         }
         (cewb[l], cewz[l], cewzp[l]) = (st.cewb, st.cewz, st.cewzp);
@@ -466,9 +478,9 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         let theta = dot_lanes(&cth, &xs);
         let w = dot_lanes(&cw, &xs);
         let cex = dot_lanes(&ce, &xs);
-        let r: Lanes<L> = std::array::from_fn(|l| tr[l] * q[l][0]);
-        let s_in: Lanes<L> = std::array::from_fn(|l| kpp[l] * r[l]);
-        let e: Lanes<L> = std::array::from_fn(|l| cex[l] + s_in[l]);
+        let r: Lanes<L> = lanes_of(|l| tr[l] * q[l][0]);
+        let s_in: Lanes<L> = lanes_of(|l| kpp[l] * r[l]);
+        let e: Lanes<L> = lanes_of(|l| cex[l] + s_in[l]);
         if k & (DIVERGENCE_CHECK - 1) == 0 {
             for l in 0..used {
                 if theta[l].is_nan() || theta[l].abs() > bound {
@@ -503,14 +515,14 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
                 ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
             }
             // One lane-array operation at a time, as the step's arithmetic is written.
-            let above: Lanes<L> = std::array::from_fn(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
-            let below: Lanes<L> = std::array::from_fn(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
-            let side: Lanes<L> = std::array::from_fn(|l| above[l] - below[l]);
-            let turn: Lanes<L> = std::array::from_fn(|l| side[l] * sw_side[l]);
-            let swing: Lanes<L> = std::array::from_fn(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
-            sw_count = std::array::from_fn(|l| sw_count[l] + swing[l]);
-            sw_side = std::array::from_fn(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
-            sw_first = std::array::from_fn(|l| {
+            let above: Lanes<L> = lanes_of(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
+            let below: Lanes<L> = lanes_of(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
+            let side: Lanes<L> = lanes_of(|l| above[l] - below[l]);
+            let turn: Lanes<L> = lanes_of(|l| side[l] * sw_side[l]);
+            let swing: Lanes<L> = lanes_of(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
+            sw_count = lanes_of(|l| sw_count[l] + swing[l]);
+            sw_side = lanes_of(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
+            sw_first = lanes_of(|l| {
                 if swing[l] > 0.0 && sw_first[l].is_nan() {
                     t
                 } else {
@@ -522,7 +534,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         if fuzzy {
             fz_count -= 1;
         }
-        let u: Lanes<L> = std::array::from_fn(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
+        let u: Lanes<L> = lanes_of(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
         uprev = u;
         // Every wanted time sits on a step (`Record::Every`); it is recorded as planned.
         while wi < wants.len() && wants[wi].0 == k {
@@ -550,14 +562,13 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         // in column order), so each row's sums stay in registers.
         let mut nx = [z; M];
         for i in 0..M {
-            let col: [Lanes<L>; M] = std::array::from_fn(|j| ncols[j][i]);
-            nx[i] = dot_lanes(&col, &xs);
+            nx[i] = dot_lanes(&nrows[i], &xs);
         }
         let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
-        let rn: Lanes<L> = std::array::from_fn(|l| tr[l] * qn[l][0]);
-        let ss: Lanes<L> = std::array::from_fn(|l| s_in[l] + kpp[l] * rn[l]);
-        let hg: Lanes<L> = std::array::from_fn(|l| hh * (r[l] + rn[l]));
+        let rn: Lanes<L> = lanes_of(|l| tr[l] * qn[l][0]);
+        let ss: Lanes<L> = lanes_of(|l| s_in[l] + kpp[l] * rn[l]);
+        let hg: Lanes<L> = lanes_of(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
         for i in 0..M {
             for l in 0..L {

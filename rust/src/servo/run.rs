@@ -203,6 +203,7 @@ pub struct Servo {
     gains: Gains,
 }
 
+#[inline(always)]
 pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
     let q = match f.input_scaling {
         InputScaling::Multiply => x * k,
@@ -211,6 +212,7 @@ pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64
     q.clamp(-f.input_range, f.input_range)
 }
 
+#[inline(always)]
 pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
     // The factor first: it does not depend on u, so the division is off the chain from
     // one step's speed error to the next step's gains.
