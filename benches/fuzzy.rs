@@ -59,8 +59,17 @@ fn lookup(c: &mut Criterion) {
             [6.0 * (7.0 * t).sin(), 6.0 * (11.0 * t).cos()]
         })
         .collect();
-    // The table alone (no error survey): the lookup's speed does not depend on it.
-    let table = |n: usize, m: Interpolation| Surface::tabulate(&f, n, n, m, &Never).unwrap();
+    // The table alone (no error survey): the lookup's speed does not depend on it. Each
+    // is tabulated when the first bench that reads it runs (criterion calls a bench's
+    // closure only when its filter matches), so a filtered run does not pay for the rest.
+    let table = |n: usize, m: Interpolation| {
+        let f = &f;
+        let cell = std::cell::OnceCell::new();
+        move || -> Surface {
+            cell.get_or_init(|| Surface::tabulate(f, n, n, m, &Never).unwrap())
+                .clone()
+        }
+    };
     let side = prp3::fuzzy::DEFAULT_SURFACE_SIDE;
     let default = table(side, Interpolation::Bilinear);
     let s301 = table(301, Interpolation::Bilinear);
@@ -75,6 +84,7 @@ fn lookup(c: &mut Criterion) {
         ("bilinear_default_smooth_path", &default, &path),
     ] {
         g.bench_function(name, |b| {
+            let s = s();
             b.iter(|| {
                 let mut acc = 0.0;
                 for x in pts {
@@ -95,6 +105,7 @@ fn lookup(c: &mut Criterion) {
         let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p[0], p[1])).unzip();
         let mut out = vec![0.0; 2 * px.len()];
         g.bench_function(name, |b| {
+            let s = s();
             b.iter(|| {
                 s.eval_batch(black_box(&px), black_box(&py), &mut out)
                     .unwrap();
