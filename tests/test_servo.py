@@ -280,11 +280,15 @@ def test_options_beyond_the_paper() -> None:
     assert ff["rms_error_deg"] < nf["rms_error_deg"]
 
 
-def saturating_pi_reference(anti_windup: str, t: np.ndarray, limit: float, kb: float) -> np.ndarray:
+def saturating_pi_reference(
+    anti_windup: str, t: np.ndarray, limit: float, kb: float, inside: bool = False
+) -> np.ndarray:
     """θ(t) of the PI cascade with |u| ≤ limit, by scipy's Radau on the continuous loop
     built here: the motor's balanced companion realisation, the position PI 28 + 1.8/s,
-    the speed PI 40 + 3/s and the anti-windup scheme written out (clamping: hold ∫e while
-    saturated with the error pushing further; back-calculation: ż = e + (k_b/K_I)(u − u_raw))."""
+    the speed PI 40 + 3/s and the anti-windup scheme written out (clamping: hold the
+    integrator while saturated with the error pushing further; back-calculation:
+    ż = e + (k_b/K_I)(u − u_raw), or with the gain inside the integral, u = K_P e + z,
+    ż = K_I e + k_b (u − u_raw))."""
     from scipy.integrate import solve_ivp
 
     a, b, c, _ = signal.tf2ss(NUM, DEN)
@@ -299,13 +303,13 @@ def saturating_pi_reference(anti_windup: str, t: np.ndarray, limit: float, kb: f
         r = 0.5 * g**3 * (10 - 15 * g + 6 * g**2)
         eps = r - c @ x
         e = 28.0 * eps + 1.8 * z_eps - cw @ x
-        u_raw = 40.0 * e + 3.0 * z
+        u_raw = 40.0 * e + (z if inside else 3.0 * z)
         u = min(max(u_raw, -limit), limit)
-        dz = e
+        dz = 3.0 * e if inside else e
         if anti_windup == "clamping" and u != u_raw and (u_raw > u) == (e > 0):
             dz = 0.0
         elif anti_windup == "back-calculation":
-            dz = e + kb / 3.0 * (u - u_raw)
+            dz += (kb if inside else kb / 3.0) * (u - u_raw)
         return np.concatenate([a @ x + b * u, [eps, dz]])
 
     sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(6), method="Radau", t_eval=t, rtol=1e-10, atol=1e-12)
@@ -313,17 +317,28 @@ def saturating_pi_reference(anti_windup: str, t: np.ndarray, limit: float, kb: f
     return np.asarray(c @ sol.y[:4])
 
 
+@pytest.mark.parametrize("integral_form", ["outside", "inside"])
 @pytest.mark.parametrize(("anti_windup", "tol"), [("none", 2e-7), ("clamping", 2e-7), ("back-calculation", 5e-6)])
-def test_trapezoidal_saturation_matches_scipy_on_the_saturating_pi_loop(anti_windup: str, tol: float) -> None:
+def test_trapezoidal_saturation_matches_scipy_on_the_saturating_pi_loop(
+    anti_windup: str, tol: float, integral_form: str
+) -> None:
     # 0.5 deg in 2 ms with |u| ≤ 0.004: saturated from ≈ 0.3 ms to ≈ 7 ms. The trapezoidal
     # method reads the saturation at each step's start (first order where it switches).
+    # With the gain inside the integral the saturated step is another algebra (a 2 × 2
+    # solve, see trapezoid.rs), though with fixed gains the same loop.
     t = np.linspace(0.0, 0.012, 12001)
     g = np.clip(t / 0.002, 0.0, 1.0)
     q = 0.5 * g**3 * (10 - 15 * g + 6 * g**2)
     limit, kb = 0.004, 2000.0
-    kw = dict(method="trapezoidal", saturation=limit, anti_windup=anti_windup, back_calculation_gain=kb)
+    kw = dict(
+        method="trapezoidal",
+        saturation=limit,
+        anti_windup=anti_windup,
+        back_calculation_gain=kb,
+        integral_form=integral_form,
+    )
     r = prp3.paper.cascade("pi", **kw).simulate(t, q)
-    ref = saturating_pi_reference(anti_windup, t, limit, kb)
+    ref = saturating_pi_reference(anti_windup, t, limit, kb, inside=integral_form == "inside")
     assert np.max(np.abs(r.output - ref)) < tol
     assert np.max(np.abs(r.u)) == limit
     # Each scheme is told apart from integrating regardless by far more than the tolerance.
@@ -357,7 +372,6 @@ def test_results_and_cascades_pickle() -> None:
         ({"no_such_option": 1}, "no_such_option"),
         ({"method": "euler"}, "method"),
         ({"saturation": 1.0}, "method"),
-        ({"saturation": 1.0, "method": "trapezoidal", "integral_form": "inside"}, "method"),
         ({"saturation": 0.0, "method": "trapezoidal"}, "saturation"),
     ],
 )

@@ -20,10 +20,10 @@ Methods (``method=``)
     (fuzzy gains read at the step's midpoint, e + (h/2)·ec, when ec is the model's rate;
     at the step's start for ``ec="difference"``). A-stable, it adds no artificial damping
     to the lightly damped inner speed loop (≈ 6·10⁵ rad/s, ζ ≈ 0.005). The fuzzy preset,
-    at 2·10⁻⁷ s (≈ 10⁻⁶ deg from a converged run). Saturation with anti-windup (gain
-    outside the integral) is read at each step's start and held over it, like the gains:
-    first order where it switches (≈ 5·10⁻⁸ deg from scipy's Radau on a saturating
-    0.5 deg PI move, 6·10⁻⁷ deg with back-calculation).
+    at 2·10⁻⁷ s (≈ 10⁻⁶ deg from a converged run). Saturation with anti-windup (the
+    gain outside or inside the integral) is read at each step's start and held over it,
+    like the gains: first order where it switches (≈ 5·10⁻⁸ deg from scipy's Radau on a
+    saturating 0.5 deg PI move, 6·10⁻⁷ deg with back-calculation, either form).
 ``"sampled"``
     A sampled-data drive: ZOH plant, forward-Euler integrators, position and fuzzy
     updates every ``position_every`` / ``fuzzy_every`` steps, optional computation delay,

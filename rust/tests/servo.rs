@@ -7,8 +7,9 @@ use prp3::interrupt::{Flag, Never};
 use prp3::paper::servo as preset;
 use prp3::servo::lti::{discretise, StateSpace, TransferFunction};
 use prp3::servo::{
-    simulate_joint, AntiWindup, Controller, Discretisation, InputScaling, Method, OutputScaling,
-    PlantSpec, QuinticMove, Record, Reference, Sampled, Saturation, Servo, ServoConfig, Zero,
+    simulate_joint, AntiWindup, Controller, Discretisation, InputScaling, IntegralForm, Method,
+    OutputScaling, PlantSpec, QuinticMove, Record, Reference, Sampled, Saturation, Servo,
+    ServoConfig, Zero,
 };
 use prp3::Error;
 
@@ -333,6 +334,61 @@ fn trapezoidal_saturation_agrees_with_the_fine_sampled_loop() {
         "back-calculation against none: {:e}",
         gap(0, 2)
     );
+}
+
+/// The fuzzy PI with the gain inside the integral (u = K_P e + z, z' = K_I e) saturating
+/// on a 2 deg move in 4 ms, |u| ≤ 0.02, recorded every 10⁻⁵ s.
+fn saturating_inside(method: Method, step: f64, aw: AntiWindup, form: IntegralForm) -> Vec<f64> {
+    let mut c = preset::config(Controller::FuzzyPi);
+    c.method = method;
+    c.step_s = step;
+    c.discretisation = Discretisation::Zoh;
+    c.integral_form = form;
+    c.duration_s = 0.012;
+    c.saturation = Some(Saturation {
+        limit: 0.02,
+        anti_windup: aw,
+    });
+    let r = QuinticMove {
+        t0: 0.0,
+        duration: 0.004,
+        from: 0.0,
+        to: 2.0,
+        horizon: 0.012,
+    };
+    let sch = c.surface.schedule();
+    let every = Record::Every((1e-5 / step).round() as usize);
+    let resp = Servo::new(&c).unwrap().run(&r, sch, every, &Never).unwrap();
+    assert!(resp.u.iter().filter(|u| u.abs() == 0.02).count() > 100);
+    resp.output
+}
+
+#[test]
+fn trapezoidal_saturation_with_the_gain_inside_agrees_with_the_fine_sampled_loop() {
+    // Measured: 1.7·10⁻⁶ (none), 2.2·10⁻⁵ (clamping) and 5.5·10⁻⁵ deg (back-calculation)
+    // between the trapezoidal method at its 2·10⁻⁷ s and the sampled loop at 5·10⁻⁹ s,
+    // both first order where the limit switches. With back-calculation the gain's place
+    // matters here (the scheduled K_I moves): inside and outside differ by 0.036 deg.
+    let max_gap = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let back = AntiWindup::BackCalculation { gain: 2000.0 };
+    for (aw, tol) in [
+        (AntiWindup::None, 5e-6),
+        (AntiWindup::Clamping, 5e-5),
+        (back, 1.5e-4),
+    ] {
+        let a = saturating_inside(Method::Trapezoidal, 2e-7, aw, IntegralForm::GainInside);
+        let b = saturating_inside(Method::Sampled, 5e-9, aw, IntegralForm::GainInside);
+        let d = max_gap(&a, &b);
+        assert!(d < tol, "{aw:?}: {d:e} deg");
+    }
+    let inside = saturating_inside(Method::Trapezoidal, 2e-7, back, IntegralForm::GainInside);
+    let outside = saturating_inside(Method::Trapezoidal, 2e-7, back, IntegralForm::GainOutside);
+    assert!(max_gap(&inside, &outside) > 0.01);
 }
 
 #[test]

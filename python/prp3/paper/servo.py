@@ -45,8 +45,8 @@ computation_delay : bool
 velocity_feedforward, acceleration_feedforward : float
     w_r += k_v·q̇_ref; u += k_a·q̈_ref (0: off).
 saturation : float or None
-    |u| limit (sampled method; trapezoidal with integral_form "outside", read at each
-    step's start and held over it); anti_windup "none", "clamping" or
+    |u| limit (sampled and trapezoidal methods; the trapezoidal one reads it at each
+    step's start and holds it over the step); anti_windup "none", "clamping" or
     "back-calculation" (back_calculation_gain, 1/s).
 load, load_time : float
     Step load at the plant input (plant input units) at load_time s.

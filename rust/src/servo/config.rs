@@ -191,8 +191,7 @@ pub enum Method {
     /// The continuous loop by the trapezoidal rule with the gains held over each step
     /// (fuzzy gains every `fuzzy_every` steps): A-stable, no artificial damping of the
     /// lightly damped inner loop; for the gain-scheduled continuous loop. Encoder
-    /// quantisation, noise and saturation (gain outside the integral) are held over each
-    /// step; no delay.
+    /// quantisation, noise and saturation are held over each step; no delay.
     Trapezoidal,
 }
 
@@ -291,8 +290,7 @@ pub struct ServoConfig {
     pub velocity_feedforward: f64,
     /// Acceleration feedforward gain: u += k·q̈_ref (controller output units per deg/s²).
     pub acceleration_feedforward: f64,
-    /// Actuator saturation (sampled method, and trapezoidal with the gain outside the
-    /// integral); `None` for none.
+    /// Actuator saturation (sampled and trapezoidal methods); `None` for none.
     pub saturation: Option<Saturation>,
     /// Load disturbance; `None` for none.
     pub load: Option<LoadStep>,
@@ -450,29 +448,22 @@ impl ServoConfig {
             ));
         }
         if self.method != Method::Sampled {
-            let nonlinear = if self.method == Method::Exact
-                && self.controller == Controller::FuzzyPi
-            {
-                Some("controller = fuzzy-pi")
-            } else if self.saturation.is_some()
-                && (self.method == Method::Exact || self.integral_form == IntegralForm::GainInside)
-            {
-                Some(if self.method == Method::Exact {
-                    "saturation"
+            let nonlinear =
+                if self.method == Method::Exact && self.controller == Controller::FuzzyPi {
+                    Some("controller = fuzzy-pi")
+                } else if self.saturation.is_some() && self.method == Method::Exact {
+                    Some("saturation")
+                } else if self.method == Method::Exact && self.encoder_resolution_deg > 0.0 {
+                    Some("encoder quantisation")
+                } else if self.method == Method::Exact
+                    && (self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0)
+                {
+                    Some("measurement noise")
+                } else if self.computation_delay {
+                    Some("computation_delay")
                 } else {
-                    "saturation and integral_form = inside"
-                })
-            } else if self.method == Method::Exact && self.encoder_resolution_deg > 0.0 {
-                Some("encoder quantisation")
-            } else if self.method == Method::Exact
-                && (self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0)
-            {
-                Some("measurement noise")
-            } else if self.computation_delay {
-                Some("computation_delay")
-            } else {
-                None
-            };
+                    None
+                };
             if let Some(what) = nonlinear {
                 let (name, alt) = if self.method == Method::Exact {
                     ("\"exact\"", "\"trapezoidal\" or \"sampled\"")

@@ -29,12 +29,14 @@
 //! paper's loop diverge.) With ec as a backward difference — what a drive computes — the
 //! gains stay at the sample, as in the sampled loop.
 //!
-//! An actuator limit (gain outside the integral) is read the same way: from u at the
-//! step's start, held over the step. A saturated step applies u = ±limit at both ends, so
-//! the controller's rank-one term leaves the loop, and the anti-windup scheme changes only
-//! the integrator's row (see `saturated`): first order at the instants the limit switches
-//! (measured: 5·10⁻⁸ deg from scipy's Radau on a saturating 0.5 deg PI move at 2·10⁻⁷ s,
-//! 6·10⁻⁷ deg with back-calculation, `tests/test_servo.py`).
+//! An actuator limit is read the same way: from u at the step's start, held over the
+//! step. A saturated step applies u = ±limit at both ends, so the controller's rank-one
+//! term leaves the loop, and the anti-windup scheme changes the integrator's row (see
+//! `saturated`; with the gain inside the integral the fixed part's own z → u term leaves
+//! too, and the step solves a 2 × 2 system, see `saturated_inside`): first order at the
+//! instants the limit switches (measured: 5·10⁻⁸ deg from scipy's Radau on a saturating
+//! 0.5 deg PI move at 2·10⁻⁷ s, 6·10⁻⁷ deg with back-calculation, either form,
+//! `tests/test_servo.py`).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -307,7 +309,10 @@ struct Held {
 /// - back-calculation with gain k_b: z' = e + (k_b/K_I)(u − u_raw) with
 ///   u_raw = K_P e + K_I z + k_a r̈, the fixed part plus p = e_z,
 ///   q = −(k_b K_P/K_I) c_e − k_b d_z e_z and the input (k_b/K_I)(u − K_P s − k_a r̈).
-fn saturated(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
+fn saturated(st: &Step, held: Held, aw: AntiWindup, inside: bool) -> (f64, f64) {
+    if inside {
+        return saturated_inside(st, held, aw);
+    }
     let hh = st.hh;
     let t1 = hh * (2.0 * held.u + held.loads);
     match aw {
@@ -328,6 +333,42 @@ fn saturated(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
         }
         _ => (t1, hh * held.ss),
     }
+}
+
+/// (T₁, T₂) of a saturated step with the gain inside the integral (u = K_P e + z,
+/// z' = K_I e), so that X⁺ = y₀ + T₁ M⁻¹B + T₂ M⁻¹e_z as in the linear step.
+///
+/// Here the fixed part itself feeds z to the plant (B e_zᵀ in A_f), so a saturated step
+/// changes two rows: the plant's input is u = ±limit instead of the fixed part's z (p = B,
+/// q = −d_z e_z) and the integrator's row is the scheme's (p = e_z). Two rank-one terms: the
+/// trapezoidal step's two unknowns then solve a 2 × 2 system from the same M⁻¹B, M⁻¹e_z:
+///   T₁ = (h/2)(2u + loads − z − z⁺),
+///   T₂ = (h/2)(g + g⁺), g = β e − k_b z + k_b (u − k_a r̈), β = K_I − k_b K_P,
+/// with e⁺ and z⁺ linear in (T₁, T₂). Integrating regardless is k_b = 0; clamping, while
+/// the error pushes further into the limit, is g = 0 (T₂ = 0); back-calculation with gain
+/// k_b is z' = K_I e + k_b (u − u_raw), u_raw = K_P e + z + k_a r̈ (the sampled loop's
+/// schemes, continuous).
+fn saturated_inside(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
+    let hh = st.hh;
+    let dz = st.dz;
+    // T₁'s row: (1 + (h/2) d_z M⁻¹B_z) T₁ + (h/2) d_z M⁻¹e_z,z T₂ = r₁.
+    let a11 = 1.0 + hh * dz * st.wbz;
+    let a12 = hh * dz * st.wzz;
+    let r1 = hh * (2.0 * held.u + held.loads - dz * (st.zx + st.zy));
+    let kb = match aw {
+        AntiWindup::Clamping if held.freeze => return (r1 / a11, 0.0),
+        AntiWindup::BackCalculation { gain } => gain,
+        _ => 0.0,
+    };
+    let beta = held.ki - kb * held.kp;
+    let gz = kb * dz;
+    let a21 = -hh * (beta * st.cewb - gz * st.wbz);
+    let a22 = 1.0 - hh * (beta * st.cewz - gz * st.wzz);
+    let r2 = hh
+        * (beta * (st.cex + held.ss + st.cey0) - gz * (st.zx + st.zy)
+            + kb * (2.0 * held.u - held.ka_rdd));
+    let det = a11 * a22 - a12 * a21;
+    ((r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det)
 }
 
 /// Run the trapezoidal method for a plant of order N (M = N + 2 loop states); `LEAN`
@@ -513,7 +554,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let y0: [f64; M] = std::array::from_fn(|i| nx[i] + wzp[i] * hg);
         let cey0 = dot(&cen, &xs) + cewzp * hg;
         // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
-        let (t1, t2) = if !LEAN && !inside && u != u_raw {
+        let (t1, t2) = if !LEAN && u != u_raw {
             saturated(
                 &Step {
                     hh,
@@ -538,6 +579,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
                     ka_rdd: g.ka * (rdd + rddn),
                 },
                 aw,
+                inside,
             )
         } else if inside {
             // p = K_P B + K_I e_z, q = c_e.
