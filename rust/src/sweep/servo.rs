@@ -650,4 +650,67 @@ mod tests {
         assert_eq!(name(ACTUATOR), "actuator.limit");
         assert_eq!(p.len(), ACTUATOR + 1);
     }
+
+    /// The platform error of legs 1, 2, 3 at the actuals `q` (the sample's robot and
+    /// path), as `finish` computes it: (max, rms) in mm.
+    fn platform(p: &Prepared, t: &[f64], q: [&[f64]; 3]) -> (f64, f64) {
+        let (mut worst, mut sq) = (0.0f64, 0.0);
+        for k in 0..t.len() {
+            let pos = p.actual.forward([q[0][k], q[1][k], q[2][k]]).unwrap();
+            let e = norm3(pos, p.path.eval(t[k])[0]);
+            worst = worst.max(e);
+            sq += e * e;
+        }
+        (worst, (sq / t.len() as f64).sqrt())
+    }
+
+    /// Under measurement noise leg 2 is simulated with its own realisation (it is leg 1's
+    /// mirror on the paper's path, so without noise its response is leg 1's): the
+    /// platform error is that of three independently noisy legs, not of leg 1 twice.
+    #[test]
+    fn leg_2_has_its_own_noise() {
+        use crate::interrupt::Never;
+        let study = ServoStudy::new(&["pi".into()], &[], &[]).unwrap();
+        let mut v: Vec<f64> = study.parameters().iter().map(|p| p.nominal).collect();
+        v[NOISE] = 1e-3;
+        let seed = 17;
+        let m = study.evaluate(&v, seed, 0, &Never).unwrap();
+        let (max_mm, rms_mm) = (m[m.len() - 2], m[m.len() - 1]);
+        let p = study.prepare(&v, seed, Controller::Pi).unwrap();
+        let run = |cfg: &ServoConfig, r: &Sampled| {
+            let resp = ServoStudy::simulate(cfg, r, &Never).unwrap();
+            let q: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
+            (resp.t, q)
+        };
+        let (t, q1) = run(&p.runs[0].1, &p.runs[0].2);
+        let (_, q3) = run(&p.runs[1].1, &p.runs[1].2);
+        let leg2 = study
+            .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
+            .unwrap();
+        let (_, q2) = run(&leg2, &p.runs[0].2);
+        assert_ne!(q1, q2, "leg 2 drew leg 1's noise");
+        let (w, r) = platform(&p, &t, [&q1, &q2, &q3]);
+        assert_eq!(
+            (w.to_bits(), r.to_bits()),
+            (max_mm.to_bits(), rms_mm.to_bits())
+        );
+        // Leg 1's response twice would be another platform error.
+        let (w1, _) = platform(&p, &t, [&q1, &q1, &q3]);
+        assert_ne!(w1, max_mm);
+        // Without noise leg 2 is leg 1 (one simulation fewer), and q2 = q1 exactly.
+        v[NOISE] = 0.0;
+        let m0 = study.evaluate(&v, seed, 0, &Never).unwrap();
+        let p0 = study.prepare(&v, seed, Controller::Pi).unwrap();
+        let (t0, a) = run(&p0.runs[0].1, &p0.runs[0].2);
+        let (_, c) = run(&p0.runs[1].1, &p0.runs[1].2);
+        let leg2 = study
+            .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
+            .unwrap();
+        let (_, b) = run(&leg2, &p0.runs[0].2);
+        assert_eq!(a, b);
+        assert_eq!(
+            platform(&p0, &t0, [&a, &b, &c]).0.to_bits(),
+            m0[m0.len() - 2].to_bits()
+        );
+    }
 }
