@@ -573,18 +573,17 @@ fn bad_input_names_the_parameter() {
         })),
         "method"
     );
-    // The trapezoidal method saturates with the gain outside the integral only.
-    assert_eq!(
-        bad(&|c| {
-            c.method = Method::Trapezoidal;
-            c.integral_form = prp3::servo::IntegralForm::GainInside;
-            c.saturation = Some(Saturation {
-                limit: 1.0,
-                anti_windup: AntiWindup::Clamping,
-            })
-        }),
-        "method"
-    );
+    // The trapezoidal method saturates with the gain on either side of the integral; the
+    // exact (linear) one with neither.
+    let mut inside = base.clone();
+    inside.integral_form = IntegralForm::GainInside;
+    inside.saturation = Some(Saturation {
+        limit: 1.0,
+        anti_windup: AntiWindup::Clamping,
+    });
+    assert_eq!(invalid_name(Servo::new(&inside).unwrap_err()), "method");
+    inside.method = Method::Trapezoidal;
+    assert!(Servo::new(&inside).is_ok());
     // A reference shorter than the run.
     let s = Servo::new(&base).unwrap();
     let short = Sampled::new(vec![0.0, 0.1], vec![0.0, 1.0]).unwrap();
