@@ -671,23 +671,28 @@ mod tests {
     fn leg_2_has_its_own_noise() {
         use crate::interrupt::Never;
         let study = ServoStudy::new(&["pi".into()], &[], &[]).unwrap();
-        let mut v: Vec<f64> = study.parameters().iter().map(|p| p.nominal).collect();
-        v[NOISE] = 1e-3;
         let seed = 17;
-        let m = study.evaluate(&v, seed, 0, &Never).unwrap();
-        let (max_mm, rms_mm) = (m[m.len() - 2], m[m.len() - 1]);
-        let p = study.prepare(&v, seed, Controller::Pi).unwrap();
-        let run = |cfg: &ServoConfig, r: &Sampled| {
-            let resp = ServoStudy::simulate(cfg, r, &Never).unwrap();
-            let q: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
-            (resp.t, q)
+        // The study's (max, rms) platform error; the sample's runs; t and legs 1, 2, 3,
+        // each simulated here on its own (leg 2 on leg 1's reference, its own seed).
+        let legs = |noise: f64| {
+            let mut v: Vec<f64> = study.parameters().iter().map(|p| p.nominal).collect();
+            v[NOISE] = noise;
+            let m = study.evaluate(&v, seed, 0, &Never).unwrap();
+            let p = study.prepare(&v, seed, Controller::Pi).unwrap();
+            let run = |cfg: &ServoConfig, r: &Sampled| {
+                let resp = ServoStudy::simulate(cfg, r, &Never).unwrap();
+                let q: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
+                (resp.t, q)
+            };
+            let (t, q1) = run(&p.runs[0].1, &p.runs[0].2);
+            let (_, q3) = run(&p.runs[1].1, &p.runs[1].2);
+            let leg2 = study
+                .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
+                .unwrap();
+            let (_, q2) = run(&leg2, &p.runs[0].2);
+            ((m[m.len() - 2], m[m.len() - 1]), p, t, [q1, q2, q3])
         };
-        let (t, q1) = run(&p.runs[0].1, &p.runs[0].2);
-        let (_, q3) = run(&p.runs[1].1, &p.runs[1].2);
-        let leg2 = study
-            .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
-            .unwrap();
-        let (_, q2) = run(&leg2, &p.runs[0].2);
+        let ((max_mm, rms_mm), p, t, [q1, q2, q3]) = legs(1e-3);
         assert_ne!(q1, q2, "leg 2 drew leg 1's noise");
         let (w, r) = platform(&p, &t, [&q1, &q2, &q3]);
         assert_eq!(
@@ -698,19 +703,8 @@ mod tests {
         let (w1, _) = platform(&p, &t, [&q1, &q1, &q3]);
         assert_ne!(w1, max_mm);
         // Without noise leg 2 is leg 1 (one simulation fewer), and q2 = q1 exactly.
-        v[NOISE] = 0.0;
-        let m0 = study.evaluate(&v, seed, 0, &Never).unwrap();
-        let p0 = study.prepare(&v, seed, Controller::Pi).unwrap();
-        let (t0, a) = run(&p0.runs[0].1, &p0.runs[0].2);
-        let (_, c) = run(&p0.runs[1].1, &p0.runs[1].2);
-        let leg2 = study
-            .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
-            .unwrap();
-        let (_, b) = run(&leg2, &p0.runs[0].2);
+        let ((max0, _), p0, t0, [a, b, c]) = legs(0.0);
         assert_eq!(a, b);
-        assert_eq!(
-            platform(&p0, &t0, [&a, &b, &c]).0.to_bits(),
-            m0[m0.len() - 2].to_bits()
-        );
+        assert_eq!(platform(&p0, &t0, [&a, &b, &c]).0.to_bits(), max0.to_bits());
     }
 }
