@@ -309,10 +309,7 @@ struct Held {
 /// - back-calculation with gain k_b: z' = e + (k_b/K_I)(u − u_raw) with
 ///   u_raw = K_P e + K_I z + k_a r̈, the fixed part plus p = e_z,
 ///   q = −(k_b K_P/K_I) c_e − k_b d_z e_z and the input (k_b/K_I)(u − K_P s − k_a r̈).
-fn saturated(st: &Step, held: Held, aw: AntiWindup, inside: bool) -> (f64, f64) {
-    if inside {
-        return saturated_inside(st, held, aw);
-    }
+fn saturated(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
     let hh = st.hh;
     let t1 = hh * (2.0 * held.u + held.loads);
     match aw {
@@ -555,7 +552,8 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let cey0 = dot(&cen, &xs) + cewzp * hg;
         // y = y₀ + a M⁻¹B + b M⁻¹e_z, then the Sherman–Morrison correction along M⁻¹p.
         let (t1, t2) = if !LEAN && u != u_raw {
-            saturated(
+            let step = if inside { saturated_inside } else { saturated };
+            step(
                 &Step {
                     hh,
                     dz,
@@ -579,7 +577,6 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
                     ka_rdd: g.ka * (rdd + rddn),
                 },
                 aw,
-                inside,
             )
         } else if inside {
             // p = K_P B + K_I e_z, q = c_e.
