@@ -25,6 +25,11 @@ print(
     f"reading 2 (±2 % settling after the move) {m['settling_time_s']:.4f} s  (paper: 0.06 s)"
 )
 
-# Velocity feedforward (beyond the paper) removes most of the lag.
-ff = prp3.paper.cascade("pi", velocity_feedforward=1.0).simulate(t, q_ref).metrics()
-print(f"with velocity feedforward: lag {ff['lag_s'] * 1e3:.2f} ms, rms {ff['rms_error_deg']:.4f} deg")
+# Velocity feedforward (beyond the paper) removes most of the lag. It reads the
+# reference's rate: give the planner's rates and accelerations with the samples, and the
+# reference is interpolated by cubics that carry them (on the samples alone it is linear,
+# its rate the segments' slopes and its acceleration zero).
+move = prp3.Quintic(100.0, 0.2).sample(t - 0.05)  # the same quintic, from the planner
+ff = prp3.paper.cascade("pi", velocity_feedforward=1.0)
+m_ff = ff.simulate(t, q_ref, move.velocity, move.acceleration).metrics()
+print(f"with velocity feedforward: lag {m_ff['lag_s'] * 1e3:.2f} ms, rms {m_ff['rms_error_deg']:.4f} deg")

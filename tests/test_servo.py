@@ -5,6 +5,7 @@ recomputed here with numpy, and scipy's cont2discrete."""
 from __future__ import annotations
 
 import pickle
+from typing import Any
 
 import numpy as np
 import pytest
@@ -281,40 +282,55 @@ def test_options_beyond_the_paper() -> None:
 
 
 def saturating_pi_reference(
-    anti_windup: str, t: np.ndarray, limit: float, kb: float, inside: bool = False
+    anti_windup: str,
+    t: np.ndarray,
+    limit: float,
+    kb: float,
+    inside: bool = False,
+    plant: tuple[list[float], list[float]] = (NUM, DEN),
+    speed_pi: tuple[float, float] = (40.0, 3.0),
+    move: tuple[float, float] = (0.5, 0.002),
+    ka: float = 0.0,
+    kv: float = 0.0,
 ) -> np.ndarray:
     """θ(t) of the PI cascade with |u| ≤ limit, by scipy's Radau on the continuous loop
-    built here: the motor's balanced companion realisation, the position PI 28 + 1.8/s,
-    the speed PI 40 + 3/s and the anti-windup scheme written out (clamping: hold the
-    integrator while saturated with the error pushing further; back-calculation:
-    ż = e + (k_b/K_I)(u − u_raw), or with the gain inside the integral, u = K_P e + z,
-    ż = K_I e + k_b (u − u_raw))."""
+    built here: the motor's balanced companion realisation (the paper's by default), the
+    position PI 28 + 1.8/s, the speed PI (K_P, K_I) = `speed_pi`, velocity and acceleration
+    feedforward k_v ṙ, k_a r̈ on a quintic of `move` = (stroke deg, duration s) and the anti-windup scheme
+    written out (clamping: hold the integrator while saturated with the error pushing
+    further; back-calculation: ż = e + (k_b/K_I)(u − u_raw), or with the gain inside the
+    integral, u = K_P e + z, ż = K_I e + k_b (u − u_raw))."""
     from scipy.integrate import solve_ivp
 
-    a, b, c, _ = signal.tf2ss(NUM, DEN)
+    a, b, c, _ = signal.tf2ss(*plant)
     _, (sc, _) = matrix_balance(a, separate=True)
     a = a * (1.0 / sc)[:, None] * sc[None, :]
     b, c = (b / sc[:, None]).ravel(), (c * sc[None, :]).ravel()
-    cw = c @ a  # w = θ' (c·b = 0: relative degree 3)
+    cw = c @ a  # w = θ' (c·b = 0: relative degree ≥ 2)
+    n = a.shape[0]
+    kp, ki = speed_pi
+    stroke, dur = move
 
     def rhs(tt: float, state: np.ndarray) -> np.ndarray:
-        x, z_eps, z = state[:4], state[4], state[5]
-        g = min(max(tt / 0.002, 0.0), 1.0)
-        r = 0.5 * g**3 * (10 - 15 * g + 6 * g**2)
+        x, z_eps, z = state[:n], state[n], state[n + 1]
+        g = min(max(tt / dur, 0.0), 1.0)
+        r = stroke * g**3 * (10 - 15 * g + 6 * g**2)
+        rd = stroke * 30.0 * g**2 * (1 - g) ** 2 / dur
+        rdd = stroke * 60.0 * g * (1 - g) * (1 - 2 * g) / dur**2
         eps = r - c @ x
-        e = 28.0 * eps + 1.8 * z_eps - cw @ x
-        u_raw = 40.0 * e + (z if inside else 3.0 * z)
+        e = 28.0 * eps + 1.8 * z_eps + kv * rd - cw @ x
+        u_raw = kp * e + (z if inside else ki * z) + ka * rdd
         u = min(max(u_raw, -limit), limit)
-        dz = 3.0 * e if inside else e
+        dz = ki * e if inside else e
         if anti_windup == "clamping" and u != u_raw and (u_raw > u) == (e > 0):
             dz = 0.0
         elif anti_windup == "back-calculation":
-            dz += (kb if inside else kb / 3.0) * (u - u_raw)
+            dz += (kb if inside else kb / ki) * (u - u_raw)
         return np.concatenate([a @ x + b * u, [eps, dz]])
 
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(6), method="Radau", t_eval=t, rtol=1e-10, atol=1e-12)
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(n + 2), method="Radau", t_eval=t, rtol=1e-10, atol=1e-12)
     assert sol.status == 0
-    return np.asarray(c @ sol.y[:4])
+    return np.asarray(c @ sol.y[:n])
 
 
 @pytest.mark.parametrize("integral_form", ["outside", "inside"])
@@ -345,6 +361,110 @@ def test_trapezoidal_saturation_matches_scipy_on_the_saturating_pi_loop(
     if anti_windup != "none":
         free = prp3.paper.cascade("pi", **dict(kw, anti_windup="none")).simulate(t, q)
         assert np.max(np.abs(free.output - r.output)) > 10 * tol
+
+
+# A well-damped motor (100/(s(0.01 s + 1)), speed PI 0.1 + 2/s): the loop saturates once,
+# on the way up, and stays there for ≈ 0.17 s, where the paper's lightly damped loop
+# chatters at the limit (≈ 150 switches in 12 ms). So each term of the saturated step acts
+# for thousands of steps: with back-calculation the integrator settles at z ≈ u − K_P e,
+# and where it settles decides when the loop leaves the limit (scaling the k_b·u term of
+# the reference by 0.9 moves θ by 0.01 deg, 10⁵ times the tolerance). One case adds
+# acceleration feedforward, whose k_a r̈ enters u_raw and the back-calculation.
+DAMPED = dict(plant=([100.0], [0.01, 1.0, 0.0]), speed_pi=(0.1, 2.0), move=(10.0, 0.05))
+
+
+@pytest.mark.parametrize("integral_form", ["outside", "inside"])
+@pytest.mark.parametrize(
+    ("anti_windup", "ka"), [("none", 0.0), ("clamping", 0.0), ("back-calculation", 0.0), ("back-calculation", 1e-3)]
+)
+def test_trapezoidal_saturation_matches_scipy_on_a_well_damped_motor(
+    anti_windup: str, ka: float, integral_form: str
+) -> None:
+    t = np.linspace(0.0, 0.3, 30001)
+    g = np.clip(t / 0.05, 0.0, 1.0)
+    q = 10.0 * g**3 * (10 - 15 * g + 6 * g**2)
+    inside_move = (t > 0) & (t < 0.05)
+    qd = np.where(inside_move, 10.0 * 30.0 * g**2 * (1 - g) ** 2 / 0.05, 0.0)
+    qdd = np.where(inside_move, 10.0 * 60.0 * g * (1 - g) * (1 - 2 * g) / 0.05**2, 0.0)
+    limit, kb = 0.5, 20.0
+    kw = dict(
+        method="trapezoidal",
+        step=2.5e-6,
+        plant_num=[100.0],
+        plant_den=[0.01, 1.0, 0.0],
+        speed_kp=0.1,
+        speed_ki=2.0,
+        saturation=limit,
+        anti_windup=anti_windup,
+        back_calculation_gain=kb,
+        integral_form=integral_form,
+        acceleration_feedforward=ka,
+    )
+    r = prp3.paper.cascade("pi", **kw).simulate(t, q, qd, qdd)
+    ref = saturating_pi_reference(anti_windup, t, limit, kb, integral_form == "inside", ka=ka, **DAMPED)
+    # First order where the limit switches (clamping: 5·10⁻⁷ deg, the others 2·10⁻⁸).
+    assert np.max(np.abs(r.output - ref)) < 1e-6
+    on = np.abs(r.u) == limit
+    assert on.mean() > 0.1 and 1 <= np.count_nonzero(np.diff(on)) <= 8
+    if anti_windup != "none":
+        free = prp3.paper.cascade("pi", **dict(kw, anti_windup="none")).simulate(t, q, qd, qdd)
+        assert np.max(np.abs(free.output - r.output)) > 1e-3
+
+
+def damped_move(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ of DAMPED's move (10 deg in 0.05 s, a 3-4-5 quintic) at the times t."""
+    stroke, dur = DAMPED["move"]
+    g = np.clip(t / dur, 0.0, 1.0)
+    inside = (t > 0) & (t < dur)
+    return (
+        stroke * g**3 * (10 - 15 * g + 6 * g**2),
+        np.where(inside, stroke * 30.0 * g**2 * (1 - g) ** 2 / dur, 0.0),
+        np.where(inside, stroke * 60.0 * g * (1 - g) * (1 - 2 * g) / dur**2, 0.0),
+    )
+
+
+def test_sampled_references_with_rates_interpolate_by_cubics() -> None:
+    # DAMPED's move through the exact method, against scipy's Radau on the analytic
+    # reference. Velocity feedforward on the move sampled every 1 ms (50 samples over it):
+    # with the rates the samples' cubics follow the quintic, where the linear interpolant's
+    # slopes lag it by half a sample.
+    motor = dict(plant_num=[100.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.1, speed_ki=2.0)
+    vff = prp3.paper.cascade("pi", velocity_feedforward=1.0, **motor)
+    t = np.linspace(0.0, 0.1, 101)
+    q, qd, _ = damped_move(t)
+    ref = saturating_pi_reference("none", t, np.inf, 0.0, kv=1.0, **DAMPED)
+    cubic = np.max(np.abs(vff.simulate(t, q, qd).output - ref))
+    linear = np.max(np.abs(vff.simulate(t, q).output - ref))
+    assert cubic < 1e-5 < 1e-3 < linear
+    # Acceleration feedforward reads q̈ linear between the qdd_ref samples, or without them
+    # the cubics' second derivative: both converge to the quintic's (here every 10 µs).
+    aff = prp3.paper.cascade("pi", velocity_feedforward=1.0, acceleration_feedforward=1e-3, **motor)
+    t = np.linspace(0.0, 0.1, 10001)
+    q, qd, qdd = damped_move(t)
+    ref = saturating_pi_reference("none", t, np.inf, 0.0, kv=1.0, ka=1e-3, **DAMPED)
+    assert np.max(np.abs(aff.simulate(t, q, qd, qdd).output - ref)) < 1e-6
+    assert np.max(np.abs(aff.simulate(t, q, qd).output - ref)) < 1e-5
+    # The feedforward is seen: without it the same run is ≫ the tolerance away.
+    assert np.max(np.abs(vff.simulate(t, q, qd).output - ref)) > 1e-2
+    # On a linear interpolant q̈ is zero: acceleration feedforward is refused, not ignored.
+    with pytest.raises(InvalidParameterError, match="acceleration_feedforward"):
+        aff.simulate(t, q)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"qd_ref": np.zeros(5)}, "qd_ref"),
+        ({"qd_ref": np.r_[np.zeros(10), np.nan]}, r"qd_ref\[10\]"),
+        ({"qd_ref": np.zeros(11), "qdd_ref": np.r_[np.inf, np.zeros(10)]}, r"qdd_ref\[0\]"),
+        ({"qdd_ref": np.zeros(11)}, "qdd_ref"),
+        ({"qd_ref": np.zeros((2, 11))}, "qd_ref"),
+    ],
+)
+def test_bad_reference_rates_are_named(kw: dict[str, Any], name: str) -> None:
+    t = np.linspace(0.0, 0.01, 11)
+    with pytest.raises(InvalidParameterError, match=name):
+        prp3.paper.cascade("pi").simulate(t, t, **kw)
 
 
 def test_results_and_cascades_pickle() -> None:

@@ -306,11 +306,22 @@ class Cascade:
             },
         }
 
-    def simulate(self, t: ArrayLike, q_ref: ArrayLike) -> ServoResponse:
+    def simulate(
+        self, t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None
+    ) -> ServoResponse:
         """Simulate the joint reference ``q_ref`` (joint units: mm under the paper's 1:1
-        transmission ↔ deg) sampled at the strictly increasing times ``t`` (s),
-        interpolated linearly between them. The loop starts at rest at ``q_ref[0]`` and
-        runs from ``t[0]`` to ``t[-1]``; the result is sampled on ``t``.
+        transmission ↔ deg) sampled at the strictly increasing times ``t`` (s). The loop
+        starts at rest at ``q_ref[0]`` and runs from ``t[0]`` to ``t[-1]``; the result is
+        sampled on ``t``.
+
+        Between the samples the reference is interpolated linearly, so its rate is the
+        segment's slope and its acceleration zero. Give the rates ``qd_ref`` (joint
+        units/s) at the same times, and the accelerations ``qdd_ref`` (joint units/s²)
+        if known, to interpolate it by cubic Hermite segments instead: the velocity
+        feedforward and the fuzzy PI's analytic ec then read the true rate, and the
+        acceleration feedforward its acceleration (linear between the ``qdd_ref``
+        samples, or the cubic's). ``acceleration_feedforward`` needs them: on the linear
+        interpolant it would read zero, and the run is refused.
 
         Raises
         ------
@@ -321,9 +332,7 @@ class Cascade:
         DivergenceError
             The state left ``divergence_bound`` (``time`` attribute, s).
         """
-        ts, _ = vector("t", t)
-        qs, _ = vector("q_ref", q_ref)
-        return _response(self._core_cascade.simulate(ts, qs), self._meta())
+        return _response(self._core_cascade.simulate(*_reference(t, q_ref, qd_ref, qdd_ref)), self._meta())
 
     def simulate_leg(self, leg: int = 3, record_step: float = 1e-4) -> ServoResponse:
         """Simulate leg ``leg`` (1, 2 or 3) of the paper's robot along the paper's gate
@@ -332,12 +341,12 @@ class Cascade:
         d = self._core_cascade.simulate_leg(int(leg), float(record_step))
         return _response(d, dict(self._meta(), leg=int(leg)))
 
-    def metrics_only(self, t: ArrayLike, q_ref: ArrayLike) -> dict[str, float]:
-        """The metrics of :meth:`simulate` without returning the arrays (records every
-        ``record_step``, default 10⁻⁵ s)."""
-        ts, _ = vector("t", t)
-        qs, _ = vector("q_ref", q_ref)
-        return dict(self._core_cascade.simulate_metrics(ts, qs))
+    def metrics_only(
+        self, t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None
+    ) -> dict[str, float]:
+        """The metrics of :meth:`simulate` (same arguments) without returning the arrays
+        (records every ``record_step``, default 10⁻⁵ s)."""
+        return dict(self._core_cascade.simulate_metrics(*_reference(t, q_ref, qd_ref, qdd_ref)))
 
     def stability(self) -> dict[str, Any]:
         """The check every run makes first, at the gains at rest: ``abscissa`` (largest
@@ -363,12 +372,43 @@ class Cascade:
         return f"Cascade({self.controller!r}{opts})"
 
 
+def _reference(
+    t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None, qdd_ref: ArrayLike | None
+) -> tuple[FloatArray, FloatArray, FloatArray | None, FloatArray | None]:
+    """A user reference's arrays as C-contiguous float64 vectors (the rates when given)."""
+    ts, _ = vector("t", t)
+    qs, _ = vector("q_ref", q_ref)
+    qd = None if qd_ref is None else vector("qd_ref", qd_ref)[0]
+    qdd = None if qdd_ref is None else vector("qdd_ref", qdd_ref)[0]
+    return ts, qs, qd, qdd
+
+
+def _per_cascade(name: str, value: ArrayLike, n: int, size: int) -> FloatArray:
+    """``value`` as one row per cascade: shape ``(size,)`` is shared by all ``n``."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise _invalid(name, type(value).__name__, "an array of reals") from exc
+    if a.ndim == 1 and a.size == size:
+        a = np.broadcast_to(a, (n, size))
+    if a.ndim != 2 or a.shape != (n, size):
+        raise _invalid(name, f"an array of shape {np.shape(value)}", f"shape ({size},) or ({n}, {size})")
+    return np.ascontiguousarray(a)
+
+
 def simulate_many(
-    cascades: Sequence[Cascade], t: ArrayLike, q_ref: ArrayLike, threads: int | None = None
+    cascades: Sequence[Cascade],
+    t: ArrayLike,
+    q_ref: ArrayLike,
+    threads: int | None = None,
+    qd_ref: ArrayLike | None = None,
+    qdd_ref: ArrayLike | None = None,
 ) -> list[ServoResponse]:
     """Simulate several cascades in one call: ``q_ref`` is one reference for all (shape
     ``(N,)``) or one row per cascade (``(len(cascades), N)``), on the shared times ``t``
-    (s). Each result is what ``cascades[i].simulate(t, q_ref[i])`` gives, bit for bit.
+    (s); ``qd_ref`` and ``qdd_ref``, when given, its rates and accelerations of the same
+    shape (see :meth:`Cascade.simulate`). Each result is what
+    ``cascades[i].simulate(t, q_ref[i], ...)`` gives, bit for bit.
 
     Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
@@ -392,19 +432,13 @@ def simulate_many(
     if bad:
         raise _invalid("cascades", f"a {bad[0]} among them", "prp3.Cascade objects")
     ts, _ = vector("t", t)
-    try:
-        q = np.asarray(q_ref, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _invalid("q_ref", type(q_ref).__name__, "an array of reals") from exc
-    if q.ndim == 1 and q.size == ts.size:
-        q = np.broadcast_to(q, (len(cs), q.size))
-    if q.ndim != 2 or q.shape != (len(cs), ts.size):
-        raise _invalid("q_ref", f"an array of shape {np.shape(q_ref)}", f"shape ({ts.size},) or ({len(cs)}, {ts.size})")
-    qs = np.ascontiguousarray(q)
+    qs = _per_cascade("q_ref", q_ref, len(cs), ts.size)
+    qd = None if qd_ref is None else _per_cascade("qd_ref", qd_ref, len(cs), ts.size)
+    qdd = None if qdd_ref is None else _per_cascade("qdd_ref", qdd_ref, len(cs), ts.size)
     if not cs:
         return []
     n_threads = 0 if threads is None else integer("threads", threads, 1, 1024)
-    dicts = _core.simulate_many([c._core_cascade for c in cs], ts, qs, n_threads)
+    dicts = _core.simulate_many([c._core_cascade for c in cs], ts, qs, n_threads, qd, qdd)
     return [_response(d, c._meta()) for d, c in zip(dicts, cs, strict=True)]
 
 

@@ -605,6 +605,64 @@ fn bad_input_names_the_parameter() {
 }
 
 #[test]
+fn a_sampled_reference_with_rates_reproduces_a_cubic() {
+    // q = 0.3 − 2t + 50t² − 90t³: Hermite cubics through its samples and rates are the
+    // polynomial itself, and its q̈ is linear, so the q̈ samples reproduce it too; on a
+    // uniform grid (found in O(1)) and on an uneven one (searched).
+    let q = |t: f64| 0.3 + t * (-2.0 + t * (50.0 - 90.0 * t));
+    let qd = |t: f64| -2.0 + t * (100.0 - 270.0 * t);
+    let qdd = |t: f64| 100.0 - 540.0 * t;
+    let grids = [
+        (0..=30).map(|k| k as f64 * 0.01).collect::<Vec<_>>(),
+        (0..=30).map(|k| 0.3 * (k as f64 / 30.0).powi(2)).collect(),
+    ];
+    for t in grids {
+        let at = |f: &dyn Fn(f64) -> f64| t.iter().map(|&x| f(x)).collect::<Vec<_>>();
+        let with_qdd =
+            Sampled::with_rates(t.clone(), at(&q), Some(at(&qd)), Some(at(&qdd))).unwrap();
+        let cubic = Sampled::with_rates(t.clone(), at(&q), Some(at(&qd)), None).unwrap();
+        let linear = Sampled::new(t.clone(), at(&q)).unwrap();
+        assert!(with_qdd.knows_acceleration() && !linear.knows_acceleration());
+        for i in 0..=997 {
+            let x = 0.3 * i as f64 / 997.0;
+            for r in [&with_qdd, &cubic] {
+                let [a, b, c] = r.eval(x);
+                assert!((a - q(x)).abs() < 1e-12, "q at {x}: {a} vs {}", q(x));
+                assert!((b - qd(x)).abs() < 1e-9, "q̇ at {x}: {b} vs {}", qd(x));
+                assert!((c - qdd(x)).abs() < 1e-6, "q̈ at {x}: {c} vs {}", qdd(x));
+            }
+        }
+        // The linear interpolant's slope is off by up to half a segment's q̈.
+        let [_, slope, acc] = linear.eval(0.155);
+        assert!((slope - qd(0.155)).abs() > 1e-3 && acc == 0.0);
+    }
+    // Bad rates are named, entry by entry.
+    let t = vec![0.0, 0.1, 0.2];
+    let bad = |qd: Option<Vec<f64>>, qdd: Option<Vec<f64>>| {
+        invalid_name(Sampled::with_rates(t.clone(), vec![0.0; 3], qd, qdd).unwrap_err())
+    };
+    assert_eq!(bad(Some(vec![0.0; 2]), None), "qd_ref");
+    assert_eq!(bad(Some(vec![0.0, f64::NAN, 0.0]), None), "qd_ref[1]");
+    assert_eq!(bad(None, Some(vec![0.0; 3])), "qdd_ref");
+    assert_eq!(
+        bad(Some(vec![0.0; 3]), Some(vec![0.0, 0.0, f64::INFINITY])),
+        "qdd_ref[2]"
+    );
+    // Acceleration feedforward on a linear interpolant is refused, naming the option.
+    let mut c = preset::config(Controller::Pi);
+    c.acceleration_feedforward = 1e-3;
+    c.duration_s = 0.2;
+    let s = Servo::new(&c).unwrap();
+    let linear = Sampled::new(t.clone(), vec![0.0, 1.0, 2.0]).unwrap();
+    assert_eq!(
+        invalid_name(s.run(&linear, &Zero, Record::Every(1), &Never).unwrap_err()),
+        "acceleration_feedforward"
+    );
+    let rates = Sampled::with_rates(t, vec![0.0, 1.0, 2.0], Some(vec![10.0; 3]), None).unwrap();
+    assert!(s.run(&rates, &Zero, Record::Every(1), &Never).is_ok());
+}
+
+#[test]
 fn the_tabulated_leg_reference_matches_the_closed_form() {
     let path = prp3::kinematics::LegReference::new(
         prp3::paper::gate_path().unwrap(),

@@ -389,6 +389,38 @@ pub struct PyCascade {
     pub controller: String,
 }
 
+/// A user's reference arrays as slices (each a C-contiguous float64 array).
+type ReferenceSlices<'a> = (&'a [f64], &'a [f64], Option<&'a [f64]>, Option<&'a [f64]>);
+
+fn reference_arrays<'a>(
+    t: &'a PyReadonlyArray1<'_, f64>,
+    q: &'a PyReadonlyArray1<'_, f64>,
+    qd: &'a Option<PyReadonlyArray1<'_, f64>>,
+    qdd: &'a Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<ReferenceSlices<'a>> {
+    Ok((
+        slice1(t, "t")?,
+        slice1(q, "q_ref")?,
+        qd.as_ref().map(|a| slice1(a, "qd_ref")).transpose()?,
+        qdd.as_ref().map(|a| slice1(a, "qdd_ref")).transpose()?,
+    ))
+}
+
+/// The sampled reference of a user's arrays (copied, so the GIL can be released).
+fn sampled(
+    t: &[f64],
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+) -> crate::Result<Sampled> {
+    Sampled::with_rates(
+        t.to_vec(),
+        q.to_vec(),
+        qd.map(<[f64]>::to_vec),
+        qdd.map(<[f64]>::to_vec),
+    )
+}
+
 /// The configuration `Cascade.simulate` runs on a user reference: the reference's span,
 /// every step recorded, and for the sampled loop a step aligned with a uniform grid so
 /// that no sample is interpolated.
@@ -525,19 +557,22 @@ impl PyCascade {
             Ok(s.max_stable_step(cfg.surface.schedule()))
         })
     }
-    /// Simulate the reference (t, q_ref) and record on the times t.
+    /// Simulate the reference (t, q_ref), with its rates qd_ref and accelerations qdd_ref
+    /// when given, and record on the times t.
+    #[pyo3(signature = (t, q_ref, qd_ref = None, qdd_ref = None))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         t: PyReadonlyArray1<'py, f64>,
         q_ref: PyReadonlyArray1<'py, f64>,
+        qd_ref: Option<PyReadonlyArray1<'py, f64>>,
+        qdd_ref: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let t = slice1(&t, "t")?;
-        let q = slice1(&q_ref, "q_ref")?;
+        let (t, q, qd, qdd) = reference_arrays(&t, &q_ref, &qd_ref, &qdd_ref)?;
         let base = self.config.clone();
         let check = SignalCheck::new();
         let resp = run(py, || {
-            let reference = Sampled::new(t.to_vec(), q.to_vec())?;
+            let reference = sampled(t, q, qd, qdd)?;
             let cfg = simulation_config(base, &reference);
             let servo = Servo::new(&cfg)?;
             servo.run(&reference, cfg.surface.schedule(), Record::Times(t), &check)
@@ -546,18 +581,20 @@ impl PyCascade {
     }
     /// Simulate the reference and return only the metrics (recording every
     /// `record_step`).
+    #[pyo3(signature = (t, q_ref, qd_ref = None, qdd_ref = None))]
     fn simulate_metrics<'py>(
         &self,
         py: Python<'py>,
         t: PyReadonlyArray1<'py, f64>,
         q_ref: PyReadonlyArray1<'py, f64>,
+        qd_ref: Option<PyReadonlyArray1<'py, f64>>,
+        qdd_ref: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let t = slice1(&t, "t")?;
-        let q = slice1(&q_ref, "q_ref")?;
+        let (t, q, qd, qdd) = reference_arrays(&t, &q_ref, &qd_ref, &qdd_ref)?;
         let base = self.config.clone();
         let check = SignalCheck::new();
         let m = run(py, || {
-            let reference = Sampled::new(t.to_vec(), q.to_vec())?;
+            let reference = sampled(t, q, qd, qdd)?;
             let mut cfg = base;
             cfg.duration_s = t[t.len() - 1] - t[0];
             crate::servo::simulate_joint(&cfg, &reference, &check)
@@ -612,62 +649,61 @@ impl PyCascade {
     }
 }
 
-/// Metrics of recorded arrays (t, reference, output, speed, u, kp, ki) against the
-/// reference interpolated linearly between its samples.
-/// Simulate every cascade on its row of `q_ref` (shape (n, N), on the shared times `t`),
-/// each result what `Cascade.simulate(t, q_ref[i])` gives, bit for bit; compatible
-/// fuzzy-PI cascades advance together in the servo batch, and the batches and single runs
-/// spread over `threads` threads (0: one per core). Raises the first failure, in cascade
-/// order.
+/// Simulate every cascade on its row of `q_ref` (shape (n, N), on the shared times `t`;
+/// `qd_ref` and `qdd_ref` the rows' rates and accelerations, when given), each result
+/// what `Cascade.simulate(t, q_ref[i], ...)` gives, bit for bit; compatible fuzzy-PI
+/// cascades advance together in the servo batch, and the batches and single runs spread
+/// over `threads` threads (0: one per core). Raises the first failure, in cascade order.
 #[pyfunction]
-#[pyo3(signature = (cascades, t, q_ref, threads = 0))]
+#[pyo3(signature = (cascades, t, q_ref, threads = 0, qd_ref = None, qdd_ref = None))]
 fn simulate_many<'py>(
     py: Python<'py>,
     cascades: Vec<PyRef<'py, PyCascade>>,
     t: PyReadonlyArray1<'py, f64>,
     q_ref: PyReadonlyArray2<'py, f64>,
     threads: usize,
+    qd_ref: Option<PyReadonlyArray2<'py, f64>>,
+    qdd_ref: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let t = slice1(&t, "t")?;
-    let (rows, cols) = (q_ref.shape()[0], q_ref.shape()[1]);
-    if rows != cascades.len() || cols != t.len() {
-        return Err(bad(
-            py,
-            "q_ref",
-            format!("shape ({rows}, {cols})"),
-            &format!(
-                "one row per cascade over t: ({}, {})",
-                cascades.len(),
-                t.len()
-            ),
-        ));
-    }
-    let q = q_ref.as_slice().map_err(|_| {
-        bad(
-            py,
-            "q_ref",
-            "a non-contiguous array",
-            "a C-contiguous float64 array",
-        )
-    })?;
+    let shape = (cascades.len(), t.len());
+    let q = rows_of(py, &q_ref, "q_ref", shape)?;
+    let qd = qd_ref
+        .as_ref()
+        .map(|a| rows_of(py, a, "qd_ref", shape))
+        .transpose()?;
+    let qdd = qdd_ref
+        .as_ref()
+        .map(|a| rows_of(py, a, "qdd_ref", shape))
+        .transpose()?;
+    let (rows, cols) = shape;
     let configs: Vec<ServoConfig> = cascades.iter().map(|c| c.config.clone()).collect();
     let check = SignalCheck::new();
     let responses = run(py, || {
         crate::error::sample_count("q_ref", rows.saturating_mul(cols))?;
         // One reference per distinct row: cascades on the same reference then share it,
         // and the batch evaluates it once a step for all its lanes.
-        // Rows are matched by their bits through a hash, so many distinct rows cost one
-        // pass, not a comparison of every pair.
-        let row = |i: usize| &q[i * cols..(i + 1) * cols];
+        // Rows are matched by their bits (angles, then any rates) through a hash, so many
+        // distinct rows cost one pass, not a comparison of every pair.
+        let row = |a: &[f64], i: usize| a[i * cols..(i + 1) * cols].to_vec();
         let mut refs: Vec<Sampled> = Vec::new();
         let mut of_row: Vec<usize> = Vec::with_capacity(rows);
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
         for i in 0..rows {
-            let bits: Vec<u64> = row(i).iter().map(|v| v.to_bits()).collect();
+            let bits: Vec<u64> = [Some(q), qd, qdd]
+                .into_iter()
+                .flatten()
+                .flat_map(|a| a[i * cols..(i + 1) * cols].iter().map(|v| v.to_bits()))
+                .collect();
             let k = match seen.get(&bits) {
                 Some(&k) => k,
                 None => {
-                    refs.push(Sampled::new(t.to_vec(), row(i).to_vec())?);
+                    refs.push(Sampled::with_rates(
+                        t.to_vec(),
+                        row(q, i),
+                        qd.map(|a| row(a, i)),
+                        qdd.map(|a| row(a, i)),
+                    )?);
                     seen.insert(bits, refs.len() - 1);
                     refs.len() - 1
                 }
@@ -693,6 +729,34 @@ fn simulate_many<'py>(
         .collect()
 }
 
+/// The rows of an (n, N) array of `shape` = (cascades, times), as one C-contiguous slice.
+fn rows_of<'a>(
+    py: Python<'_>,
+    a: &'a PyReadonlyArray2<'_, f64>,
+    name: &str,
+    shape: (usize, usize),
+) -> PyResult<&'a [f64]> {
+    let (rows, cols) = (a.shape()[0], a.shape()[1]);
+    if (rows, cols) != shape {
+        return Err(bad(
+            py,
+            name,
+            format!("shape ({rows}, {cols})"),
+            &format!("one row per cascade over t: ({}, {})", shape.0, shape.1),
+        ));
+    }
+    a.as_slice().map_err(|_| {
+        bad(
+            py,
+            name,
+            "a non-contiguous array",
+            "a C-contiguous float64 array",
+        )
+    })
+}
+
+/// Metrics of recorded arrays (t, reference, output, speed, u, kp, ki) against the
+/// reference interpolated linearly between its samples.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 #[pyo3(signature = (t, reference, output, speed, u, kp, ki, band, lag_max, lag_resolution, kp_swings = 0, kp_first_swing_s = f64::NAN))]

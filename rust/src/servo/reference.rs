@@ -12,31 +12,63 @@ pub trait Reference: Sync {
     fn position(&self, t: f64) -> f64 {
         self.eval(t)[0]
     }
+    /// Whether q̈ is the reference's own (false for one interpolated linearly, whose q̈ is
+    /// zero): a run with acceleration feedforward needs it.
+    fn knows_acceleration(&self) -> bool {
+        true
+    }
     /// First time the reference is defined, s.
     fn start(&self) -> f64;
     /// Last time the reference is defined, s.
     fn end(&self) -> f64;
 }
 
-/// A reference from samples (t_i, q_i), interpolated linearly (q̇ is the slope of the
-/// segment, q̈ = 0). Times must be strictly increasing. A uniform grid is found in O(1).
+/// A reference from samples (t_i, q_i), interpolated linearly: q̇ is the slope of the
+/// segment and q̈ = 0, so acceleration feedforward has nothing to read (a run with it is
+/// refused, see [`Reference::knows_acceleration`]). With the rates q̇_i as well
+/// ([`Sampled::with_rates`]) the interpolation is cubic Hermite on (q, q̇), and q̈ is the
+/// cubic's second derivative, or, given q̈_i too, interpolated linearly between them (as
+/// in [`LegPath`]). Times must be strictly increasing. A uniform grid is found in O(1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sampled {
     t: Vec<f64>,
     q: Vec<f64>,
+    qd: Option<Vec<f64>>,
+    qdd: Option<Vec<f64>>,
     uniform: Option<f64>,
+}
+
+/// An error unless `v` has `n` finite entries (`name`: the parameter, `what`: its kind).
+fn finite_samples(name: &str, v: &[f64], n: usize, what: &str) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::invalid(
+            name,
+            format!("{} samples", v.len()),
+            format!("as many samples as t ({n})"),
+        ));
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(k) => Err(Error::invalid(format!("{name}[{k}]"), v[k], what)),
+        None => Ok(()),
+    }
 }
 
 impl Sampled {
     /// Validate and build: at least 2 samples, finite, `t` strictly increasing.
     pub fn new(t: Vec<f64>, q: Vec<f64>) -> Result<Self> {
-        if t.len() != q.len() {
-            return Err(Error::invalid(
-                "q_ref",
-                format!("{} samples", q.len()),
-                format!("as many samples as t ({})", t.len()),
-            ));
-        }
+        Self::with_rates(t, q, None, None)
+    }
+
+    /// As [`Sampled::new`], with the rates `qd` (joint units/s) and accelerations `qdd`
+    /// (joint units/s²) at the same times, when known (the planner's, say): q̈ then needs
+    /// q̇, since the cubic between the samples is built from (q, q̇).
+    pub fn with_rates(
+        t: Vec<f64>,
+        q: Vec<f64>,
+        qd: Option<Vec<f64>>,
+        qdd: Option<Vec<f64>>,
+    ) -> Result<Self> {
+        finite_samples("q_ref", &q, t.len(), "a finite angle")?;
         if t.len() < 2 {
             return Err(Error::invalid(
                 "t",
@@ -45,12 +77,22 @@ impl Sampled {
             ));
         }
         crate::error::sample_count("t", t.len())?;
-        for (k, (&ti, &qi)) in t.iter().zip(&q).enumerate() {
+        if let Some(v) = &qd {
+            finite_samples("qd_ref", v, t.len(), "a finite rate")?;
+        }
+        if let Some(v) = &qdd {
+            if qd.is_none() {
+                return Err(Error::invalid(
+                    "qdd_ref",
+                    "accelerations without rates",
+                    "qd_ref given too (the interpolating cubic is built from q and q̇)",
+                ));
+            }
+            finite_samples("qdd_ref", v, t.len(), "a finite acceleration")?;
+        }
+        for (k, &ti) in t.iter().enumerate() {
             if !ti.is_finite() {
                 return Err(Error::invalid(format!("t[{k}]"), ti, "a finite time in s"));
-            }
-            if !qi.is_finite() {
-                return Err(Error::invalid(format!("q_ref[{k}]"), qi, "a finite angle"));
             }
             if k > 0 && ti <= t[k - 1] {
                 return Err(Error::invalid(
@@ -67,7 +109,13 @@ impl Sampled {
             .enumerate()
             .all(|(k, &ti)| (ti - (t[0] + k as f64 * dt)).abs() <= 1e-9 * dt)
             .then_some(dt);
-        Ok(Sampled { t, q, uniform })
+        Ok(Sampled {
+            t,
+            q,
+            qd,
+            qdd,
+            uniform,
+        })
     }
     /// The sample times, s.
     pub fn times(&self) -> &[f64] {
@@ -76,6 +124,14 @@ impl Sampled {
     /// The sampled angles.
     pub fn values(&self) -> &[f64] {
         &self.q
+    }
+    /// The sampled rates, when given.
+    pub fn rates(&self) -> Option<&[f64]> {
+        self.qd.as_deref()
+    }
+    /// The sampled accelerations, when given.
+    pub fn accelerations(&self) -> Option<&[f64]> {
+        self.qdd.as_deref()
     }
     /// The spacing when the grid is uniform.
     pub fn uniform_step(&self) -> Option<f64> {
@@ -94,16 +150,41 @@ impl Sampled {
 impl Reference for Sampled {
     fn eval(&self, t: f64) -> [f64; 3] {
         let n = self.t.len();
-        if t <= self.t[0] {
-            return [self.q[0], 0.0, 0.0];
-        }
-        if t >= self.t[n - 1] {
-            return [self.q[n - 1], 0.0, 0.0];
-        }
+        let Some(qd) = &self.qd else {
+            // Held at rest outside the samples.
+            if t <= self.t[0] {
+                return [self.q[0], 0.0, 0.0];
+            }
+            if t >= self.t[n - 1] {
+                return [self.q[n - 1], 0.0, 0.0];
+            }
+            let k = self.segment(t);
+            let (t0, t1) = (self.t[k], self.t[k + 1]);
+            let slope = (self.q[k + 1] - self.q[k]) / (t1 - t0);
+            return [self.q[k] + slope * (t - t0), slope, 0.0];
+        };
+        // With rates, outside the samples is the end sample (the cubic's q̈ there).
+        let t = t.clamp(self.t[0], self.t[n - 1]);
         let k = self.segment(t);
         let (t0, t1) = (self.t[k], self.t[k + 1]);
-        let slope = (self.q[k + 1] - self.q[k]) / (t1 - t0);
-        [self.q[k] + slope * (t - t0), slope, 0.0]
+        let (q0, q1) = (self.q[k], self.q[k + 1]);
+        let dt = t1 - t0;
+        // Cubic Hermite in s = (t − t₀)/Δt from q and Δt·q̇ at both ends.
+        let s = (t - t0) / dt;
+        let (m0, m1) = (dt * qd[k], dt * qd[k + 1]);
+        let dq = q1 - q0;
+        let c2 = 3.0 * dq - 2.0 * m0 - m1;
+        let c3 = m0 + m1 - 2.0 * dq;
+        let q = q0 + s * (m0 + s * (c2 + s * c3));
+        let rate = (m0 + s * (2.0 * c2 + s * 3.0 * c3)) / dt;
+        let acc = match &self.qdd {
+            Some(a) => a[k] + s * (a[k + 1] - a[k]),
+            None => (2.0 * c2 + s * 6.0 * c3) / (dt * dt),
+        };
+        [q, rate, acc]
+    }
+    fn knows_acceleration(&self) -> bool {
+        self.qd.is_some()
     }
     fn start(&self) -> f64 {
         self.t[0]

@@ -497,7 +497,8 @@ impl Servo {
     }
 }
 
-/// An error unless `reference` covers the run of `c` from its start.
+/// An error unless `reference` covers the run of `c` from its start, and knows its q̈
+/// where acceleration feedforward reads it.
 pub(crate) fn covers(c: &ServoConfig, reference: &dyn Reference) -> Result<()> {
     let t0 = reference.start();
     let t_end = t0 + c.duration_s;
@@ -510,6 +511,14 @@ pub(crate) fn covers(c: &ServoConfig, reference: &dyn Reference) -> Result<()> {
                 "a reference covering the run [{t0}, {t_end}] s (duration = {} s)",
                 c.duration_s
             ),
+        ));
+    }
+    if c.acceleration_feedforward != 0.0 && !reference.knows_acceleration() {
+        return Err(Error::invalid(
+            "acceleration_feedforward",
+            c.acceleration_feedforward,
+            "0 for a reference interpolated linearly (its q̈ is zero): give the reference's \
+             rates (qd_ref, and qdd_ref) to interpolate it by cubics",
         ));
     }
     Ok(())
