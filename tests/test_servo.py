@@ -553,6 +553,33 @@ def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
     assert prp3.servo.simulate_many([], t, q) == []
 
 
+def test_simulate_many_passes_each_row_its_rates() -> None:
+    # The same angles with different rates are different references: rows are shared only
+    # when angles and rates agree. Each result is its single run's, bit for bit.
+    t = np.linspace(0.0, 0.05, 501)
+    q = quintic(t, t0=0.0, dur=0.05, s=10.0)
+    qd = np.gradient(q, t)
+    rates = np.array([qd, 0.5 * qd, qd, qd])
+    qdd = np.array([np.gradient(r, t) for r in rates])
+    cascades = [prp3.paper.cascade("fuzzy-pi", velocity_feedforward=1.0) for _ in range(3)]
+    cascades.append(prp3.paper.cascade("pi", acceleration_feedforward=1e-4))
+    many = prp3.servo.simulate_many(cascades, t, q, qd_ref=rates, qdd_ref=qdd)
+    for c, r, a, res in zip(cascades, rates, qdd, many, strict=True):
+        alone = c.simulate(t, q, r, a)
+        assert np.array_equal(res.output, alone.output) and np.array_equal(res.kp, alone.kp)
+    assert not np.array_equal(many[0].output, many[1].output)
+    assert np.array_equal(many[0].output, many[2].output)
+    # Rates shared by every row broadcast; a bad shape is named.
+    shared = prp3.servo.simulate_many(cascades[:2], t, q, qd_ref=qd)
+    assert np.array_equal(shared[1].output, cascades[1].simulate(t, q, qd).output)
+    with pytest.raises(prp3.InvalidParameterError) as e:
+        prp3.servo.simulate_many(cascades, t, q, qd_ref=np.zeros((2, t.size)))
+    assert e.value.parameter == "qd_ref"
+    with pytest.raises(prp3.InvalidParameterError) as e:
+        prp3.servo.simulate_many(cascades[3:], t, q)
+    assert e.value.parameter == "acceleration_feedforward"
+
+
 def test_simulate_many_names_bad_input() -> None:
     t = np.linspace(0.0, 0.01, 101)
     c = prp3.paper.cascade("pi")
