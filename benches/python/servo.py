@@ -133,13 +133,19 @@ def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
     tt = 0.05 + np.linspace(0.0, horizon, int(round(horizon / 1e-5)) + 1)
 
     def run_ct(method: str) -> np.ndarray:
+        # "Radau@H": Radau with steps no longer than H s, short enough to resolve the
+        # inner loop's period (≈ 1.0·10⁻⁵ s) and so the gains' limit cycle.
+        name, _, cap = method.partition("@")
+        kwargs: dict[str, float] = {"rtol": 1e-6, "atol": 1e-9}
+        if cap:
+            kwargs["max_step"] = float(cap)
         resp = ct.input_output_response(
             sys,
             tt,
             np.zeros_like(tt),
             np.zeros(6),
-            solve_ivp_method=method,
-            solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9},
+            solve_ivp_method=name,
+            solve_ivp_kwargs=kwargs,
         )
         return np.asarray(resp.outputs).ravel()
 
@@ -234,10 +240,19 @@ def main() -> None:
     ap.add_argument("--horizon", type=float, default=0.25)
     ap.add_argument("--discrete-steps", type=int, default=2000)
     ap.add_argument("--rk45", action="store_true", help="also time python-control's RK45 (about 6 minutes)")
+    ap.add_argument(
+        "--radau-max-step",
+        type=float,
+        default=None,
+        help="also time Radau with steps capped at this many s (1e-6 resolves the limit cycle; slow)",
+    )
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     linear(args.repeat)
-    t_prp3 = fuzzy(args.repeat, args.horizon, ["Radau"] + (["RK45"] if args.rk45 else []))
+    methods = ["Radau"] + (["RK45"] if args.rk45 else [])
+    if args.radau_max_step is not None:
+        methods.append(f"Radau@{args.radau_max_step:g}")
+    t_prp3 = fuzzy(args.repeat, args.horizon, methods)
     discrete(args.discrete_steps, t_prp3)
 
 

@@ -4,7 +4,12 @@ G(s) of Table 3.
 
 :class:`Cascade` holds one configuration; :meth:`Cascade.simulate` runs a user
 reference sampled on times ``t`` and returns a :class:`ServoResponse` on those same
-times. Build the paper's cascade with :func:`prp3.paper.cascade`.
+times. Build the paper's cascade with :func:`prp3.paper.cascade`. A reference given by
+its angles alone is interpolated linearly (its rate the segments' slopes, its
+acceleration zero); given its rates too (``qd_ref``, and ``qdd_ref``, e.g. a
+:class:`~prp3.kinematics.JointTrajectory`'s), by cubic Hermite segments, which is what
+feedforward should read. :meth:`Cascade.simulate_leg` takes the paper's path from the
+planner and the kinematics in closed form inside Rust.
 
 Units: the motor angle θ in degrees (the paper's 1:1 transmission maps 1 mm of carriage
 to 1°), speeds in deg/s, times in s; the controller output u in the plant's input units.
@@ -23,7 +28,9 @@ Methods (``method=``)
     at 2·10⁻⁷ s (≈ 10⁻⁶ deg from a converged run). Saturation with anti-windup (the
     gain outside or inside the integral) is read at each step's start and held over it,
     like the gains: first order where it switches (≈ 5·10⁻⁸ deg from scipy's Radau on a
-    saturating 0.5 deg PI move, 6·10⁻⁷ deg with back-calculation, either form).
+    saturating 0.5 deg PI move, 6·10⁻⁷ deg with back-calculation, either form; on a
+    well-damped motor that stays at the limit for 0.17 s, 2·10⁻⁸ deg at 2.5·10⁻⁶ s,
+    5·10⁻⁷ deg with clamping).
 ``"sampled"``
     A sampled-data drive: ZOH plant, forward-Euler integrators, position and fuzzy
     updates every ``position_every`` / ``fuzzy_every`` steps, optional computation delay,

@@ -2,7 +2,7 @@
 //! with PI and fuzzy-PI control.
 //!
 //! The core is pure Rust and knows nothing of Python. The PyO3 binding layer lives in
-//! [`python`] behind the `python` cargo feature, so `cargo test` and `cargo bench` build
+//! `python` behind the `python` cargo feature, so `cargo test` and `cargo bench` build
 //! without an interpreter.
 //!
 //! Units: lengths in mm, times in s, angles in degrees unless a name says otherwise.

@@ -307,8 +307,10 @@ impl Surface {
         Ok(err)
     }
 
-    /// Rebuild a surface from its parts (as [`Surface::to_parts`] gives them). `values`
-    /// is row-major over (y, x, output).
+    /// Rebuild a surface from its parts, as [`Surface::x_range`], [`Surface::y_range`],
+    /// [`Surface::shape`], [`Surface::method`], [`Surface::values`] and
+    /// [`Surface::max_error`] give them (unpickling). `values` is row-major over
+    /// (y, x, output).
     #[allow(clippy::too_many_arguments)]
     pub fn from_parts(
         x_range: [f64; 2],

@@ -6,7 +6,7 @@
 //! - [`model`]: the loop as matrices, stability checks, the largest stable step.
 //! - [`run`]: [`Servo`] and its two methods (exact closed loop; sampled-data loop).
 //! - [`metrics`]: the paper's tracking metrics, defined there precisely.
-//! - [`reference`], [`schedule`]: the joint reference and gain-schedule traits.
+//! - [`reference`](mod@reference), [`schedule`]: the joint reference and gain-schedule traits.
 //!
 //! Units: motor degrees (1 joint unit ↔ `transmission` degrees), seconds.
 

@@ -59,7 +59,7 @@ pub struct Response {
     /// Steps taken.
     pub steps: u64,
     /// Swings of K_P between the bottom and top quarters of the range its schedule allows,
-    /// counted at every gain update (see [`Swings`]); 0 for a fixed-gain PI.
+    /// counted at every gain update (a Schmitt trigger, in the run); 0 for a fixed-gain PI.
     pub kp_swings: u64,
     /// Time of the first swing, s.
     pub kp_first_swing_s: Option<f64>,

@@ -11,7 +11,7 @@ pub trait GainSchedule: Sync {
     fn outputs(&self, e: f64, ec: f64) -> (f64, f64);
     /// Bounds [min, max] of u_P and u_I over the input universe (for the stability check).
     fn output_bounds(&self) -> [[f64; 2]; 2];
-    /// (u_P, u_I) at every (e[i], ec[i]) into `up[i]`, `ui[i]`: the batch's lanes in one
+    /// (u_P, u_I) at every (`e[i]`, `ec[i]`) into `up[i]`, `ui[i]`: the batch's lanes in one
     /// call, so a schedule can vectorise across them. The same values as
     /// [`GainSchedule::outputs`] point by point.
     fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {

@@ -36,7 +36,10 @@
 //! too, and the step solves a 2 × 2 system, see `saturated_inside`): first order at the
 //! instants the limit switches (measured: 5·10⁻⁸ deg from scipy's Radau on a saturating
 //! 0.5 deg PI move at 2·10⁻⁷ s, 6·10⁻⁷ deg with back-calculation, either form,
-//! `tests/test_servo.py`).
+//! `tests/test_servo.py`). The paper's loop chatters at the limit, so there each
+//! saturated step acts alone; the same test on a well-damped motor, held at the limit for
+//! 0.17 s, observes every term of the saturated step (a term scaled by 0.9 fails it):
+//! 2·10⁻⁸ deg at 2.5·10⁻⁶ s, 5·10⁻⁷ deg with clamping.
 
 #![allow(clippy::needless_range_loop)]
 
