@@ -122,6 +122,10 @@ def test_pickle_roundtrip() -> None:
         (lambda: prp3.GatePath((0, 0), (1, 0, 0)), "start"),
         (lambda: prp3.GatePath((0, 0, 0), (1, 0, 0), durations=(0.1, 0.0, 0.1)), "durations[1] (traverse)"),
         (lambda: prp3.Quintic(1, 1).sample([[0.0, 1.0]]), "t"),
+        # Refused before the times are allocated (10¹² of them would be 8 TB).
+        (lambda: prp3.paper.gate_path().sample(n=10**12), "n"),
+        (lambda: prp3.paper.gate_path().sample(n=0), "n"),
+        (lambda: prp3.paper.gate_path().sample(n=2.5), "n"),
     ],
 )
 def test_bad_input_names_the_parameter(call, parameter) -> None:  # type: ignore[no-untyped-def]

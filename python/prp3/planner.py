@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, point, triple, vector
+from ._arrays import FloatArray, integer, point, triple, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -352,9 +352,10 @@ class GatePath:
 
     def sample(self, t: ArrayLike | None = None, n: int = 1001) -> Trajectory:
         """Sample the path at times ``t`` (s); by default ``n`` evenly spaced times over
-        [0, duration]. Times outside [0, duration] hold the end state."""
+        [0, duration], n in [1, ``prp3._core.MAX_SAMPLES``]. Times outside [0, duration]
+        hold the end state."""
         if t is None:
-            t = np.linspace(0.0, self.duration, int(n))
+            t = np.linspace(0.0, self.duration, integer("n", n, 1, _core.MAX_SAMPLES))
         ts, _ = vector("t", t)
         p, v, a = self._core_path.sample(ts)
         return Trajectory(ts, p, v, a, meta={"source": repr(self)})

@@ -67,10 +67,37 @@ impl Error {
     ) -> Self {
         Error::InvalidParameter {
             name: name.into(),
-            value: value.to_string(),
+            value: compact(value.to_string()),
             allowed: allowed.into(),
         }
     }
+}
+
+/// A number's text in scientific notation when its plain form is long: Rust prints an
+/// f64 in full, so 1e300 came out as 301 digits in the message.
+fn compact(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(v) if text.len() > 24 && v.is_finite() => format!("{v:e}"),
+        _ => text,
+    }
+}
+
+/// `v` for a message: `decimals` places, or scientific notation where that would be long
+/// or show nothing (|v| ≥ 10¹⁵, or below the last place).
+pub(crate) fn num(v: f64, decimals: usize) -> String {
+    let small = v != 0.0 && v.abs() < 0.5 * 10f64.powi(-(decimals as i32));
+    if v.is_finite() && (v.abs() >= 1e15 || small) {
+        format!("{v:e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
+/// A joint or pose triple for a message, "(a, b, c) mm", each number as Rust prints it,
+/// in scientific notation when that is long.
+pub(crate) fn triple_mm(q: [f64; 3]) -> String {
+    let f = |v: f64| compact(v.to_string());
+    format!("({}, {}, {}) mm", f(q[0]), f(q[1]), f(q[2]))
 }
 
 impl fmt::Display for Error {
@@ -168,5 +195,35 @@ pub fn sample_count(name: &str, n: usize) -> Result<usize> {
             format!("{n} samples"),
             format!("at most {MAX_SAMPLES} samples per call"),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_are_named_in_scientific_notation() {
+        let msg = |v: f64| Error::invalid("step", v, "finite and > 0 s").to_string();
+        assert_eq!(msg(1e300), "invalid step = 1e300: allowed finite and > 0 s");
+        assert_eq!(
+            msg(-1e-300),
+            "invalid step = -1e-300: allowed finite and > 0 s"
+        );
+        assert_eq!(
+            msg(2.5e-7),
+            "invalid step = 0.00000025: allowed finite and > 0 s"
+        );
+        assert_eq!(
+            msg(f64::NAN),
+            "invalid step = NaN: allowed finite and > 0 s"
+        );
+        // Text that is not a number is left as it is, however long.
+        let long = "a".repeat(40);
+        assert!(Error::invalid("x", &long, "y").to_string().contains(&long));
+        assert_eq!(
+            Error::invalid("n", 123456789012345678901234567890u128, "y").to_string(),
+            "invalid n = 1.2345678901234568e29: allowed y"
+        );
     }
 }

@@ -310,7 +310,7 @@ impl Kinematics for PlanarPrp3 {
         if amp <= 1e-12 * scale {
             return Err(Error::invalid(
                 "q",
-                format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+                crate::error::triple_mm(q),
                 "joint positions with a determined platform orientation (here every or no \
                  orientation satisfies the three slots)",
             ));
@@ -321,7 +321,7 @@ impl Kinematics for PlanarPrp3 {
         if !(ratio.abs() <= 1.0 + 1e-10) {
             return Err(Error::invalid(
                 "q",
-                format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+                crate::error::triple_mm(q),
                 format!(
                     "joint positions the legs can assemble at: the three slot conditions need \
                      |cos(φ − ψ)| = {:.6} > 1",

@@ -212,8 +212,9 @@ impl SpatialPrp3 {
                     d - self.params.link_length,
                     format!(
                         "link {} too short: horizontal distance from its rail to the platform \
-                         joint {d:.6} mm ≥ link length {} mm (excess in mm)",
+                         joint {} mm ≥ link length {} mm (excess in mm)",
                         i + 1,
+                        crate::error::num(d, 6),
                         self.params.link_length
                     ),
                 ));
@@ -262,13 +263,13 @@ impl SpatialPrp3 {
     fn wrong_side(&self, q: [f64; 3], p: [f64; 3], i: usize) -> Error {
         Error::invalid(
             "q",
-            format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+            crate::error::triple_mm(q),
             format!(
-                "joint positions of the {} branch: carriage {} would stand {:.6} mm on the \
+                "joint positions of the {} branch: carriage {} would stand {} mm on the \
                  wrong side of the platform",
                 self.params.branch.name(),
                 i + 1,
-                (q[i] - p[2]).abs()
+                crate::error::num((q[i] - p[2]).abs(), 6)
             ),
         )
     }
@@ -309,7 +310,7 @@ impl Kinematics for SpatialPrp3 {
             let excess = rho2.sqrt() - self.params.link_length;
             return Err(Error::invalid(
                 "q",
-                format!("({}, {}, {}) mm", q[0], q[1], q[2]),
+                crate::error::triple_mm(q),
                 format!(
                     "joint positions the legs can assemble at: the carriages' circumradius \
                      exceeds the link length {} mm by {excess:.6} mm",
