@@ -225,6 +225,18 @@ def test_fcl_round_trip(tmp_path: Path) -> None:
     assert "'..'" in str(err.value) and err.value.line > 1
 
 
+def test_load_refuses_a_file_too_big_without_reading_it_all(tmp_path: Path) -> None:
+    big = tmp_path / "big.fis"
+    with big.open("wb") as f:
+        f.truncate(17 << 20)  # sparse: 17 MiB of zeros
+    with pytest.raises(InvalidParameterError, match="16 MiB"):
+        prp3.fuzzy.load(big)
+    # A device without an end is read only up to the limit, not into memory forever.
+    if Path("/dev/zero").exists():
+        with pytest.raises(InvalidParameterError, match="16 MiB"):
+            prp3.fuzzy.load("/dev/zero")
+
+
 def test_parse_errors_carry_line_numbers(tmp_path: Path) -> None:
     text = prp3.paper.fis().to_fis().splitlines()
     bad = list(text)

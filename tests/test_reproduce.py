@@ -133,6 +133,14 @@ def test_bad_preset_file(tmp_path: Path, toml: str, needle: str) -> None:
     assert not list(tmp_path.glob(".o.*"))
 
 
+def test_oversized_preset_file_is_refused_unread(tmp_path: Path) -> None:
+    f = tmp_path / "big.toml"
+    with f.open("wb") as fh:
+        fh.truncate(17 << 20)  # sparse
+    proc = cli("--out", "o", "--preset", str(f), "--no-readings", cwd=tmp_path)
+    assert proc.returncode == 2 and "16 MiB" in proc.stderr, proc.stderr
+
+
 def test_unwritable_out(tmp_path: Path) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("x")

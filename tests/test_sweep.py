@@ -237,6 +237,14 @@ def test_scenario_file(tmp_path: Path) -> None:
     f.write_text('study = "gate"\nbogus = 1\n')
     with pytest.raises(ValueError, match="bogus"):
         sweep.load_scenario(f)
+    # Not text, or too big to be a scenario (read no further than the limit).
+    f.write_bytes(b"study = \xff\n")
+    with pytest.raises(prp3.InvalidParameterError, match="valid TOML"):
+        sweep.load_scenario(f)
+    with f.open("wb") as fh:
+        fh.truncate(17 << 20)
+    with pytest.raises(prp3.InvalidParameterError, match="16 MiB"):
+        sweep.load_scenario(f)
 
 
 def test_sigint_stops_within_a_second_and_keeps_samples(tmp_path: Path) -> None:

@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 
 from .. import _core
 from .._arrays import FloatArray, _invalid
+from .._files import MAX_TEXT_BYTES, read_at_most
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -420,8 +421,8 @@ def load(path: str | os.PathLike[str]) -> Fis:
     ``[System]`` section) or IEC 61131-7 FCL (extension ``.fcl`` or ``FUNCTION_BLOCK``).
     Errors are :class:`prp3.errors.ParseError` with ``line``."""
     p = Path(path)
-    data = p.read_bytes()
-    if len(data) > 16 << 20:
+    data = read_at_most(p)
+    if len(data) > MAX_TEXT_BYTES:
         raise _invalid("path", str(p), "a file of at most 16 MiB")
     text = data.decode("utf-8", errors="replace")
     ext = p.suffix.lower()

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._files import MAX_TEXT_BYTES, read_at_most
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
@@ -110,8 +112,11 @@ def load(name_or_path: str) -> Preset:
             f"--preset {name_or_path!r}: not a built-in preset ({', '.join(sorted(BUILTIN))}) "
             "nor an existing .toml file"
         )
+    raw = read_at_most(path)
+    if len(raw) > MAX_TEXT_BYTES:
+        raise PresetError(f"--preset {path}: larger than 16 MiB")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise PresetError(f"--preset {path}: not valid TOML ({exc})") from exc
     base_name = data.pop("base", "paper")

@@ -15,6 +15,7 @@ from typing import Any
 
 from .. import _core
 from .._arrays import _invalid
+from .._files import MAX_TEXT_BYTES, read_at_most
 
 __all__ = [
     "FAMILIES",
@@ -298,10 +299,14 @@ def load_scenario(path: str | Path) -> tuple[Study, list[Perturbation], dict[str
         import tomli as tomllib  # type: ignore[import-not-found]
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        raw = read_at_most(p)
     except OSError as exc:
         raise _invalid("scenario", str(p), f"a readable TOML file ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
+    if len(raw) > MAX_TEXT_BYTES:
+        raise _invalid("scenario", str(p), "a TOML file of at most 16 MiB")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise _invalid("scenario", str(p), f"valid TOML ({exc})") from None
     known = {"study", "controllers", "samples", "seed", "options", "nominal", "spread"}
     extra = sorted(set(data) - known)
