@@ -32,11 +32,13 @@ print(
     f"digital drive (20 kHz): lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg, "
     f"peak |u| {m['peak_effort']:.3f}"
 )
-m = prp3.paper.digital_drive("pi", velocity_feedforward=1.0).simulate(t, q_ref).metrics()
+# Feedforward reads the reference's rate: pass the planner's (the same quintic's).
+qd_ref = prp3.Quintic(100.0, 0.2).sample(t - 0.05).velocity
+m = prp3.paper.digital_drive("pi", velocity_feedforward=1.0).simulate(t, q_ref, qd_ref).metrics()
 print(f"  with velocity feedforward: lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg")
 
 # The drive's fuzzy PI, its factors retuned with the speed PI (see digital_drive's docs).
-m = prp3.paper.digital_drive("fuzzy-pi", velocity_feedforward=1.0).simulate(t, q_ref).metrics()
+m = prp3.paper.digital_drive("fuzzy-pi", velocity_feedforward=1.0).simulate(t, q_ref, qd_ref).metrics()
 print(
     f"  fuzzy PI, with feedforward: lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg, "
     f"K_P in [{m['kp_min']:.2e}, {m['kp_max']:.2e}], {m['kp_swings']:.0f} swings"
