@@ -371,6 +371,20 @@ def test_trapezoidal_saturation_matches_scipy_on_the_saturating_pi_loop(
 # the reference by 0.9 moves θ by 0.01 deg, 10⁵ times the tolerance). One case adds
 # acceleration feedforward, whose k_a r̈ enters u_raw and the back-calculation.
 DAMPED = dict(plant=([100.0], [0.01, 1.0, 0.0]), speed_pi=(0.1, 2.0), move=(10.0, 0.05))
+# The same motor and speed PI as cascade options.
+DAMPED_MOTOR = dict(plant_num=[100.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.1, speed_ki=2.0)
+
+
+def damped_move(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ of DAMPED's move (10 deg in 0.05 s, a 3-4-5 quintic) at the times t."""
+    stroke, dur = DAMPED["move"]
+    g = np.clip(t / dur, 0.0, 1.0)
+    inside = (t > 0) & (t < dur)
+    return (
+        stroke * g**3 * (10 - 15 * g + 6 * g**2),
+        np.where(inside, stroke * 30.0 * g**2 * (1 - g) ** 2 / dur, 0.0),
+        np.where(inside, stroke * 60.0 * g * (1 - g) * (1 - 2 * g) / dur**2, 0.0),
+    )
 
 
 @pytest.mark.parametrize("integral_form", ["outside", "inside"])
@@ -381,19 +395,12 @@ def test_trapezoidal_saturation_matches_scipy_on_a_well_damped_motor(
     anti_windup: str, ka: float, integral_form: str
 ) -> None:
     t = np.linspace(0.0, 0.3, 30001)
-    g = np.clip(t / 0.05, 0.0, 1.0)
-    q = 10.0 * g**3 * (10 - 15 * g + 6 * g**2)
-    inside_move = (t > 0) & (t < 0.05)
-    qd = np.where(inside_move, 10.0 * 30.0 * g**2 * (1 - g) ** 2 / 0.05, 0.0)
-    qdd = np.where(inside_move, 10.0 * 60.0 * g * (1 - g) * (1 - 2 * g) / 0.05**2, 0.0)
+    q, qd, qdd = damped_move(t)
     limit, kb = 0.5, 20.0
     kw = dict(
+        DAMPED_MOTOR,
         method="trapezoidal",
         step=2.5e-6,
-        plant_num=[100.0],
-        plant_den=[0.01, 1.0, 0.0],
-        speed_kp=0.1,
-        speed_ki=2.0,
         saturation=limit,
         anti_windup=anti_windup,
         back_calculation_gain=kb,
@@ -411,25 +418,12 @@ def test_trapezoidal_saturation_matches_scipy_on_a_well_damped_motor(
         assert np.max(np.abs(free.output - r.output)) > 1e-3
 
 
-def damped_move(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """q, q̇, q̈ of DAMPED's move (10 deg in 0.05 s, a 3-4-5 quintic) at the times t."""
-    stroke, dur = DAMPED["move"]
-    g = np.clip(t / dur, 0.0, 1.0)
-    inside = (t > 0) & (t < dur)
-    return (
-        stroke * g**3 * (10 - 15 * g + 6 * g**2),
-        np.where(inside, stroke * 30.0 * g**2 * (1 - g) ** 2 / dur, 0.0),
-        np.where(inside, stroke * 60.0 * g * (1 - g) * (1 - 2 * g) / dur**2, 0.0),
-    )
-
-
 def test_sampled_references_with_rates_interpolate_by_cubics() -> None:
     # DAMPED's move through the exact method, against scipy's Radau on the analytic
     # reference. Velocity feedforward on the move sampled every 1 ms (50 samples over it):
     # with the rates the samples' cubics follow the quintic, where the linear interpolant's
     # slopes lag it by half a sample.
-    motor = dict(plant_num=[100.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.1, speed_ki=2.0)
-    vff = prp3.paper.cascade("pi", velocity_feedforward=1.0, **motor)
+    vff = prp3.paper.cascade("pi", velocity_feedforward=1.0, **DAMPED_MOTOR)
     t = np.linspace(0.0, 0.1, 101)
     q, qd, _ = damped_move(t)
     ref = saturating_pi_reference("none", t, np.inf, 0.0, kv=1.0, **DAMPED)
@@ -438,7 +432,7 @@ def test_sampled_references_with_rates_interpolate_by_cubics() -> None:
     assert cubic < 1e-5 < 1e-3 < linear
     # Acceleration feedforward reads q̈ linear between the qdd_ref samples, or without them
     # the cubics' second derivative: both converge to the quintic's (here every 10 µs).
-    aff = prp3.paper.cascade("pi", velocity_feedforward=1.0, acceleration_feedforward=1e-3, **motor)
+    aff = prp3.paper.cascade("pi", velocity_feedforward=1.0, acceleration_feedforward=1e-3, **DAMPED_MOTOR)
     t = np.linspace(0.0, 0.1, 10001)
     q, qd, qdd = damped_move(t)
     ref = saturating_pi_reference("none", t, np.inf, 0.0, kv=1.0, ka=1e-3, **DAMPED)
