@@ -234,6 +234,23 @@ def test_digital_drive_retunes_the_fuzzy_pi_and_runs() -> None:
     assert abs(m["rms_error_deg"] - pi["rms_error_deg"]) < 0.01 * pi["rms_error_deg"]
 
 
+def test_ec_filter_calms_the_drives_fuzzy_gains() -> None:
+    # The drive differences e at 20 kHz, and its ec-dependent gains chatter: hundreds of
+    # K_P swings on leg 3, with or without the encoder's quantisation. A 1 ms low-pass on
+    # ec cuts them to about a fifth and leaves the tracking within 0.1 %.
+    base = prp3.paper.digital_drive("fuzzy-pi").simulate_leg(3).metrics()
+    calm = prp3.paper.digital_drive("fuzzy-pi", ec_filter=1e-3).simulate_leg(3).metrics()
+    assert base["kp_swings"] > 300 and calm["kp_swings"] < 0.3 * base["kp_swings"]
+    assert abs(calm["rms_error_deg"] / base["rms_error_deg"] - 1.0) < 1e-3
+    # Off (0) is no filter, bit for bit; the model's exact rate has nothing to filter.
+    off = prp3.paper.digital_drive("fuzzy-pi", ec_filter=0.0).simulate_leg(3)
+    assert np.array_equal(off.kp, prp3.paper.digital_drive("fuzzy-pi").simulate_leg(3).kp)
+    for kw in ({"ec_filter": -1e-3}, {"ec_filter": np.nan}, {"ec_filter": 1e-3, "ec": "analytic"}):
+        with pytest.raises(InvalidParameterError) as info:
+            prp3.paper.digital_drive("fuzzy-pi", **kw)
+        assert info.value.parameter == "ec_filter"
+
+
 def test_literal_reading_diverges_with_the_time() -> None:
     t = np.linspace(0.0, 0.3, 3001)
     with pytest.raises(DivergenceError) as info:

@@ -27,6 +27,9 @@ output_scaling : {"normalised", "raw"}
     "divide") the paper's loop diverges within the motion (see prp3.paper.servo docs).
 ec : {"analytic", "difference"}
     ec = de/dt from the model (preset) or a backward difference over a fuzzy update.
+ec_filter : float
+    τ, s, of a first-order low-pass on the differenced ec, as a drive filters a derivative
+    (0: off, the presets; only with ec="difference"). Discretised exactly over the update.
 surface : {"paper", "paper-corrected", "paper-exact", "paper-corrected-exact", "zero"}
     Rule tables as printed / with table 2's typo corrected, on the fuzzy engine's lookup
     surface or by exact inference; "zero" makes the fuzzy PI the PI.
@@ -108,7 +111,8 @@ def digital_drive(controller: str = "pi", **options: Any) -> Cascade:
     0.52…1.51 × K_P); ec is a backward difference over the 20 kHz sample. Its gains still
     swing a few hundred times a run (``metrics()["kp_swings"]``): the ec-dependent gain
     has a limit cycle of its own. A lower ``k_ec`` (e.g. 2.5·10⁻⁴) trades it for less
-    scheduling."""
+    scheduling; a low-pass on ec, as a drive filters a derivative, calms it
+    (``ec_filter=1e-3``: 613 → 119 swings on leg 3, tracking unchanged within 0.1 %)."""
     return Cascade(controller, **dict({"preset": "digital-drive"}, **options))
 
 

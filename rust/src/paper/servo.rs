@@ -88,6 +88,7 @@ pub fn fuzzy_factors() -> FuzzyFactors {
         input_scaling: InputScaling::Multiply,
         output_scaling: OutputScaling::Normalised,
         ec_source: EcSource::Analytic,
+        ec_filter_s: 0.0,
         input_range: INPUT_RANGE,
         output_range: OUTPUT_RANGE,
     }

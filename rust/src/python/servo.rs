@@ -94,6 +94,7 @@ pub const OPTIONS: &[&str] = &[
     "input_scaling",
     "output_scaling",
     "ec",
+    "ec_filter",
     "input_range",
     "output_range",
     "surface",
@@ -199,6 +200,7 @@ pub fn build_config(
             "k_up" => c.fuzzy.k_up = f("k_up")?,
             "k_ui" => c.fuzzy.k_ui = f("k_ui")?,
             "input_range" => c.fuzzy.input_range = f("input_range")?,
+            "ec_filter" => c.fuzzy.ec_filter_s = f("ec_filter")?,
             "output_range" => c.fuzzy.output_range = f("output_range")?,
             "input_scaling" => {
                 c.fuzzy.input_scaling = choice(

@@ -137,6 +137,9 @@ pub struct FuzzyFactors {
     pub output_scaling: OutputScaling,
     /// How ec is formed.
     pub ec_source: EcSource,
+    /// Time constant τ (s) of a first-order low-pass on the differenced ec (0: none), as a
+    /// drive filters a derivative; only with [`EcSource::Difference`].
+    pub ec_filter_s: f64,
     /// Half-width of the input universe (6: E, EC ∈ [−6, 6]); inputs are clamped to it.
     pub input_range: f64,
     /// Half-width of the output universe (60), used by the normalised reading.
@@ -381,6 +384,14 @@ impl ServoConfig {
         finite("k_ui", f.k_ui)?;
         positive("input_range", f.input_range, "")?;
         positive("output_range", f.output_range, "")?;
+        non_negative("ec_filter", f.ec_filter_s, "s")?;
+        if f.ec_filter_s > 0.0 && f.ec_source != EcSource::Difference {
+            return Err(Error::invalid(
+                "ec_filter",
+                f.ec_filter_s,
+                "0 unless ec = \"difference\" (the model's exact rate has no noise to filter)",
+            ));
+        }
         positive("step", self.step_s, "s")?;
         positive("duration", self.duration_s, "s")?;
         if self.position_every == 0 || self.position_every > 1_000_000 {

@@ -223,14 +223,30 @@ pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f6
 }
 
 /// The rate ec of the speed error the fuzzy PI reads: the model's exact d/dt, or a
-/// backward difference over one fuzzy update interval `hf` (what a drive computes).
+/// backward difference over one fuzzy update interval (what a drive computes), low-pass
+/// filtered when `ec_filter_s` is set.
 pub(crate) struct ErrorRate {
     prev: f64,
+    /// The filter's state and its factor e^(−H/τ) over one update interval H (0: none).
+    filtered: f64,
+    keep: f64,
 }
 
 impl ErrorRate {
-    pub(crate) fn new() -> Self {
-        ErrorRate { prev: f64::NAN }
+    /// For the factors `f` and the fuzzy update interval `hf` s. The filter
+    /// τ·dy/dt = ec − y is discretised exactly for ec held over each interval:
+    /// y⁺ = e^(−H/τ)·y + (1 − e^(−H/τ))·ec.
+    pub(crate) fn new(f: &super::config::FuzzyFactors, hf: f64) -> Self {
+        let keep = if f.ec_filter_s > 0.0 {
+            (-hf / f.ec_filter_s).exp()
+        } else {
+            0.0
+        };
+        ErrorRate {
+            prev: f64::NAN,
+            filtered: 0.0,
+            keep,
+        }
     }
 
     /// ec at this update; `analytic` is evaluated only under [`EcSource::Analytic`].
@@ -251,7 +267,11 @@ impl ErrorRate {
                     (e - self.prev) / hf
                 };
                 self.prev = e;
-                ec
+                if self.keep == 0.0 {
+                    return ec;
+                }
+                self.filtered = self.keep * self.filtered + (1.0 - self.keep) * ec;
+                self.filtered
             }
         }
     }
@@ -975,7 +995,7 @@ fn sampled<const N: usize, const LEAN: bool>(
     let mut wr = 0.0;
     let (mut r, mut rd, mut rdd) = (tr * q0[0], 0.0, 0.0);
     let (mut kp, mut ki) = (g.kp, g.ki);
-    let mut ec_state = ErrorRate::new();
+    let mut ec_state = ErrorRate::new(&f, hf);
     let mut rng = Xoshiro256pp::new(c.seed);
     let noisy = !LEAN && (c.angle_noise_deg > 0.0 || c.speed_noise_deg_s > 0.0);
     let quant = if LEAN { 0.0 } else { c.encoder_resolution_deg };
@@ -1158,4 +1178,42 @@ pub fn simulate_joint_with(
     let every = ((config.record_step_s / config.step_s).round() as usize).max(1);
     let resp = servo.run(reference, schedule, Record::Every(every), cancel)?;
     resp.metrics(reference, config.transmission, &config.metrics)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ec_filter_is_the_exact_first_order_lag_of_the_difference() {
+        // e a ramp of slope 5 (deg/s per s): the difference is 0 at the first update, then
+        // 5 at every one, so the filter's output at update k is the sampled step response
+        // 5·(1 − e^(−kH/τ)), in closed form; without the filter it is the difference.
+        let mut f = crate::paper::servo::fuzzy_factors();
+        f.ec_source = EcSource::Difference;
+        let (hf, tau) = (5e-5, 1e-3);
+        f.ec_filter_s = tau;
+        let mut filtered = ErrorRate::new(&f, hf);
+        f.ec_filter_s = 0.0;
+        let mut raw = ErrorRate::new(&f, hf);
+        for k in 0..200 {
+            let e = 5.0 * k as f64 * hf;
+            let y = filtered.next(EcSource::Difference, e, hf, || unreachable!());
+            let d = raw.next(EcSource::Difference, e, hf, || unreachable!());
+            assert_eq!(
+                d,
+                if k == 0 {
+                    0.0
+                } else {
+                    (e - 5.0 * (k - 1) as f64 * hf) / hf
+                }
+            );
+            let want = if k == 0 {
+                0.0
+            } else {
+                5.0 * (1.0 - (-(k as f64) * hf / tau).exp())
+            };
+            assert!((y - want).abs() < 1e-12, "update {k}: {y} vs {want}");
+        }
+    }
 }

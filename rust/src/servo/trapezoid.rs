@@ -441,10 +441,10 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     let mut snap: Sample = [0.0; FIELDS];
     let mut q = reference.eval(t0);
     let mut uprev = u0;
-    let mut ec_state = ErrorRate::new();
     let (mut kp, mut ki) = (kp0, ki0);
     let mut fz_count = 0usize;
     let hf = h * c.fuzzy_every as f64;
+    let mut ec_state = ErrorRate::new(&f, hf);
     let hf2 = 0.5 * hf;
     let analytic = fuzzy && f.ec_source == EcSource::Analytic;
     let mut ec_prev = f64::NAN;
