@@ -43,3 +43,7 @@ print(
     f"  fuzzy PI, with feedforward: lag {m['lag_s'] * 1e3:.2f} ms, rms {m['rms_error_deg']:.3f} deg, "
     f"K_P in [{m['kp_min']:.2e}, {m['kp_max']:.2e}], {m['kp_swings']:.0f} swings"
 )
+# Its differenced ec makes the gains chatter; a 1 ms low-pass on ec, as a drive filters a
+# derivative, calms them without changing the tracking.
+m = prp3.paper.digital_drive("fuzzy-pi", velocity_feedforward=1.0, ec_filter=1e-3).simulate(t, q_ref, qd_ref).metrics()
+print(f"  the same with ec_filter = 1 ms: rms {m['rms_error_deg']:.3f} deg, {m['kp_swings']:.0f} swings")
