@@ -226,8 +226,11 @@ pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f6
 /// backward difference over one fuzzy update interval (what a drive computes), low-pass
 /// filtered when `ec_filter_s` is set.
 pub(crate) struct ErrorRate {
+    source: EcSource,
+    /// The fuzzy update interval H, s.
+    hf: f64,
     prev: f64,
-    /// The filter's state and its factor e^(−H/τ) over one update interval H (0: none).
+    /// The filter's state and its factor e^(−H/τ) over one update interval (0: none).
     filtered: f64,
     keep: f64,
 }
@@ -243,6 +246,8 @@ impl ErrorRate {
             0.0
         };
         ErrorRate {
+            source: f.ec_source,
+            hf,
             prev: f64::NAN,
             filtered: 0.0,
             keep,
@@ -251,20 +256,14 @@ impl ErrorRate {
 
     /// ec at this update; `analytic` is evaluated only under [`EcSource::Analytic`].
     #[inline(always)]
-    pub(crate) fn next(
-        &mut self,
-        source: EcSource,
-        e: f64,
-        hf: f64,
-        analytic: impl FnOnce() -> f64,
-    ) -> f64 {
-        match source {
+    pub(crate) fn next(&mut self, e: f64, analytic: impl FnOnce() -> f64) -> f64 {
+        match self.source {
             EcSource::Analytic => analytic(),
             EcSource::Difference => {
                 let ec = if self.prev.is_nan() {
                     0.0
                 } else {
-                    (e - self.prev) / hf
+                    (e - self.prev) / self.hf
                 };
                 self.prev = e;
                 if self.keep == 0.0 {
@@ -1053,7 +1052,7 @@ fn sampled<const N: usize, const LEAN: bool>(
         pos_count -= 1;
         let e = wr - w_m;
         if fuzzy && (LEAN || fz_count == 0) {
-            let ec = ec_state.next(f.ec_source, e, hf, || {
+            let ec = ec_state.next(e, || {
                 // d/dt (w_r − w) of the continuous model at this instant.
                 let mut wdot = cwb * uprev;
                 for j in 0..N {
@@ -1198,8 +1197,8 @@ mod tests {
         let mut raw = ErrorRate::new(&f, hf);
         for k in 0..200 {
             let e = 5.0 * k as f64 * hf;
-            let y = filtered.next(EcSource::Difference, e, hf, || unreachable!());
-            let d = raw.next(EcSource::Difference, e, hf, || unreachable!());
+            let y = filtered.next(e, || unreachable!());
+            let d = raw.next(e, || unreachable!());
             assert_eq!(
                 d,
                 if k == 0 {

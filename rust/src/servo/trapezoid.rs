@@ -481,7 +481,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let cex = dot(&ce, &xs);
         let e = cex + s_in;
         if fuzzy && fz_count == 0 {
-            let ec = ec_state.next(f.ec_source, e, hf, || {
+            let ec = ec_state.next(e, || {
                 let wdot = cwb * uprev + dot(&cwa, &xs);
                 let mut rate = g.kpp * (rd - w) + g.kpi * (r - theta);
                 if !LEAN {
