@@ -687,7 +687,9 @@ fn simulate_many<'py>(
         // and the batch evaluates it once a step for all its lanes.
         // Rows are matched by their bits (angles, then any rates) through a hash, so many
         // distinct rows cost one pass, not a comparison of every pair.
-        let row = |a: &[f64], i: usize| a[i * cols..(i + 1) * cols].to_vec();
+        fn row(a: &[f64], i: usize, cols: usize) -> &[f64] {
+            &a[i * cols..(i + 1) * cols]
+        }
         let mut refs: Vec<Sampled> = Vec::new();
         let mut of_row: Vec<usize> = Vec::with_capacity(rows);
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
@@ -695,16 +697,16 @@ fn simulate_many<'py>(
             let bits: Vec<u64> = [Some(q), qd, qdd]
                 .into_iter()
                 .flatten()
-                .flat_map(|a| a[i * cols..(i + 1) * cols].iter().map(|v| v.to_bits()))
+                .flat_map(|a| row(a, i, cols).iter().map(|v| v.to_bits()))
                 .collect();
             let k = match seen.get(&bits) {
                 Some(&k) => k,
                 None => {
                     refs.push(Sampled::with_rates(
                         t.to_vec(),
-                        row(q, i),
-                        qd.map(|a| row(a, i)),
-                        qdd.map(|a| row(a, i)),
+                        row(q, i, cols).to_vec(),
+                        qd.map(|a| row(a, i, cols).to_vec()),
+                        qdd.map(|a| row(a, i, cols).to_vec()),
                     )?);
                     seen.insert(bits, refs.len() - 1);
                     refs.len() - 1

@@ -33,9 +33,21 @@ pub trait Reference: Sync {
 pub struct Sampled {
     t: Vec<f64>,
     q: Vec<f64>,
-    qd: Option<Vec<f64>>,
+    /// With rates: per segment, the Hermite cubic in powers of s ∈ [0, 1] ([`hermite`]).
+    cubics: Option<Vec<[f64; 4]>>,
     qdd: Option<Vec<f64>>,
     uniform: Option<f64>,
+}
+
+/// The cubic Hermite segment from (p₀, m₀) to (p₁, m₁), m the rates times the segment's
+/// length, as [c₀, c₁, c₂, c₃] of q(s) = c₀ + s(c₁ + s(c₂ + s c₃)), s ∈ [0, 1].
+fn hermite(p0: f64, p1: f64, m0: f64, m1: f64) -> [f64; 4] {
+    [
+        p0,
+        m0,
+        3.0 * (p1 - p0) - 2.0 * m0 - m1,
+        2.0 * (p0 - p1) + m0 + m1,
+    ]
 }
 
 /// An error unless `v` has `n` finite entries (`name`: the parameter, `what`: its kind).
@@ -109,10 +121,18 @@ impl Sampled {
             .enumerate()
             .all(|(k, &ti)| (ti - (t[0] + k as f64 * dt)).abs() <= 1e-9 * dt)
             .then_some(dt);
+        let cubics = qd.map(|qd| {
+            (0..n - 1)
+                .map(|k| {
+                    let h = t[k + 1] - t[k];
+                    hermite(q[k], q[k + 1], h * qd[k], h * qd[k + 1])
+                })
+                .collect()
+        });
         Ok(Sampled {
             t,
             q,
-            qd,
+            cubics,
             qdd,
             uniform,
         })
@@ -124,14 +144,6 @@ impl Sampled {
     /// The sampled angles.
     pub fn values(&self) -> &[f64] {
         &self.q
-    }
-    /// The sampled rates, when given.
-    pub fn rates(&self) -> Option<&[f64]> {
-        self.qd.as_deref()
-    }
-    /// The sampled accelerations, when given.
-    pub fn accelerations(&self) -> Option<&[f64]> {
-        self.qdd.as_deref()
     }
     /// The spacing when the grid is uniform.
     pub fn uniform_step(&self) -> Option<f64> {
@@ -150,7 +162,7 @@ impl Sampled {
 impl Reference for Sampled {
     fn eval(&self, t: f64) -> [f64; 3] {
         let n = self.t.len();
-        let Some(qd) = &self.qd else {
+        let Some(cubics) = &self.cubics else {
             // Held at rest outside the samples.
             if t <= self.t[0] {
                 return [self.q[0], 0.0, 0.0];
@@ -166,25 +178,19 @@ impl Reference for Sampled {
         // With rates, outside the samples is the end sample (the cubic's q̈ there).
         let t = t.clamp(self.t[0], self.t[n - 1]);
         let k = self.segment(t);
-        let (t0, t1) = (self.t[k], self.t[k + 1]);
-        let (q0, q1) = (self.q[k], self.q[k + 1]);
-        let dt = t1 - t0;
-        // Cubic Hermite in s = (t − t₀)/Δt from q and Δt·q̇ at both ends.
+        let (t0, dt) = (self.t[k], self.t[k + 1] - self.t[k]);
+        let [c0, c1, c2, c3] = cubics[k];
         let s = (t - t0) / dt;
-        let (m0, m1) = (dt * qd[k], dt * qd[k + 1]);
-        let dq = q1 - q0;
-        let c2 = 3.0 * dq - 2.0 * m0 - m1;
-        let c3 = m0 + m1 - 2.0 * dq;
-        let q = q0 + s * (m0 + s * (c2 + s * c3));
-        let rate = (m0 + s * (2.0 * c2 + s * 3.0 * c3)) / dt;
+        let q = c0 + s * (c1 + s * (c2 + s * c3));
+        let rate = (c1 + s * (2.0 * c2 + s * (3.0 * c3))) / dt;
         let acc = match &self.qdd {
             Some(a) => a[k] + s * (a[k + 1] - a[k]),
-            None => (2.0 * c2 + s * 6.0 * c3) / (dt * dt),
+            None => (2.0 * c2 + s * (6.0 * c3)) / (dt * dt),
         };
         [q, rate, acc]
     }
     fn knows_acceleration(&self) -> bool {
-        self.qd.is_some()
+        self.cubics.is_some()
     }
     fn start(&self) -> f64 {
         self.t[0]
@@ -304,12 +310,8 @@ impl LegPath {
         let cells = nodes
             .windows(2)
             .map(|w| {
-                let (p0, p1) = (w[0][0], w[1][0]);
-                let (m0, m1) = (w[0][1] * h, w[1][1] * h);
-                // The Hermite cubic in powers of s.
-                let c2 = 3.0 * (p1 - p0) - 2.0 * m0 - m1;
-                let c3 = 2.0 * (p0 - p1) + m0 + m1;
-                [p0, m0, c2, c3, w[0][2], w[1][2]]
+                let [c0, c1, c2, c3] = hermite(w[0][0], w[1][0], w[0][1] * h, w[1][1] * h);
+                [c0, c1, c2, c3, w[0][2], w[1][2]]
             })
             .collect();
         LegPath { t0, h, cells }
