@@ -407,13 +407,22 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
     for r in &refs {
         super::run::covers(c0, *r)?;
     }
-    // One evaluation a step when every lane follows the same reference.
+    // One evaluation a step when every lane follows the same reference. The values come
+    // back as lane arrays (angle, rate, acceleration), so the step reads each as one
+    // vector: read lane by lane out of per-lane triples they cost shuffles every step
+    // (≈ 3 % of the batch's time, in-process A/B on joint 3's path).
     let shared = refs.iter().all(|r| std::ptr::addr_eq(*r, refs[0]));
-    let eval = |t: f64| -> [[f64; 3]; L] {
+    let eval = |t: f64| -> [Lanes<L>; 3] {
         if shared {
-            [refs[0].eval(t); L]
+            let v = refs[0].eval(t);
+            [[v[0]; L], [v[1]; L], [v[2]; L]]
         } else {
-            std::array::from_fn(|l| refs[l].eval(t))
+            let mut out = [z; 3];
+            for l in 0..L {
+                let v = refs[l].eval(t);
+                (out[0][l], out[1][l], out[2][l]) = (v[0], v[1], v[2]);
+            }
+            out
         }
     };
     for l in 0..L {
@@ -478,7 +487,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         let theta = dot_lanes(&cth, &xs);
         let w = dot_lanes(&cw, &xs);
         let cex = dot_lanes(&ce, &xs);
-        let r: Lanes<L> = lanes_of(|l| tr[l] * q[l][0]);
+        let r: Lanes<L> = lanes_of(|l| tr[l] * q[0][l]);
         let s_in: Lanes<L> = lanes_of(|l| kpp[l] * r[l]);
         let e: Lanes<L> = lanes_of(|l| cex[l] + s_in[l]);
         if k & (DIVERGENCE_CHECK - 1) == 0 {
@@ -495,7 +504,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
             let cwax = dot_lanes(&cwa, &xs);
             let (mut qe, mut qec) = (z, z);
             for l in 0..L {
-                let rd = tr[l] * q[l][1];
+                let rd = tr[l] * q[1][l];
                 let wdot = cwb[l] * uprev[l] + cwax[l];
                 let ec = kpp[l] * (rd - w[l]) + kpi[l] * (r[l] - theta[l]) - wdot;
                 // At the update interval's midpoint, as the scalar step reads them.
@@ -566,7 +575,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         }
         let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
-        let rn: Lanes<L> = lanes_of(|l| tr[l] * qn[l][0]);
+        let rn: Lanes<L> = lanes_of(|l| tr[l] * qn[0][l]);
         let ss: Lanes<L> = lanes_of(|l| s_in[l] + kpp[l] * rn[l]);
         let hg: Lanes<L> = lanes_of(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
