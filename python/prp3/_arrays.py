@@ -20,12 +20,53 @@ def _invalid(name: str, value: Any, allowed: str) -> InvalidParameterError:
     return err
 
 
+def _what(value: Any) -> str:
+    """A short description of a value that is not what was asked for."""
+    if isinstance(value, (str, bytes)):
+        text = repr(value)
+        return text if len(text) <= 40 else text[:37] + "..."
+    if isinstance(value, (bool, np.bool_, complex, np.complexfloating)):
+        return repr(value)
+    noun = "an array" if isinstance(value, np.ndarray) else f"a {type(value).__name__}"
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        return f"{noun} numpy cannot read as an array"
+    kind = {"c": "complex numbers", "U": "strings", "S": "bytes", "b": "booleans", "O": "objects"}
+    if a.dtype.kind in kind:
+        return f"{noun} of {kind[a.dtype.kind]}"
+    return f"{noun} of shape {a.shape}"
+
+
+# numpy kinds read as real numbers: floats, integers, and objects that convert to float.
+_REAL_KINDS = "fiuO"
+
+
+def real(name: str, value: Any, allowed: str) -> FloatArray:
+    """``value`` as a float64 array of any shape. Strings, booleans, complex numbers and
+    anything else numpy does not read as reals raise :class:`InvalidParameterError`
+    naming ``name`` (numpy would cast a complex array with only a warning, dropping the
+    imaginary part). Values are not range-checked here: the core does that."""
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind not in _REAL_KINDS:
+            raise TypeError(raw.dtype)
+        return np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise _invalid(name, _what(value), allowed) from exc
+
+
+def number(name: str, value: Any) -> float:
+    """``value`` as a float: a real scalar (NaN and ±inf pass; the core checks ranges)."""
+    a = real(name, value, "a real number")
+    if a.ndim != 0:
+        raise _invalid(name, f"an array of shape {a.shape}", "a real number")
+    return float(a)
+
+
 def vector(name: str, value: ArrayLike) -> tuple[FloatArray, bool]:
     """A 1-D float64 array and whether the input was a scalar."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _invalid(name, type(value).__name__, "a real number or 1-D array of them") from exc
+    a = real(name, value, "a real number or 1-D array of them")
     if a.ndim > 1:
         raise _invalid(name, f"an array of shape {a.shape}", "a scalar or a 1-D array")
     return np.ascontiguousarray(a.reshape(-1)), a.ndim == 0
@@ -33,10 +74,7 @@ def vector(name: str, value: ArrayLike) -> tuple[FloatArray, bool]:
 
 def rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
     """An (N, cols) float64 array and whether the input was a single row."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _invalid(name, type(value).__name__, f"an array of shape (N, {cols})") from exc
+    a = real(name, value, f"an array of shape (N, {cols})")
     single = a.ndim == 1
     if single:
         a = a.reshape(1, -1)
@@ -55,7 +93,7 @@ def point(name: str, value: ArrayLike) -> tuple[float, float, float]:
 
 def triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
     """A scalar broadcast to three values, or three values."""
-    a = np.asarray(value, dtype=np.float64)
+    a = real(name, value, "a real number or three of them")
     if a.ndim == 0:
         v = float(a)
         return v, v, v

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, rows, vector
+from ._arrays import FloatArray, _invalid, integer, number, real, rows, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -60,7 +60,7 @@ _Pairs = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 def _stroke(value: ArrayLike | None) -> _Pairs:
     if value is None:
         return _NO_STROKE
-    a = np.asarray(value, dtype=np.float64)
+    a = real("stroke", value, "(min, max) mm or three of them")
     if a.shape == (2,):
         a = np.tile(a, (3, 1))
     if a.shape != (3, 2):
@@ -77,17 +77,24 @@ def _pairs(a: np.ndarray) -> _Pairs:
 
 
 def _triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
-    a = np.asarray(value, dtype=np.float64).reshape(-1)
+    a = real(name, value, "three values").reshape(-1)
     if a.shape != (3,):
         raise _invalid(name, f"an array of shape {np.shape(value)}", "three values")
     return float(a[0]), float(a[1]), float(a[2])
 
 
 def _points(name: str, value: ArrayLike) -> _Pairs:
-    a = np.asarray(value, dtype=np.float64)
+    a = real(name, value, "three (x, y) points in mm")
     if a.shape != (3, 2):
         raise _invalid(name, f"an array of shape {a.shape}", "three (x, y) points in mm")
     return _pairs(a)
+
+
+def _extent(name: str, value: ArrayLike) -> tuple[float, float]:
+    a = real(name, value, "(first, last) in pose units").reshape(-1)
+    if a.shape != (2,):
+        raise _invalid(name, f"an array of shape {np.shape(value)}", "(first, last) in pose units")
+    return float(a[0]), float(a[1])
 
 
 @dataclass(frozen=True)
@@ -468,16 +475,15 @@ class Robot:
         letters = self._letters
         if len(plane) != 2 or plane[0] == plane[1] or any(c not in letters for c in plane):
             raise _invalid("plane", repr(plane), f"two different letters of {letters!r}")
-        n = int(n)
-        if not 2 <= n <= 2001:
-            raise _invalid("n", n, "in [2, 2001] points per axis")
+        n = integer("n", n, 2, 2001)
         iu, iv = letters.index(plane[0]), letters.index(plane[1])
         fixed = 3 - iu - iv
-        u = np.linspace(float(u_range[0]), float(u_range[1]), n)
-        v = np.linspace(float(v_range[0]), float(v_range[1]), n)
+        u = np.linspace(*_extent("u_range", u_range), n)
+        v = np.linspace(*_extent("v_range", v_range), n)
+        at = number("at", at)
         uu, vv = np.meshgrid(u, v)
         pose = np.empty((uu.size, 3))
-        pose[:, iu], pose[:, iv], pose[:, fixed] = uu.ravel(), vv.ravel(), float(at)
+        pose[:, iu], pose[:, iv], pose[:, fixed] = uu.ravel(), vv.ravel(), at
         out = self._core_robot.survey(np.ascontiguousarray(pose)).reshape(n, n, 4)
         labels = self.pose_labels
         return WorkspaceSlice(
@@ -488,7 +494,7 @@ class Robot:
             out[..., 2],
             out[..., 3],
             (labels[iu], labels[iv]),
-            (labels[fixed], float(at)),
+            (labels[fixed], at),
             repr(self),
         )
 
@@ -549,21 +555,21 @@ class SpatialPRP3(Robot):
         transmission_deg_per_mm: float = 1.0,
     ) -> None:
         self._core_robot = _core.Robot.spatial(
-            float(rail_radius),
-            float(link_length),
-            float(platform_radius),
+            number("rail_radius", rail_radius),
+            number("link_length", link_length),
+            number("platform_radius", platform_radius),
             _triple("leg_angles_deg", leg_angles_deg),
             str(branch),
             _stroke(stroke),
-            float(min_serial),
-            float(min_parallel),
-            float(transmission_deg_per_mm),
+            number("min_serial", min_serial),
+            number("min_parallel", min_parallel),
+            number("transmission_deg_per_mm", transmission_deg_per_mm),
         )
 
     @classmethod
     def from_side(cls, side: float, **kwargs: Any) -> SpatialPRP3:
         """A robot whose rail triangle has side ``side`` mm (R = side/√3)."""
-        return cls(rail_radius=float(side) / math.sqrt(3.0), **kwargs)
+        return cls(rail_radius=number("side", side) / math.sqrt(3.0), **kwargs)
 
 
 class PlanarPRP3(Robot):
@@ -608,10 +614,10 @@ class PlanarPRP3(Robot):
             _triple("rail_angles_deg", rail_angles_deg),
             _points("slot_points", slot_points),
             _triple("slot_angles_deg", slot_angles_deg),
-            float(length_scale),
+            number("length_scale", length_scale),
             str(mode),
             _stroke(stroke),
-            float(min_serial),
-            float(min_parallel),
-            float(transmission_deg_per_mm),
+            number("min_serial", min_serial),
+            number("min_parallel", min_parallel),
+            number("transmission_deg_per_mm", transmission_deg_per_mm),
         )

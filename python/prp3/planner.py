@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, integer, point, triple, vector
+from ._arrays import FloatArray, _invalid, integer, number, point, real, triple, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -95,7 +95,7 @@ class PointToPoint:
     _core_motion: _core.Motion
 
     def __init__(self, distance: float, duration: float) -> None:
-        self._core_motion = _core.Motion(self.profile, float(distance), float(duration))
+        self._core_motion = _core.Motion(self.profile, number("distance", distance), number("duration", duration))
 
     @classmethod
     def _wrap(cls, core: _core.Motion) -> Any:
@@ -107,18 +107,24 @@ class PointToPoint:
     def from_peak_velocity(cls, distance: float, v_max: float) -> Any:
         """The shortest motion of ``distance`` mm with peak speed ``v_max`` mm/s
         (T = 1.875·|S|/v_max for the quintic)."""
-        return cls._wrap(_core.Motion.from_peak_velocity(cls.profile, float(distance), float(v_max)))
+        d, v = number("distance", distance), number("v_max", v_max)
+        return cls._wrap(_core.Motion.from_peak_velocity(cls.profile, d, v))
 
     @classmethod
     def from_peak_acceleration(cls, distance: float, a_max: float) -> Any:
         """The shortest motion of ``distance`` mm with peak |acceleration| ``a_max`` mm/s²
         (T = √(10/√3·|S|/a_max) for the quintic, paper eq. 6)."""
-        return cls._wrap(_core.Motion.from_peak_acceleration(cls.profile, float(distance), float(a_max)))
+        d, a = number("distance", distance), number("a_max", a_max)
+        return cls._wrap(_core.Motion.from_peak_acceleration(cls.profile, d, a))
 
     @classmethod
     def from_limits(cls, distance: float, v_max: float, a_max: float) -> Any:
         """The shortest motion within both limits (mm/s, mm/s²): the longer duration wins."""
-        return cls._wrap(_core.Motion.from_limits(cls.profile, float(distance), float(v_max), float(a_max)))
+        return cls._wrap(
+            _core.Motion.from_limits(
+                cls.profile, number("distance", distance), number("v_max", v_max), number("a_max", a_max)
+            )
+        )
 
     @property
     def distance(self) -> float:
@@ -235,17 +241,15 @@ class GatePath:
         profile: str = "quintic",
     ) -> None:
         d = triple("durations", durations)
-        o = np.asarray(overlaps, dtype=np.float64).reshape(-1)
+        o = real("overlaps", overlaps, "two overlaps in s").reshape(-1)
         if o.shape != (2,):
-            from ._arrays import _invalid
-
             raise _invalid("overlaps", f"an array of shape {np.shape(overlaps)}", "two overlaps in s")
         self._core_path = _core.GatePath(
             profile,
             point("start", start),
             point("end", end),
-            float(lift),
-            float(lower),
+            number("lift", lift),
+            number("lower", lower),
             d,
             (float(o[0]), float(o[1])),
         )
@@ -281,11 +285,11 @@ class GatePath:
                 profile,
                 point("start", start),
                 point("end", end),
-                float(lift),
-                float(lower),
+                number("lift", lift),
+                number("lower", lower),
                 triple("v_max", v_max),
                 triple("a_max", a_max),
-                float(blend),
+                number("blend", blend),
             )
         )
 

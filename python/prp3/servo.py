@@ -100,7 +100,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, integer, vector
+from ._arrays import FloatArray, _invalid, integer, number, real, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -187,9 +187,9 @@ class ServoResponse:
                 self.u,
                 self.kp,
                 self.ki,
-                float(o.get("band", 0.02) if band is None else band),
-                float(o.get("lag_max", 0.1) if lag_max is None else lag_max),
-                float(o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
+                number("band", o.get("band", 0.02) if band is None else band),
+                number("lag_max", o.get("lag_max", 0.1) if lag_max is None else lag_max),
+                number("lag_resolution", o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
                 int(self.meta.get("kp_swings", 0)),
                 float(self.meta.get("kp_first_swing_s", math.nan)),
             )
@@ -345,8 +345,9 @@ class Cascade:
         """Simulate leg ``leg`` (1, 2 or 3) of the paper's robot along the paper's gate
         path for the cascade's duration (0.3 s); the reference comes from the planner and
         the kinematics in closed form inside Rust. Recorded every ``record_step`` s."""
-        d = self._core_cascade.simulate_leg(int(leg), float(record_step))
-        return _response(d, dict(self._meta(), leg=int(leg)))
+        leg = integer("leg", leg, 1, 3)
+        d = self._core_cascade.simulate_leg(leg, number("record_step", record_step))
+        return _response(d, dict(self._meta(), leg=leg))
 
     def metrics_only(
         self, t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None
@@ -392,10 +393,7 @@ def _reference(
 
 def _per_cascade(name: str, value: ArrayLike, n: int, size: int) -> FloatArray:
     """``value`` as one row per cascade: shape ``(size,)`` is shared by all ``n``."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _invalid(name, type(value).__name__, "an array of reals") from exc
+    a = real(name, value, "an array of reals")
     if a.ndim == 1 and a.size == size:
         a = np.broadcast_to(a, (n, size))
     if a.ndim != 2 or a.shape != (n, size):
@@ -458,16 +456,16 @@ def discretise(a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh") -> tu
     x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}. ``method`` is ``"zoh"`` (Γ₁ = 0), ``"foh"``
     (input linear over the step) or ``"tustin"``. Exponentials are taken of the balanced
     matrix."""
-    am = np.atleast_2d(np.asarray(a, dtype=np.float64))
-    bm = np.asarray(b, dtype=np.float64)
+    am = np.atleast_2d(real("a", a, "a square matrix of reals"))
+    bm = real("b", b, "a matrix of reals with as many rows as a")
     if bm.ndim == 1:
         bm = bm.reshape(-1, 1)
-    return _core.discretise(am.tolist(), bm.tolist(), float(dt), str(method))
+    return _core.discretise(am.tolist(), bm.tolist(), number("dt", dt), str(method))
 
 
 def realise(num: ArrayLike, den: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """The balanced controllable-canonical realisation (A, B, C, D) of num/den
     (coefficients in descending powers of s)."""
-    n = [float(x) for x in np.asarray(num, dtype=np.float64).reshape(-1)]
-    d = [float(x) for x in np.asarray(den, dtype=np.float64).reshape(-1)]
+    n = [float(x) for x in real("num", num, "coefficients (reals)").reshape(-1)]
+    d = [float(x) for x in real("den", den, "coefficients (reals)").reshape(-1)]
     return _core.realise(n, d)

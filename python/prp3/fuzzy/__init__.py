@@ -22,8 +22,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._arrays import FloatArray, _invalid
+from .._arrays import FloatArray, _invalid, _what, number, real
 from .._files import MAX_TEXT_BYTES, read_at_most
+from ..errors import InvalidParameterError
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -52,10 +53,7 @@ class Variable:
 
 
 def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _invalid(name, type(value).__name__, f"an array of shape (N, {cols})") from exc
+    a = real(name, value, f"an array of shape (N, {cols})")
     single = a.ndim <= 1
     if a.ndim == 0 and cols == 1:
         a = a.reshape(1, 1)
@@ -64,6 +62,48 @@ def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
     if a.ndim != 2 or a.shape[1] != cols:
         raise _invalid(name, f"an array of shape {np.shape(value)}", f"shape ({cols},) or (N, {cols})")
     return np.ascontiguousarray(a).reshape(-1), single
+
+
+_VARIABLE = "(name, (lo, hi), [(set, type, params), ...])"
+_RULE = "(antecedent, consequent, weight, and)"
+
+
+def _variables(name: str, variables: Any) -> list[tuple[str, tuple[float, float], list[Any]]]:
+    """``Fis.build``'s variables as the core takes them; a malformed one is named by its
+    index (``inputs[1]``), a bad number by its place in it."""
+    out = []
+    for i, v in enumerate(variables):
+        at = f"{name}[{i}]"
+        try:
+            var, (lo, hi), sets = v
+            parts = []
+            for j, (set_name, kind, params) in enumerate(sets):
+                ps = real(f"{at} set {j} params", params, "a list of reals").reshape(-1)
+                parts.append((str(set_name), str(kind), [float(p) for p in ps]))
+            out.append((str(var), (number(f"{at} range", lo), number(f"{at} range", hi)), parts))
+        except InvalidParameterError:
+            raise
+        except (TypeError, ValueError) as exc:
+            raise _invalid(at, _what(v), _VARIABLE) from exc
+    return out
+
+
+def _rules(rules: Any) -> list[tuple[list[int], list[int], float, bool]]:
+    """``Fis.build``'s rules as the core takes them; a malformed one is named by its index."""
+    out = []
+    for i, rule in enumerate(rules):
+        try:
+            ant, con, weight, conj = rule
+            ints = [real(f"rules[{i}]", x, "integers").reshape(-1) for x in (ant, con)]
+            if any(np.any(x != np.round(x)) for x in ints):
+                raise ValueError("set numbers are integers")
+            ants, cons = ([int(a) for a in x] for x in ints)
+            out.append((ants, cons, number(f"rules[{i}] weight", weight), bool(conj)))
+        except InvalidParameterError:
+            raise
+        except (TypeError, ValueError) as exc:
+            raise _invalid(f"rules[{i}]", _what(rule), _RULE) from exc
+    return out
 
 
 class Fis:
@@ -140,23 +180,9 @@ class Fis:
                 methods,
                 str(resolution),
                 out_of_range,
-                [
-                    (
-                        n,
-                        (float(r[0]), float(r[1])),
-                        [(s, t, [float(p) for p in ps]) for s, t, ps in sets],
-                    )
-                    for n, r, sets in inputs
-                ],
-                [
-                    (
-                        n,
-                        (float(r[0]), float(r[1])),
-                        [(s, t, [float(p) for p in ps]) for s, t, ps in sets],
-                    )
-                    for n, r, sets in outputs
-                ],
-                [([int(a) for a in ant], [int(c) for c in con], float(w), bool(conj)) for ant, con, w, conj in rules],
+                _variables("inputs", inputs),
+                _variables("outputs", outputs),
+                _rules(rules),
             )
         )
 
@@ -230,7 +256,7 @@ class Fis:
     def membership(self, variable: str, x: ArrayLike) -> FloatArray:
         """Memberships of every set of the variable named ``variable`` at ``x`` (its
         units): shape (n_sets, N)."""
-        xs = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1))
+        xs = np.ascontiguousarray(real("x", x, "a real number or an array of them").reshape(-1))
         for output, vs in ((False, self.inputs), (True, self.outputs)):
             for i, v in enumerate(vs):
                 if v.name == variable:
@@ -375,21 +401,21 @@ class Surface:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Surface:
         """Rebuild from :meth:`to_dict` parts."""
-        v = np.asarray(d["values"], dtype=np.float64)
+        v = real("values", d["values"], "an array of shape (ny, nx, n_outputs)")
         if v.ndim != 3:
             raise _invalid("values", f"an array of shape {v.shape}", "shape (ny, nx, n_outputs)")
         ny, nx, no = v.shape
         xr, yr = d["x_range"], d["y_range"]
         return cls._wrap(
             _core.Surface(
-                (float(xr[0]), float(xr[1])),
-                (float(yr[0]), float(yr[1])),
+                (number("x_range[0]", xr[0]), number("x_range[1]", xr[1])),
+                (number("y_range[0]", yr[0]), number("y_range[1]", yr[1])),
                 nx,
                 ny,
                 no,
                 str(d["method"]),
                 [float(x) for x in v.reshape(-1)],
-                [float(e) for e in np.asarray(d["max_error"]).reshape(-1)],
+                [float(e) for e in real("max_error", d["max_error"], "one error per output").reshape(-1)],
             )
         )
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _core
-from .._arrays import _invalid
+from .._arrays import _invalid, number, real
 from .._files import MAX_TEXT_BYTES, read_at_most
 
 __all__ = [
@@ -80,8 +80,11 @@ class Perturbation:
     weights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "args", tuple(float(a) for a in self.args))
-        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        p = self.parameter
+        args = real(f"{p}.args", self.args, "the distribution's numbers (reals)").reshape(-1)
+        weights = real(f"{p}.weights", self.weights, "relative probabilities (reals)").reshape(-1)
+        object.__setattr__(self, "args", tuple(float(a) for a in args))
+        object.__setattr__(self, "weights", tuple(float(w) for w in weights))
         if self.family not in FAMILIES:
             raise _invalid(f"{self.parameter}.distribution", repr(self.family), ", ".join(FAMILIES))
         if self.mode not in MODES:
@@ -220,7 +223,8 @@ class Study:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "controllers", tuple(str(c) for c in self.controllers))
-        object.__setattr__(self, "nominal", {str(k): float(v) for k, v in dict(self.nominal).items()})
+        nominal = {str(k): number(f"nominal[{k!r}]", v) for k, v in dict(self.nominal).items()}
+        object.__setattr__(self, "nominal", nominal)
         object.__setattr__(self, "options", {str(k): str(v) for k, v in dict(self.options).items()})
 
     def _core_args(self) -> tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]:
