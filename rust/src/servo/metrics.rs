@@ -151,18 +151,41 @@ pub fn compute(
                 .then_some(k as usize)
         })
         .collect();
+    // Recorded at every grid point from some point on (a run recorded at the lag
+    // resolution, as the sweep's are): then r(tᵢ − τ) for the suffix below is one
+    // contiguous run of the table, which the sum reads as a slice (it vectorises; the
+    // indexed read does not).
+    let contiguous = on_grid
+        .as_ref()
+        .is_some_and(|idx| idx.windows(2).all(|w| w[1] == w[0] + 1));
     let cost = |j: usize| -> f64 {
         let (mut s, mut cnt) = (0.0, 0usize);
         if let Some(idx) = &on_grid {
             // Times increase, so the samples with tᵢ − τ ≥ t₀ are a suffix; four partial
-            // sums break the add chain.
+            // sums break the add chain (the same sums, in the same order, both ways).
             let first = idx.partition_point(|&k| k < j);
             let mut acc = [0.0; 4];
             let (ks, ys) = (&idx[first..], &y[first..]);
-            for (kc, yc) in ks.chunks(4).zip(ys.chunks(4)) {
-                for (a, (&k, &yi)) in acc.iter_mut().zip(kc.iter().zip(yc)) {
-                    let d = yi - rf[k - j];
+            if contiguous && !ks.is_empty() {
+                let rs = &rf[ks[0] - j..ks[0] - j + ks.len()];
+                let (yc, rc) = (ys.chunks_exact(4), rs.chunks_exact(4));
+                let (ytail, rtail) = (yc.remainder(), rc.remainder());
+                for (yc, rc) in yc.zip(rc) {
+                    for l in 0..4 {
+                        let d = yc[l] - rc[l];
+                        acc[l] += d * d;
+                    }
+                }
+                for (a, (&yi, &ri)) in acc.iter_mut().zip(ytail.iter().zip(rtail)) {
+                    let d = yi - ri;
                     *a += d * d;
+                }
+            } else {
+                for (kc, yc) in ks.chunks(4).zip(ys.chunks(4)) {
+                    for (a, (&k, &yi)) in acc.iter_mut().zip(kc.iter().zip(yc)) {
+                        let d = yi - rf[k - j];
+                        *a += d * d;
+                    }
                 }
             }
             s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
