@@ -385,6 +385,8 @@ def test_servo_registry_names_every_documented_group() -> None:
         "fuzzy.k_up",
         "path.t2",
         "path.lift",
+        "feedforward.velocity",
+        "feedforward.acceleration",
     ):
         assert n in names
     with pytest.raises(ValueError, match="output_scaling"):
@@ -428,6 +430,26 @@ def test_servo_actuator_limit_saturates_and_decides_the_limit_cycle() -> None:
     # Off by default: the nominal is no limit.
     nominal = {p.name: p.nominal for p in study.parameters}
     assert nominal["actuator.limit"] == 0.0
+
+
+def test_servo_feedforward_is_the_cascades_on_the_planners_rates() -> None:
+    # The sweep's reference carries the planner's rates (simulate_leg's table), so its
+    # feedforward sample is the cascade's own run with that feedforward (to rounding: the
+    # Python metrics read the recorded reference, the sweep's the table).
+    study = sweep.Study("servo", ("pi",), options={"joints": "3"})
+    res = sweep.run(study, [sweep.Perturbation("feedforward.velocity", "choice", (0.0, 1.0))], 6, 3)
+    names = list(res.metric_names)
+    ff = res.drawn[:, list(res.parameters).index("feedforward.velocity")]
+    assert set(ff) == {0.0, 1.0}
+    for k in (0.0, 1.0):
+        m = prp3.paper.cascade("pi", velocity_feedforward=k).simulate_leg(3, record_step=1e-5).metrics()
+        rows = res.metrics[ff == k, 0]
+        for name in ("mean_error_deg", "rms_error_deg", "lag_s"):
+            np.testing.assert_allclose(rows[:, names.index(f"j3.{name}")], m[name], rtol=1e-12, err_msg=name)
+    lag = res.metrics[:, 0, names.index("j3.lag_s")]
+    assert lag[ff == 1.0].max() < 0.2 * lag[ff == 0.0].min()
+    nominal = {p.name: p.nominal for p in study.parameters}
+    assert nominal["feedforward.velocity"] == nominal["feedforward.acceleration"] == 0.0
 
 
 def test_servo_paired_fuzzy_against_pi_on_the_same_sample() -> None:

@@ -438,34 +438,100 @@ fn gate_study_runs_and_reports_invalid_draws() {
     assert!(GateStudy::new(&["quintic".into()], &[("path.nope".into(), 1.0)]).is_err());
 }
 
-#[test]
-fn servo_study_runs_the_servo_on_the_nominal_reference() {
-    use prp3::kinematics::Kinematics;
-    use prp3::servo::{Controller, Record, Sampled, Servo, Zero};
-    use prp3::sweep::servo::{ServoStudy, REFERENCE_STEP_S};
-    let s = ServoStudy::new(&["pi".into()], &[], &[("joints".into(), "3".into())]).unwrap();
-    assert_eq!(s.metrics()[0], "j3.mean_error_deg");
-    let p = Plan::new(&s, 5, vec![]).unwrap();
-    let t = run(&s, &p, &[0], 1, &Never, &mut |_| true).unwrap();
-    assert!(t.failures.is_empty(), "{:?}", t.failures);
-    // The same run through the servo's and the kinematics' own APIs.
-    let robot = prp3::paper::robot().unwrap();
-    let path = prp3::paper::gate_path().unwrap();
-    let times: Vec<f64> = (0..=30_000).map(|k| k as f64 * REFERENCE_STEP_S).collect();
-    let q: Vec<f64> = times
+/// One sample of the servo study, with `value` drawn for each `(parameter, value)`.
+fn servo_sample(s: &prp3::sweep::servo::ServoStudy, draws: &[(&str, f64)]) -> Table {
+    let perturbations = draws
         .iter()
-        .map(|&tk| robot.inverse(path.eval(tk)[0]).unwrap()[2])
+        .map(|&(parameter, value)| Perturbation {
+            parameter: parameter.into(),
+            distribution: Distribution::Choice {
+                values: vec![value],
+                weights: vec![],
+            },
+            mode: Mode::Absolute,
+        })
         .collect();
-    let reference = Sampled::new(times, q).unwrap();
-    let cfg = prp3::paper::servo::config(Controller::Pi);
+    let p = Plan::new(s, 5, perturbations).unwrap();
+    let t = run(s, &p, &[0], 1, &Never, &mut |_| true).unwrap();
+    assert!(t.failures.is_empty(), "{:?}", t.failures);
+    t
+}
+
+/// The PI cascade on `cfg`'s options, on the paper's joint-3 reference (what
+/// `Cascade.simulate_leg(3)` runs): mean, rms, lag.
+fn leg3_pi(edit: impl Fn(&mut prp3::servo::ServoConfig)) -> [f64; 3] {
+    use prp3::servo::{Controller, Record, Servo, Zero};
+    let reference = prp3::paper::servo::joint_reference(3).unwrap();
+    let mut cfg = prp3::paper::servo::config(Controller::Pi);
+    edit(&mut cfg);
     let resp = Servo::new(&cfg)
         .unwrap()
         .run(&reference, &Zero, Record::Every(1), &Never)
         .unwrap();
     let m = resp.metrics(&reference, 1.0, &cfg.metrics).unwrap();
-    assert_eq!(t.metrics[0], m.mean_error_deg);
-    assert_eq!(t.metrics[1], m.rms_error_deg);
-    assert_eq!(t.metrics[3], m.lag_s);
+    [m.mean_error_deg, m.rms_error_deg, m.lag_s]
+}
+
+#[test]
+fn servo_study_runs_the_servo_on_the_nominal_reference() {
+    use prp3::sweep::servo::ServoStudy;
+    let s = ServoStudy::new(&["pi".into()], &[], &[("joints".into(), "3".into())]).unwrap();
+    assert_eq!(s.metrics()[0], "j3.mean_error_deg");
+    let t = servo_sample(&s, &[]);
+    // The same run through the servo's and the paper's own APIs: the nominal sample's
+    // reference is `simulate_leg`'s table, bit for bit.
+    let b = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let direct = leg3_pi(|_| {});
+    assert_eq!(b(&[t.metrics[0], t.metrics[1], t.metrics[3]]), b(&direct));
+}
+
+#[test]
+fn servo_study_feedforward_reads_the_planners_rates() {
+    use prp3::sweep::servo::ServoStudy;
+    let s = ServoStudy::new(&["pi".into()], &[], &[("joints".into(), "3".into())]).unwrap();
+    let nominal = servo_sample(&s, &[]);
+    let ff = servo_sample(&s, &[("feedforward.velocity", 1.0)]);
+    let both = servo_sample(
+        &s,
+        &[
+            ("feedforward.velocity", 1.0),
+            ("feedforward.acceleration", 2e-5),
+        ],
+    );
+    let b = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    // Each is the cascade with the same feedforward on the same reference, bit for bit.
+    let direct = leg3_pi(|c| c.velocity_feedforward = 1.0);
+    assert_eq!(
+        b(&[ff.metrics[0], ff.metrics[1], ff.metrics[3]]),
+        b(&direct)
+    );
+    let direct = leg3_pi(|c| {
+        c.velocity_feedforward = 1.0;
+        c.acceleration_feedforward = 2e-5;
+    });
+    assert_eq!(
+        b(&[both.metrics[0], both.metrics[1], both.metrics[3]]),
+        b(&direct)
+    );
+    // Full velocity feedforward removes most of the PI's lag (the reference's rate is
+    // the planner's, not a slope of samples).
+    let (lag0, lag1) = (nominal.metrics[3], ff.metrics[3]);
+    assert!(lag0 > 0.02 && lag1 < 0.2 * lag0, "lag {lag0} s -> {lag1} s");
+    assert!(ff.metrics[1] < 0.2 * nominal.metrics[1]);
+}
+
+#[test]
+fn servo_study_runs_a_path_shorter_than_the_run() {
+    use prp3::sweep::servo::ServoStudy;
+    let s = ServoStudy::new(&["pi".into()], &[], &[("joints".into(), "3".into())]).unwrap();
+    // A 0.18 s traverse: the motion ends at 0.28 s, the run lasts 0.3 s; the reference
+    // holds the end over the rest (a table over the path alone would not cover the run).
+    let t = servo_sample(&s, &[("path.t2", 0.18)]);
+    assert!(
+        t.metrics[..4].iter().all(|m| m.is_finite()),
+        "{:?}",
+        &t.metrics[..4]
+    );
 }
 
 #[test]

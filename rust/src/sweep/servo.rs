@@ -4,9 +4,11 @@
 //! perturbed robot, plant, path, load and noise realisation (a paired comparison).
 //!
 //! Per sample and controller:
-//! 1. the commanded path is the (perturbed) gate path; the joint references come from
-//!    the *nominal* robot's inverse kinematics (the controller plans with the nominal
-//!    geometry), sampled every [`REFERENCE_STEP_S`] and interpolated linearly;
+//! 1. the commanded path is the (perturbed) gate path; the joint references (q, q̇, q̈)
+//!    come from the *nominal* robot's kinematics (the controller plans with the nominal
+//!    geometry), tabulated as `Cascade.simulate_leg` tabulates them ([`LegPath`]: cubic
+//!    segments carrying the rates, 10⁻⁵ s apart), so the nominal sample is that run and
+//!    velocity and acceleration feedforward read the planner's rates;
 //! 2. joints 3 and 1 (leg 2 ≡ leg 1 on the paper's y = 0 path, so leg 2 is simulated
 //!    only when measurement noise gives it its own realisation) are simulated with the
 //!    perturbed plant, gains, fuzzy factors, load and noise (`paper::servo::config`
@@ -19,18 +21,17 @@
 
 use super::gate::{path_from, path_parameters};
 use super::{override_nominal, Parameter, Scenario};
+use std::sync::{Arc, OnceLock};
+
 use crate::error::{Error, Result};
 use crate::interrupt::Cancel;
-use crate::kinematics::{Kinematics, SpatialParams, SpatialPrp3};
+use crate::kinematics::{Kinematics, LegReference, SpatialParams, SpatialPrp3};
 use crate::paper;
 use crate::planner::{GatePath, Profile};
 use crate::servo::{
-    AntiWindup, Controller, GainSchedule, InputScaling, LoadStep, Method, OutputScaling, PlantSpec,
-    Record, Sampled, Saturation, Servo, ServoConfig,
+    AntiWindup, Controller, GainSchedule, InputScaling, LegPath, LoadStep, Method, OutputScaling,
+    PlantSpec, Record, Saturation, Servo, ServoConfig,
 };
-
-/// Step of the sampled joint reference, s (the paper preset's recording step).
-pub const REFERENCE_STEP_S: f64 = paper::servo::RECORD_STEP_S;
 
 /// Index of the first parameter of each group in the registry.
 const PATH: usize = 0;
@@ -41,6 +42,7 @@ const FUZZY: usize = 27;
 const LOAD: usize = 31;
 const NOISE: usize = 33;
 const ACTUATOR: usize = 36;
+const FEEDFORWARD: usize = 37;
 
 /// The servo study's parameter registry, nominal values from the paper presets.
 pub fn servo_parameters() -> Vec<Parameter> {
@@ -156,9 +158,24 @@ pub fn servo_parameters() -> Vec<Parameter> {
             0.0,
             "actuator limit |u| <= value, clamping anti-windup (0: none)",
         ),
+        Parameter::new(
+            "feedforward.velocity",
+            "1",
+            0.0,
+            "velocity feedforward: the planner's rate added to the speed reference (0: none, 1: full)",
+        ),
+        Parameter::new(
+            "feedforward.acceleration",
+            "u s^2/deg",
+            0.0,
+            "acceleration feedforward: the planner's acceleration times this at the plant input",
+        ),
     ]);
     p
 }
+
+/// Legs 1 and 3's reference tables (mm), shared between samples.
+type LegTables = Arc<[LegPath; 2]>;
 
 /// The study (controllers `"pi"`, `"fuzzy-pi"`).
 pub struct ServoStudy {
@@ -168,6 +185,10 @@ pub struct ServoStudy {
     joints: Vec<usize>,
     metrics: Vec<String>,
     nominal_robot: SpatialPrp3,
+    /// The references of the study's nominal path, built at first use and shared by every
+    /// sample that leaves the path alone (most studies perturb the plant or the gains,
+    /// and the references are most of a PI sample's cost): its path values and tables.
+    nominal_refs: OnceLock<Option<(Vec<u64>, LegTables)>>,
     corrected_rules: bool,
     input_scaling: Option<InputScaling>,
     output_scaling: Option<OutputScaling>,
@@ -298,6 +319,7 @@ impl ServoStudy {
             joints,
             metrics,
             nominal_robot: paper::kinematics::robot()?,
+            nominal_refs: OnceLock::new(),
             corrected_rules,
             input_scaling,
             output_scaling,
@@ -335,6 +357,8 @@ impl ServoStudy {
                 anti_windup: AntiWindup::Clamping,
             });
         }
+        c.velocity_feedforward = v[FEEDFORWARD];
+        c.acceleration_feedforward = v[FEEDFORWARD + 1];
         c.seed = seed;
         if let Some(x) = self.input_scaling {
             c.fuzzy.input_scaling = x;
@@ -372,23 +396,33 @@ impl ServoStudy {
         })
     }
 
-    /// Joint references (mm) of legs 1 and 3 on the reference grid, from the nominal robot.
-    fn references(&self, path: &GatePath, duration: f64) -> Result<(Vec<f64>, [Vec<f64>; 2])> {
-        let n = (duration / REFERENCE_STEP_S).round() as usize + 1;
-        let mut t = Vec::with_capacity(n);
-        let (mut q1, mut q3) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for k in 0..n {
-            let tk = k as f64 * REFERENCE_STEP_S;
-            let [p, _, _] = path.eval(tk);
-            let q = self
-                .nominal_robot
-                .inverse(p)
-                .map_err(|e| crate::kinematics::at_sample(e, k, Some(tk)))?;
-            t.push(tk);
-            q1.push(q[0]);
-            q3.push(q[2]);
+    /// Joint references (mm) of legs 1 and 3, from the nominal robot: over the run, or
+    /// over the path when it lasts longer (so the nominal path gives `simulate_leg`'s
+    /// tables bit for bit).
+    fn references(&self, path: &GatePath) -> Result<[LegPath; 2]> {
+        let reference = LegReference::new(path.clone(), &self.nominal_robot, 1)?;
+        let span = path.duration().max(paper::servo::DURATION_S);
+        let [q1, _, q3] = LegPath::legs(&reference, span)?;
+        Ok([q1, q3])
+    }
+
+    /// [`Self::references`] of the sample whose path values are `pv`: the shared tables
+    /// when they are the nominal path's (bit for bit), else its own.
+    fn references_of(&self, pv: &[f64], path: &GatePath) -> Result<LegTables> {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        let nominal = self.nominal_refs.get_or_init(|| {
+            let pv: Vec<f64> = self.parameters[PATH..GEOMETRY]
+                .iter()
+                .map(|p| p.nominal)
+                .collect();
+            // A nominal path that fails fails again, and is reported, per sample.
+            let path = path_from(&pv, Profile::Quintic).ok()?;
+            Some((bits(&pv), Arc::new(self.references(&path).ok()?)))
+        });
+        match nominal {
+            Some((nb, refs)) if *nb == bits(pv) => Ok(Arc::clone(refs)),
+            _ => Ok(Arc::new(self.references(path)?)),
         }
-        Ok((t, [q1, q3]))
     }
 }
 
@@ -400,11 +434,21 @@ fn norm3(a: [f64; 3], b: [f64; 3]) -> f64 {
 struct Prepared {
     path: GatePath,
     actual: SpatialPrp3,
-    t: Vec<f64>,
-    /// Joint references (mm) of legs 1 and 3 on `t`.
-    refs: [Vec<f64>; 2],
-    /// Per simulated joint (in `joints` order): joint, configuration, reference.
-    runs: Vec<(usize, ServoConfig, Sampled)>,
+    /// Legs 1 and 3's references (mm), shared with other samples on the same path.
+    refs: LegTables,
+    /// Per simulated joint (in `joints` order): joint and configuration.
+    runs: Vec<(usize, ServoConfig)>,
+}
+
+impl Prepared {
+    /// Joint `j`'s reference (leg 2 follows leg 1's on the paper's y = 0 path).
+    fn reference(&self, j: usize) -> &LegPath {
+        if j == 3 {
+            &self.refs[1]
+        } else {
+            &self.refs[0]
+        }
+    }
 }
 
 impl ServoStudy {
@@ -423,17 +467,14 @@ impl ServoStudy {
     fn prepare(&self, v: &[f64], noise_seed: u64, kind: Controller) -> Result<Prepared> {
         let path = path_from(&v[PATH..GEOMETRY], Profile::Quintic)?;
         let actual = self.actual_robot(v)?;
-        let (t, refs) = self.references(&path, paper::servo::DURATION_S)?;
+        let refs = self.references_of(&v[PATH..GEOMETRY], &path)?;
         let mut runs = Vec::with_capacity(self.joints.len());
         for &j in &self.joints {
-            let cfg = self.config(v, kind, Self::seed_of(noise_seed, j))?;
-            let q = if j == 3 { &refs[1] } else { &refs[0] };
-            runs.push((j, cfg, Sampled::new(t.clone(), q.clone())?));
+            runs.push((j, self.config(v, kind, Self::seed_of(noise_seed, j))?));
         }
         Ok(Prepared {
             path,
             actual,
-            t,
             refs,
             runs,
         })
@@ -442,7 +483,7 @@ impl ServoStudy {
     /// One joint's run on its own (what the batch reproduces bit for bit).
     fn simulate(
         cfg: &ServoConfig,
-        reference: &Sampled,
+        reference: &LegPath,
         cancel: &dyn Cancel,
     ) -> Result<crate::servo::Response> {
         let servo = Servo::new(cfg)?;
@@ -466,8 +507,8 @@ impl ServoStudy {
     ) -> Result<Vec<f64>> {
         let mut out = Vec::with_capacity(self.metrics.len());
         let mut outputs: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
-        for ((j, cfg, reference), resp) in p.runs.iter().zip(responses) {
-            let m = resp.metrics(reference, cfg.transmission, &cfg.metrics)?;
+        for ((j, cfg), resp) in p.runs.iter().zip(responses) {
+            let m = resp.metrics(p.reference(*j), cfg.transmission, &cfg.metrics)?;
             out.extend([
                 m.mean_error_deg,
                 m.rms_error_deg,
@@ -487,8 +528,7 @@ impl ServoStudy {
             let noisy = &p.runs[0].1;
             let q2 = if noisy.angle_noise_deg > 0.0 || noisy.speed_noise_deg_s > 0.0 {
                 let cfg = self.config(v, kind, Self::seed_of(noise_seed, 2))?;
-                let reference = Sampled::new(p.t.clone(), p.refs[0].clone())?;
-                let resp = Self::simulate(&cfg, &reference, cancel)?;
+                let resp = Self::simulate(&cfg, p.reference(2), cancel)?;
                 resp.output.iter().map(|th| th / cfg.transmission).collect()
             } else {
                 q1.clone()
@@ -536,8 +576,8 @@ impl Scenario for ServoStudy {
         let kind = self.kind(controller)?;
         let p = self.prepare(v, noise_seed, kind)?;
         let mut responses = Vec::with_capacity(p.runs.len());
-        for (_, cfg, reference) in &p.runs {
-            responses.push(Self::simulate(cfg, reference, cancel)?);
+        for (j, cfg) in &p.runs {
+            responses.push(Self::simulate(cfg, p.reference(*j), cancel)?);
         }
         self.finish(v, noise_seed, kind, &p, responses, cancel)
     }
@@ -573,19 +613,22 @@ impl Scenario for ServoStudy {
             .map(|_| (0..n_runs).map(|_| None).collect())
             .collect();
         for run in 0..n_runs {
-            let lanes: Vec<(usize, &(usize, ServoConfig, Sampled))> = prepared
+            // (sample, its prepared runs); samples on the nominal path share one table,
+            // which the batch then evaluates once a step for all its lanes.
+            let lanes: Vec<(usize, &Prepared)> = prepared
                 .iter()
                 .enumerate()
-                .filter_map(|(k, p)| p.as_ref().ok().map(|p| (k, &p.runs[run])))
-                .filter(|(_, r)| crate::servo::batchable(&r.1))
+                .filter_map(|(k, p)| p.as_ref().ok().map(|p| (k, p)))
+                .filter(|(_, p)| crate::servo::batchable(&p.runs[run].1))
                 .collect();
             if lanes.len() < crate::servo::batch::MIN_BATCH {
                 continue;
             }
-            let configs: Vec<ServoConfig> = lanes.iter().map(|(_, r)| r.1.clone()).collect();
+            let configs: Vec<ServoConfig> =
+                lanes.iter().map(|(_, p)| p.runs[run].1.clone()).collect();
             let refs: Vec<&dyn crate::servo::Reference> = lanes
                 .iter()
-                .map(|(_, r)| &r.2 as &dyn crate::servo::Reference)
+                .map(|(_, p)| p.reference(p.runs[run].0) as &dyn crate::servo::Reference)
                 .collect();
             // Every sample's surface is the study's (built from study options only), so
             // the first configuration's schedule is every lane's.
@@ -619,10 +662,10 @@ impl Scenario for ServoStudy {
             .map(|(((v, seed), p), rs)| {
                 let p = p?;
                 let mut done = Vec::with_capacity(n_runs);
-                for ((_, cfg, reference), r) in p.runs.iter().zip(rs) {
+                for ((j, cfg), r) in p.runs.iter().zip(rs) {
                     done.push(match r {
                         Some(r) => r?,
-                        None => Self::simulate(cfg, reference, cancel)?,
+                        None => Self::simulate(cfg, p.reference(*j), cancel)?,
                     });
                 }
                 self.finish(v, *seed, kind, &p, done, cancel)
@@ -648,7 +691,8 @@ mod tests {
         assert_eq!(name(NOISE), "noise.angle_deg");
         assert_eq!(name(NOISE + 2), "encoder.resolution_deg");
         assert_eq!(name(ACTUATOR), "actuator.limit");
-        assert_eq!(p.len(), ACTUATOR + 1);
+        assert_eq!(name(FEEDFORWARD), "feedforward.velocity");
+        assert_eq!(p.len(), FEEDFORWARD + 2);
     }
 
     /// The platform error of legs 1, 2, 3 at the actuals `q` (the sample's robot and
@@ -679,17 +723,17 @@ mod tests {
             v[NOISE] = noise;
             let m = study.evaluate(&v, seed, 0, &Never).unwrap();
             let p = study.prepare(&v, seed, Controller::Pi).unwrap();
-            let run = |cfg: &ServoConfig, r: &Sampled| {
+            let run = |cfg: &ServoConfig, r: &LegPath| {
                 let resp = ServoStudy::simulate(cfg, r, &Never).unwrap();
                 let q: Vec<f64> = resp.output.iter().map(|th| th / cfg.transmission).collect();
                 (resp.t, q)
             };
-            let (t, q1) = run(&p.runs[0].1, &p.runs[0].2);
-            let (_, q3) = run(&p.runs[1].1, &p.runs[1].2);
+            let (t, q1) = run(&p.runs[0].1, p.reference(1));
+            let (_, q3) = run(&p.runs[1].1, p.reference(3));
             let leg2 = study
                 .config(&v, Controller::Pi, ServoStudy::seed_of(seed, 2))
                 .unwrap();
-            let (_, q2) = run(&leg2, &p.runs[0].2);
+            let (_, q2) = run(&leg2, p.reference(2));
             ((m[m.len() - 2], m[m.len() - 1]), p, t, [q1, q2, q3])
         };
         let ((max_mm, rms_mm), p, t, [q1, q2, q3]) = legs(1e-3);
