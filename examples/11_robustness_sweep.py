@@ -32,3 +32,16 @@ if fig is not None:
     fig.savefig(out / "sweep_paired.png", dpi=100)
     print("wrote", out / "results.csv", "and", out / "sweep_paired.png")
 assert isinstance(result, prp3.sweep.SweepResult)
+
+# Beyond the paper: velocity feedforward on the planner's rates, under the same spread
+# (the PI alone, a few ms a sample). Does it keep removing the lag on a perturbed motor?
+ff = sweep.run(
+    sweep.Study("servo", ("pi",), options={"joints": "3"}),
+    [*spreads, sweep.choice("feedforward.velocity", (0.0, 1.0))],
+    samples=8,
+    seed=2026,
+)
+k = ff.drawn[:, list(ff.parameters).index("feedforward.velocity")]
+lag = ff.metric("pi", "j3.lag_s")
+for on in (0.0, 1.0):
+    print(f"feedforward {on:.0f}: lag {1e3 * lag[k == on].min():.2f}-{1e3 * lag[k == on].max():.2f} ms")
