@@ -532,6 +532,14 @@ def test_bad_references_name_the_parameter() -> None:
         with pytest.raises(InvalidParameterError) as info:
             c.simulate_leg(leg)
         assert info.value.parameter == "leg"
+    # A reference starting beyond the divergence bound (1e6 deg by default): refused, not
+    # a run that "diverges" at its first check; inside the bound it runs.
+    with pytest.raises(InvalidParameterError, match="divergence_bound") as info:
+        c.simulate([0.0, 0.1], [2e6, 2e6])
+    assert info.value.parameter == "q_ref"
+    assert "2e6" in str(info.value) or "2000000" in str(info.value)
+    held = prp3.paper.cascade("pi", divergence_bound=1e7).simulate([0.0, 0.1], [2e6, 2e6])
+    assert held.output[-1] == pytest.approx(2e6, rel=1e-9)
 
 
 def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:

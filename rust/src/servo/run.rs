@@ -532,6 +532,19 @@ pub(crate) fn covers(c: &ServoConfig, reference: &dyn Reference) -> Result<()> {
             ),
         ));
     }
+    // The loop starts at rest at the reference's first value: beyond the bound, every
+    // run would "diverge" at its first check (a reference in the wrong units, mostly).
+    let q0 = c.transmission * reference.eval(t0)[0];
+    if q0.is_nan() || q0.abs() > c.divergence_bound {
+        return Err(Error::invalid(
+            "q_ref",
+            format!("a reference starting at {q0} deg"),
+            format!(
+                "a start within divergence_bound = {} deg (the loop starts at rest there)",
+                c.divergence_bound
+            ),
+        ));
+    }
     if c.acceleration_feedforward != 0.0 && !reference.knows_acceleration() {
         return Err(Error::invalid(
             "acceleration_feedforward",
