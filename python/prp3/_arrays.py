@@ -64,6 +64,14 @@ def number(name: str, value: Any) -> float:
     return float(a)
 
 
+def values(name: str, value: ArrayLike, count: int, allowed: str) -> tuple[float, ...]:
+    """Exactly ``count`` real numbers (any array shape holding that many), as floats."""
+    a = real(name, value, allowed).reshape(-1)
+    if a.shape != (count,):
+        raise _invalid(name, f"an array of shape {np.shape(value)}", allowed)
+    return tuple(float(x) for x in a)
+
+
 def vector(name: str, value: ArrayLike) -> tuple[FloatArray, bool]:
     """A 1-D float64 array and whether the input was a scalar."""
     a = real(name, value, "a real number or 1-D array of them")

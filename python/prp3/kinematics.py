@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, integer, number, real, rows, vector
+from ._arrays import FloatArray, _invalid, integer, number, real, rows, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -77,10 +77,8 @@ def _pairs(a: np.ndarray) -> _Pairs:
 
 
 def _triple(name: str, value: ArrayLike) -> tuple[float, float, float]:
-    a = real(name, value, "three values").reshape(-1)
-    if a.shape != (3,):
-        raise _invalid(name, f"an array of shape {np.shape(value)}", "three values")
-    return float(a[0]), float(a[1]), float(a[2])
+    a, b, c = values(name, value, 3, "three values")
+    return a, b, c
 
 
 def _points(name: str, value: ArrayLike) -> _Pairs:
@@ -88,13 +86,6 @@ def _points(name: str, value: ArrayLike) -> _Pairs:
     if a.shape != (3, 2):
         raise _invalid(name, f"an array of shape {a.shape}", "three (x, y) points in mm")
     return _pairs(a)
-
-
-def _extent(name: str, value: ArrayLike) -> tuple[float, float]:
-    a = real(name, value, "(first, last) in pose units").reshape(-1)
-    if a.shape != (2,):
-        raise _invalid(name, f"an array of shape {np.shape(value)}", "(first, last) in pose units")
-    return float(a[0]), float(a[1])
 
 
 @dataclass(frozen=True)
@@ -478,8 +469,10 @@ class Robot:
         n = integer("n", n, 2, 2001)
         iu, iv = letters.index(plane[0]), letters.index(plane[1])
         fixed = 3 - iu - iv
-        u = np.linspace(*_extent("u_range", u_range), n)
-        v = np.linspace(*_extent("v_range", v_range), n)
+        extent = "(first, last) in pose units"
+        u0, u1 = values("u_range", u_range, 2, extent)
+        v0, v1 = values("v_range", v_range, 2, extent)
+        u, v = np.linspace(u0, u1, n), np.linspace(v0, v1, n)
         at = number("at", at)
         uu, vv = np.meshgrid(u, v)
         pose = np.empty((uu.size, 3))

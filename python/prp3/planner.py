@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, integer, number, point, real, triple, vector
+from ._arrays import FloatArray, integer, number, point, triple, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -241,9 +241,7 @@ class GatePath:
         profile: str = "quintic",
     ) -> None:
         d = triple("durations", durations)
-        o = real("overlaps", overlaps, "two overlaps in s").reshape(-1)
-        if o.shape != (2,):
-            raise _invalid("overlaps", f"an array of shape {np.shape(overlaps)}", "two overlaps in s")
+        o0, o1 = values("overlaps", overlaps, 2, "two overlaps in s")
         self._core_path = _core.GatePath(
             profile,
             point("start", start),
@@ -251,7 +249,7 @@ class GatePath:
             number("lift", lift),
             number("lower", lower),
             d,
-            (float(o[0]), float(o[1])),
+            (o0, o1),
         )
 
     @classmethod

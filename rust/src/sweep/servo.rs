@@ -19,10 +19,10 @@
 //! 3. the platform error: the *perturbed* robot's forward kinematics of the joints'
 //!    actual positions against the commanded path.
 
-use super::gate::{path_from, path_parameters};
-use super::{override_nominal, Parameter, Scenario};
 use std::sync::{Arc, OnceLock};
 
+use super::gate::{path_from, path_parameters};
+use super::{override_nominal, Parameter, Scenario};
 use crate::error::{Error, Result};
 use crate::interrupt::Cancel;
 use crate::kinematics::{Kinematics, LegReference, SpatialParams, SpatialPrp3};
@@ -188,7 +188,7 @@ pub struct ServoStudy {
     /// The references of the study's nominal path, built at first use and shared by every
     /// sample that leaves the path alone (most studies perturb the plant or the gains,
     /// and the references are most of a PI sample's cost): its path values and tables.
-    nominal_refs: OnceLock<Option<(Vec<u64>, LegTables)>>,
+    nominal_refs: OnceLock<Option<(Vec<f64>, LegTables)>>,
     corrected_rules: bool,
     input_scaling: Option<InputScaling>,
     output_scaling: Option<OutputScaling>,
@@ -409,18 +409,20 @@ impl ServoStudy {
     /// [`Self::references`] of the sample whose path values are `pv`: the shared tables
     /// when they are the nominal path's (bit for bit), else its own.
     fn references_of(&self, pv: &[f64], path: &GatePath) -> Result<LegTables> {
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
         let nominal = self.nominal_refs.get_or_init(|| {
-            let pv: Vec<f64> = self.parameters[PATH..GEOMETRY]
+            let nv: Vec<f64> = self.parameters[PATH..GEOMETRY]
                 .iter()
                 .map(|p| p.nominal)
                 .collect();
             // A nominal path that fails fails again, and is reported, per sample.
-            let path = path_from(&pv, Profile::Quintic).ok()?;
-            Some((bits(&pv), Arc::new(self.references(&path).ok()?)))
+            let path = path_from(&nv, Profile::Quintic).ok()?;
+            Some((nv, Arc::new(self.references(&path).ok()?)))
         });
+        let same = |nv: &[f64]| {
+            nv.len() == pv.len() && nv.iter().zip(pv).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
         match nominal {
-            Some((nb, refs)) if *nb == bits(pv) => Ok(Arc::clone(refs)),
+            Some((nv, refs)) if same(nv) => Ok(Arc::clone(refs)),
             _ => Ok(Arc::new(self.references(path)?)),
         }
     }
