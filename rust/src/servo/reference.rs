@@ -293,33 +293,34 @@ impl LegPath {
     pub fn new<K: crate::kinematics::Kinematics>(
         leg: &crate::kinematics::LegReference<K>,
     ) -> Result<Self> {
-        // `LegReference::new` holds the leg to 1..=3, so `nth` finds it.
-        Self::legs(leg, leg.duration())?
-            .into_iter()
-            .nth(leg.leg().wrapping_sub(1))
-            .ok_or_else(|| Error::invalid("leg", leg.leg(), "1, 2 or 3"))
+        let [table] = Self::legs(leg, [leg.leg()], leg.duration())?;
+        Ok(table)
     }
 
-    /// All three legs of `reference`'s robot along its path (its own leg aside),
-    /// tabulated over [0, `span_s`] s in one pass: the robot's joint rates are solved
-    /// once a node for the three. Past the path's duration the path holds its end, so a
-    /// span longer than the path covers a run that outlasts the motion. Each leg is
-    /// [`LegPath::new`]'s table bit for bit when `span_s` is the path's duration.
-    pub fn legs<K: crate::kinematics::Kinematics>(
+    /// Legs `which` (1, 2 or 3 each) of `reference`'s robot along its path (its own leg
+    /// aside), tabulated over [0, `span_s`] s in one pass: the robot's joint rates are
+    /// solved once a node for all of them. Past the path's duration the path holds its
+    /// end, so a span longer than the path covers a run that outlasts the motion. Each
+    /// table is [`LegPath::new`]'s bit for bit when `span_s` is the path's duration.
+    pub fn legs<K: crate::kinematics::Kinematics, const L: usize>(
         reference: &crate::kinematics::LegReference<K>,
+        which: [usize; L],
         span_s: f64,
-    ) -> Result<[Self; 3]> {
+    ) -> Result<[Self; L]> {
+        if let Some(&leg) = which.iter().find(|l| !(1..=3).contains(*l)) {
+            return Err(Error::invalid("leg", leg, "1, 2 or 3"));
+        }
         if !(span_s.is_finite() && span_s > 0.0) {
             return Err(Error::invalid("span", span_s, "a finite duration > 0 s"));
         }
         let n = ((span_s / LEG_PATH_STEP_S).ceil() as usize).max(1);
         crate::error::sample_count("path nodes", n + 1)?;
         let h = span_s / n as f64;
-        let mut nodes: [Vec<[f64; 3]>; 3] = std::array::from_fn(|_| Vec::with_capacity(n + 1));
+        let mut nodes: [Vec<[f64; 3]>; L] = std::array::from_fn(|_| Vec::with_capacity(n + 1));
         for i in 0..=n {
             let r = reference.all_legs(i as f64 * h)?;
-            for (k, legs) in nodes.iter_mut().enumerate() {
-                legs.push([r[0][k], r[1][k], r[2][k]]);
+            for (legs, &leg) in nodes.iter_mut().zip(&which) {
+                legs.push([r[0][leg - 1], r[1][leg - 1], r[2][leg - 1]]);
             }
         }
         Ok(nodes.map(|legs| Self::from_nodes(0.0, h, &legs)))

@@ -402,8 +402,7 @@ impl ServoStudy {
     fn references(&self, path: &GatePath) -> Result<[LegPath; 2]> {
         let reference = LegReference::new(path.clone(), &self.nominal_robot, 1)?;
         let span = path.duration().max(paper::servo::DURATION_S);
-        let [q1, _, q3] = LegPath::legs(&reference, span)?;
-        Ok([q1, q3])
+        LegPath::legs(&reference, [1, 3], span)
     }
 
     /// [`Self::references`] of the sample whose path values are `pv`: the shared tables
