@@ -559,27 +559,15 @@ impl Surface {
     pub fn pairs_lanes<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
         let k1 = if self.n_out > 1 { 1 } else { 0 };
         let (mut a, mut b) = ([0.0; L], [0.0; L]);
-        if self.values.len() > u32::MAX as usize {
+        let Some((base, fx, fy)) = self.cells_lanes(x, y) else {
             for l in 0..L {
                 [a[l], b[l]] = self.bilinear2(0, k1, x[l], y[l]);
             }
             return [a, b];
-        }
-        // `bilinear2` lane by lane, with the cell's index in 32-bit arithmetic: a 64-bit
-        // multiply has no AVX2 vector form, so in `usize` the compiler left the cells'
-        // location scalar, lane after lane. The loads stay per lane. Same values, same bits.
-        let (nx, n) = (self.nx as u32, self.n_out as u32);
-        let (mut base, mut fx, mut fy) = ([0u32; L], [0.0; L], [0.0; L]);
-        for l in 0..L {
-            let (ix, f) = Self::locate(x[l], self.x_range[0], self.inv_dx, self.nx);
-            let (iy, g) = Self::locate(y[l], self.y_range[0], self.inv_dy, self.ny);
-            // ix < nx and iy < ny − 1 (locate), so this is below values.len() ≤ u32::MAX.
-            base[l] = (iy as u32 * nx + ix as u32) * n;
-            (fx[l], fy[l]) = (f, g);
-        }
+        };
         let v = self.values.as_ptr();
-        let row = (nx * n) as usize;
-        let n = n as usize;
+        let row = self.nx * self.n_out;
+        let n = self.n_out;
         for l in 0..L {
             let b0 = base[l] as usize;
             let r0 = b0 + row;
@@ -592,6 +580,104 @@ impl Surface {
                 }
             };
             (a[l], b[l]) = (lerp(0), lerp(k1));
+        }
+        [a, b]
+    }
+
+    /// The cells of `L` points (the index of each one's lower-left node value, output 0)
+    /// and the fractions within them, as `bilinear2` locates them. `None` for a table too
+    /// large for 32-bit indices.
+    #[inline(always)]
+    fn cells_lanes<const L: usize>(
+        &self,
+        x: &[f64; L],
+        y: &[f64; L],
+    ) -> Option<([u32; L], [f64; L], [f64; L])> {
+        if self.values.len() > u32::MAX as usize {
+            return None;
+        }
+        // The cell's index in 32-bit arithmetic: a 64-bit multiply has no AVX2 vector
+        // form, so in `usize` the compiler left the cells' location scalar, lane after
+        // lane. Same values, same bits.
+        let (nx, n) = (self.nx as u32, self.n_out as u32);
+        let (mut base, mut fx, mut fy) = ([0u32; L], [0.0; L], [0.0; L]);
+        for l in 0..L {
+            let (ix, f) = Self::locate32(x[l], self.x_range[0], self.inv_dx, self.nx);
+            let (iy, g) = Self::locate32(y[l], self.y_range[0], self.inv_dy, self.ny);
+            // ix < nx and iy < ny − 1 (locate), so this is below values.len() ≤ u32::MAX.
+            base[l] = (iy * nx + ix) * n;
+            (fx[l], fy[l]) = (f, g);
+        }
+        Some((base, fx, fy))
+    }
+
+    /// [`Surface::locate`] in 32-bit integers, the same cell and fraction: a node index
+    /// (< [`MAX_SURFACE_SIDE`]) converts to and from `f64` exactly either way, and the
+    /// 32-bit conversions have vector forms (the 64-bit `i as f64` went lane by lane).
+    #[inline(always)]
+    fn locate32(v: f64, lo: f64, inv: f64, n: usize) -> (u32, f64) {
+        let umax = (n - 1) as f64;
+        let u = (v - lo) * inv;
+        let u = if u > 0.0 { u } else { 0.0 };
+        let u = if u < umax { u } else { umax };
+        // SAFETY: u is finite and in [0, umax], umax < MAX_SURFACE_SIDE < 2³¹.
+        let i = unsafe { u.to_int_unchecked::<i32>() };
+        let i = i.min(n as i32 - 2);
+        (i as u32, u - i as f64)
+    }
+
+    /// [`Surface::pairs_lanes`] with AVX2: outputs 0 and 1 sit side by side in the table,
+    /// so one 128-bit load reads both at a node and two lanes' pairs fill a 256-bit
+    /// vector. The same operations on the same values as `pairs_lanes`, so the same bits.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (`Isa::detect`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(crate) unsafe fn pairs_lanes_avx2<const L: usize>(
+        &self,
+        x: &[f64; L],
+        y: &[f64; L],
+    ) -> [[f64; L]; 2] {
+        use std::arch::x86_64::*;
+        let cells = self.cells_lanes(x, y);
+        let (Some((base, fx, fy)), true, 0) = (cells, self.n_out >= 2, L % 4) else {
+            return self.pairs_lanes(x, y);
+        };
+        let v = self.values.as_ptr();
+        let (row, n) = (self.nx * self.n_out, self.n_out);
+        let (mut a, mut b) = ([0.0; L], [0.0; L]);
+        for c in 0..L / 4 {
+            // Lanes 4c, 4c + 1 in one vector, 4c + 2, 4c + 3 in the other (a loop, not
+            // `array::map`: its closure was left out of line, 10 % more instructions).
+            let mut pairs = [_mm256_setzero_pd(); 2];
+            #[allow(clippy::needless_range_loop)]
+            for h in 0..2 {
+                let (l0, l1) = (4 * c + 2 * h, 4 * c + 2 * h + 1);
+                let (p0, p1) = (base[l0] as usize, base[l1] as usize);
+                // SAFETY: the indices of `pairs_lanes` (outputs 0 and 1 at each node).
+                let node = |d: usize| {
+                    _mm256_set_m128d(_mm_loadu_pd(v.add(p1 + d)), _mm_loadu_pd(v.add(p0 + d)))
+                };
+                let f = _mm256_set_pd(fx[l1], fx[l1], fx[l0], fx[l0]);
+                let g = _mm256_set_pd(fy[l1], fy[l1], fy[l0], fy[l0]);
+                let (b0, b1, r0, r1) = (node(0), node(n), node(row), node(row + n));
+                let t = _mm256_add_pd(b0, _mm256_mul_pd(f, _mm256_sub_pd(b1, b0)));
+                let u = _mm256_add_pd(r0, _mm256_mul_pd(f, _mm256_sub_pd(r1, r0)));
+                pairs[h] = _mm256_add_pd(t, _mm256_mul_pd(g, _mm256_sub_pd(u, t)));
+            }
+            // [a₀ b₀ a₁ b₁], [a₂ b₂ a₃ b₃] → [a₀ a₁ a₂ a₃], [b₀ b₁ b₂ b₃].
+            let lo = _mm256_unpacklo_pd(pairs[0], pairs[1]);
+            let hi = _mm256_unpackhi_pd(pairs[0], pairs[1]);
+            _mm256_storeu_pd(
+                a.as_mut_ptr().add(4 * c),
+                _mm256_permute4x64_pd(lo, 0b11_01_10_00),
+            );
+            _mm256_storeu_pd(
+                b.as_mut_ptr().add(4 * c),
+                _mm256_permute4x64_pd(hi, 0b11_01_10_00),
+            );
         }
         [a, b]
     }

@@ -4,16 +4,20 @@
 //! the fuzzy lookup is per lane. Each lane runs the same operations in the same order
 //! as [`super::Servo::run`]'s trapezoidal step, so its results are those of a single run
 //! bit for bit. The step is compiled twice, for the baseline CPU and with AVX2 chosen at
-//! run time (also on AVX-512 machines, where it measured faster). The lookup surface's
-//! bilinear arithmetic is inlined into the step (`Surface::pairs_lanes`). There is no
-//! fused multiply-add in either (Rust never contracts a·b + c), so the bits do not
-//! depend on the CPU.
+//! run time (also on AVX-512 machines, where it measured faster); in the AVX2 build the
+//! products with the state and the lookup are written with intrinsics (`lanes`,
+//! `Surface::pairs_lanes_avx2`), in the plain build as loops. There is no fused
+//! multiply-add in either (Rust never contracts a·b + c), so the bits do not depend on
+//! the CPU.
 
 #![allow(clippy::needless_range_loop)]
 
 use rayon::prelude::*;
 
 use super::config::{Controller, EcSource, IntegralForm, Method, ServoConfig};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Avx2;
+use super::lanes::{LaneMath, Lanes, Plain};
 use super::metrics::Metrics;
 use super::reference::Reference;
 use super::run::{
@@ -329,7 +333,9 @@ fn run_lanes<const N: usize, const M: usize, const L: usize>(
         crate::isa::Isa::Avx512 | crate::isa::Isa::Avx2 => unsafe {
             lanes_avx2::<N, M, L>(servos, references, schedule, times, cancel)
         },
-        crate::isa::Isa::Baseline => lanes::<N, M, L>(servos, references, schedule, times, cancel),
+        crate::isa::Isa::Baseline => {
+            lanes::<N, M, L, Plain>(servos, references, schedule, times, cancel)
+        }
     }
 }
 
@@ -342,45 +348,42 @@ unsafe fn lanes_avx2<const N: usize, const M: usize, const L: usize>(
     times: &[f64],
     cancel: &dyn Cancel,
 ) -> Result<Vec<Response>> {
-    lanes::<N, M, L>(servos, references, schedule, times, cancel)
+    lanes::<N, M, L, Avx2>(servos, references, schedule, times, cancel)
 }
 
-type Lanes<const L: usize> = [f64; L];
-
-/// The lane array `f(0) … f(L − 1)`. Not `std::array::from_fn`: its closure, reached
-/// through a chain of generic calls, is not always inlined, and then runs compiled for
-/// the baseline CPU (outside the AVX2 build's features) behind a call each step.
-#[inline(always)]
-fn lanes_of<const L: usize>(f: impl Fn(usize) -> f64) -> Lanes<L> {
-    let mut out = [0.0; L];
-    for l in 0..L {
-        out[l] = f(l);
-    }
-    out
-}
-
-/// Σᵢ a[i]·x[i] per lane, in the scalar step's order (even and odd terms apart).
-#[inline(always)]
-fn dot_lanes<const M: usize, const L: usize>(a: &[Lanes<L>; M], x: &[Lanes<L>; M]) -> Lanes<L> {
-    let (mut even, mut odd) = ([0.0; L], [0.0; L]);
-    for i in 0..M {
-        // Two loops rather than a reference to the accumulator: the compiler then keeps
-        // both in vector registers.
-        if i % 2 == 0 {
-            for l in 0..L {
-                even[l] += a[i][l] * x[i][l];
-            }
-        } else {
-            for l in 0..L {
-                odd[l] += a[i][l] * x[i][l];
-            }
+/// Record the wanted samples at step `k`, lane by lane: r, θ, w, e, u, K_P, K_I. Out of
+/// line and cold: inlined, the compiler took the lanes apart for it on every step
+/// (≈ 100 instructions a step, callgrind), recorded or not.
+#[cold]
+#[inline(never)]
+fn record<const L: usize>(
+    resp: &mut [Response],
+    times: &[f64],
+    wants: &[(u64, f64)],
+    wi: &mut usize,
+    k: u64,
+    [r, theta, w, e, u, kp, ki]: [&Lanes<L>; 7],
+) {
+    while *wi < wants.len() && wants[*wi].0 == k {
+        for (l, rs) in resp.iter_mut().enumerate() {
+            rs.push(&[
+                times[*wi],
+                r[l],
+                theta[l],
+                w[l],
+                e[l] + w[l],
+                e[l],
+                u[l],
+                kp[l],
+                ki[l],
+            ]);
         }
+        *wi += 1;
     }
-    lanes_of(|l| even[l] + odd[l])
 }
 
 #[inline(always)]
-fn lanes<const N: usize, const M: usize, const L: usize>(
+fn lanes<const N: usize, const M: usize, const L: usize, V: LaneMath>(
     servos: &[Servo],
     references: &[&dyn Reference],
     schedule: &dyn GainSchedule,
@@ -393,7 +396,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         s.check_stability(schedule)?;
     }
     // Structure-of-arrays constants; unused lanes copy lane 0 and are ignored.
-    let z = [0.0; L];
+    let z = Lanes::<L>::splat(0.0);
     let (mut ce, mut cth, mut cw, mut cwa, mut cen) = ([z; M], [z; M], [z; M], [z; M], [z; M]);
     let (mut wb, mut wz, mut wzp, mut xs) = ([z; M], [z; M], [z; M], [z; M]);
     // N by rows: nrows[i][j] = N[i][j] (a row is what `dot_lanes` reads).
@@ -415,7 +418,7 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
     let eval = |t: f64| -> [Lanes<L>; 3] {
         if shared {
             let v = refs[0].eval(t);
-            [[v[0]; L], [v[1]; L], [v[2]; L]]
+            [Lanes::splat(v[0]), Lanes::splat(v[1]), Lanes::splat(v[2])]
         } else {
             let mut out = [z; 3];
             for l in 0..L {
@@ -473,23 +476,29 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
     let bound = c0.divergence_bound;
     let mut fz_count = 0usize;
     let hf2 = 0.5 * (h * c0.fuzzy_every as f64);
-    let mut ec_prev = [f64::NAN; L];
+    let mut ec_prev = Lanes::<L>::splat(f64::NAN);
     // K_P's swings lane by lane, as `Swings::update` counts them, in plain lane arrays.
     let mut swings: Vec<Swings> = servos.iter().map(|s| Swings::new(s, schedule)).collect();
-    let (mut sw_lo, mut sw_hi) = ([f64::NEG_INFINITY; L], [f64::INFINITY; L]);
+    let (mut sw_lo, mut sw_hi) = (
+        Lanes::<L>::splat(f64::NEG_INFINITY),
+        Lanes::<L>::splat(f64::INFINITY),
+    );
     for (l, sw) in swings.iter().enumerate() {
         (sw_lo[l], sw_hi[l]) = sw.thresholds();
     }
     // In f64 lane arrays (side ±1 or 0, counts exact to 2⁵³) so the update vectorises.
-    let (mut sw_side, mut sw_count, mut sw_first) = ([0.0f64; L], [0.0f64; L], [f64::NAN; L]);
+    let (mut sw_side, mut sw_count, mut sw_first) = (z, z, Lanes::<L>::splat(f64::NAN));
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
-        let theta = dot_lanes(&cth, &xs);
-        let w = dot_lanes(&cw, &xs);
-        let cex = dot_lanes(&ce, &xs);
-        let r: Lanes<L> = lanes_of(|l| tr[l] * q[0][l]);
-        let s_in: Lanes<L> = lanes_of(|l| kpp[l] * r[l]);
-        let e: Lanes<L> = lanes_of(|l| cex[l] + s_in[l]);
+        // The next step's reference first, while little else is live: the call spills
+        // every vector register it finds in use.
+        let qn = if k < n_steps { eval(t + h) } else { q };
+        // Every product with X at once (X is read once); each in the scalar step's order.
+        let [theta, w, cex, cwax, cenx] = V::dots([&cth, &cw, &ce, &cwa, &cen], &xs);
+        let nx = V::dots(std::array::from_fn::<_, M, _>(|i| &nrows[i]), &xs);
+        let r: Lanes<L> = Lanes::of(|l| tr[l] * q[0][l]);
+        let s_in: Lanes<L> = Lanes::of(|l| kpp[l] * r[l]);
+        let e: Lanes<L> = Lanes::of(|l| cex[l] + s_in[l]);
         if k & (DIVERGENCE_CHECK - 1) == 0 {
             for l in 0..used {
                 if theta[l].is_nan() || theta[l].abs() > bound {
@@ -501,7 +510,6 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
             }
         }
         if fuzzy && fz_count == 0 {
-            let cwax = dot_lanes(&cwa, &xs);
             let (mut qe, mut qec) = (z, z);
             for l in 0..L {
                 let rd = tr[l] * q[1][l];
@@ -515,23 +523,23 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
             }
             let (mut up, mut ui) = (z, z);
             if let Some(surface) = schedule.as_pair_surface() {
-                [up, ui] = surface.pairs_lanes(&qe, &qec);
+                [up, ui] = V::pairs(surface, &qe, &qec);
             } else {
-                schedule.outputs_lanes(&qe, &qec, &mut up, &mut ui);
+                schedule.outputs_lanes(&qe.0, &qec.0, &mut up.0, &mut ui.0);
             }
             for l in 0..L {
                 kp[l] = kp0[l] + reading_out(&f, up[l], kup[l]);
                 ki[l] = ki0[l] + reading_out(&f, ui[l], kui[l]);
             }
             // One lane-array operation at a time, as the step's arithmetic is written.
-            let above: Lanes<L> = lanes_of(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
-            let below: Lanes<L> = lanes_of(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
-            let side: Lanes<L> = lanes_of(|l| above[l] - below[l]);
-            let turn: Lanes<L> = lanes_of(|l| side[l] * sw_side[l]);
-            let swing: Lanes<L> = lanes_of(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
-            sw_count = lanes_of(|l| sw_count[l] + swing[l]);
-            sw_side = lanes_of(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
-            sw_first = lanes_of(|l| {
+            let above: Lanes<L> = Lanes::of(|l| if kp[l] > sw_hi[l] { 1.0 } else { 0.0 });
+            let below: Lanes<L> = Lanes::of(|l| if kp[l] < sw_lo[l] { 1.0 } else { 0.0 });
+            let side: Lanes<L> = Lanes::of(|l| above[l] - below[l]);
+            let turn: Lanes<L> = Lanes::of(|l| side[l] * sw_side[l]);
+            let swing: Lanes<L> = Lanes::of(|l| if turn[l] < 0.0 { 1.0 } else { 0.0 });
+            sw_count = Lanes::of(|l| sw_count[l] + swing[l]);
+            sw_side = Lanes::of(|l| if side[l] != 0.0 { side[l] } else { sw_side[l] });
+            sw_first = Lanes::of(|l| {
                 if swing[l] > 0.0 && sw_first[l].is_nan() {
                     t
                 } else {
@@ -543,41 +551,29 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         if fuzzy {
             fz_count -= 1;
         }
-        let u: Lanes<L> = lanes_of(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
+        let u: Lanes<L> = Lanes::of(|l| kp[l] * e[l] + ki[l] * (dz[l] * xs[iz][l]));
         uprev = u;
         // Every wanted time sits on a step (`Record::Every`); it is recorded as planned.
-        while wi < wants.len() && wants[wi].0 == k {
-            for (l, rs) in resp.iter_mut().enumerate() {
-                rs.push(&[
-                    times[wi],
-                    r[l],
-                    theta[l],
-                    w[l],
-                    e[l] + w[l],
-                    e[l],
-                    u[l],
-                    kp[l],
-                    ki[l],
-                ]);
-            }
-            wi += 1;
+        if wi < wants.len() && wants[wi].0 == k {
+            record(
+                &mut resp,
+                times,
+                &wants,
+                &mut wi,
+                k,
+                [&r, &theta, &w, &e, &u, &kp, &ki],
+            );
         }
         if k == n_steps {
             break;
         }
-        let qn = eval(t + h);
         // The scalar step's gain-outside branch (see `trapezoid`), lane by lane. N X row
         // by row with the scalar `matvec`'s two partial sums (even and odd columns, each
         // in column order), so each row's sums stay in registers.
-        let mut nx = [z; M];
-        for i in 0..M {
-            nx[i] = dot_lanes(&nrows[i], &xs);
-        }
-        let cenx = dot_lanes(&cen, &xs);
         // Lane arrays one operation at a time (each loop over lanes is one vector op).
-        let rn: Lanes<L> = lanes_of(|l| tr[l] * qn[0][l]);
-        let ss: Lanes<L> = lanes_of(|l| s_in[l] + kpp[l] * rn[l]);
-        let hg: Lanes<L> = lanes_of(|l| hh * (r[l] + rn[l]));
+        let rn: Lanes<L> = Lanes::of(|l| tr[l] * qn[0][l]);
+        let ss: Lanes<L> = Lanes::of(|l| s_in[l] + kpp[l] * rn[l]);
+        let hg: Lanes<L> = Lanes::of(|l| hh * (r[l] + rn[l]));
         let mut y0 = [z; M];
         for i in 0..M {
             for l in 0..L {
@@ -617,4 +613,65 @@ fn lanes<const N: usize, const M: usize, const L: usize>(
         ));
     }
     Ok(resp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interrupt::Never;
+
+    /// The batch's plain loop (the baseline CPU's) and its AVX2 loop, each against single
+    /// runs, bit for bit: the other tests of the batch run only the path this CPU takes.
+    #[test]
+    fn both_builds_of_the_batch_give_the_single_runs_bits() {
+        let configs: Vec<ServoConfig> = (0..6)
+            .map(|l| {
+                let mut c = crate::paper::servo::config(Controller::FuzzyPi);
+                c.duration_s = 0.004;
+                c.record_step_s = 1e-4;
+                c.speed_kp = 40.0 + 3.0 * l as f64;
+                c
+            })
+            .collect();
+        let path = crate::paper::servo::joint_reference(3).expect("joint 3's path");
+        let sch = configs[0].surface.schedule();
+        let servos: Vec<Servo> = configs
+            .iter()
+            .map(|c| Servo::new(c).expect("config"))
+            .collect();
+        let refs: Vec<&dyn Reference> = vec![&path; servos.len()];
+        let every = (configs[0].record_step_s / configs[0].step_s).round() as usize;
+        let times = every_times(&configs[0], path.start(), every).expect("times");
+        let fields = |r: &Response| {
+            [
+                &r.t,
+                &r.output,
+                &r.speed,
+                &r.speed_error,
+                &r.u,
+                &r.kp,
+                &r.ki,
+            ]
+            .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+        };
+        let single: Vec<_> = servos
+            .iter()
+            .map(|s| {
+                fields(
+                    &s.run(&path, sch, Record::Every(every), &Never)
+                        .expect("run"),
+                )
+            })
+            .collect();
+        let plain =
+            lanes::<4, 6, LANES, Plain>(&servos, &refs, sch, &times, &Never).expect("plain");
+        assert_eq!(plain.iter().map(fields).collect::<Vec<_>>(), single);
+        #[cfg(target_arch = "x86_64")]
+        if crate::isa::Isa::detect() != crate::isa::Isa::Baseline {
+            // SAFETY: the CPU has AVX2 (checked above).
+            let avx2 = unsafe { lanes_avx2::<4, 6, LANES>(&servos, &refs, sch, &times, &Never) }
+                .expect("avx2");
+            assert_eq!(avx2.iter().map(fields).collect::<Vec<_>>(), single);
+        }
+    }
 }

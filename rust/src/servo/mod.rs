@@ -6,12 +6,14 @@
 //! - [`model`]: the loop as matrices, stability checks, the largest stable step.
 //! - [`run`]: [`Servo`] and its two methods (exact closed loop; sampled-data loop).
 //! - [`metrics`]: the paper's tracking metrics, defined there precisely.
+//! - [`batch`]: several configurations advanced together in lane arrays (`lanes`).
 //! - [`reference`](mod@reference), [`schedule`]: the joint reference and gain-schedule traits.
 //!
 //! Units: motor degrees (1 joint unit ↔ `transmission` degrees), seconds.
 
 pub mod batch;
 pub mod config;
+mod lanes;
 pub mod lti;
 pub mod metrics;
 pub mod model;
