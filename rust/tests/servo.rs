@@ -258,6 +258,51 @@ fn the_lean_loops_are_the_general_loops_bit_for_bit() {
     }
 }
 
+/// The paper's surface behind the trait alone: `as_pair_surface` is `None`, so the loops
+/// call its `outputs` instead of inlining its lookup.
+struct Hidden<'a>(&'a dyn prp3::servo::GainSchedule);
+
+impl prp3::servo::GainSchedule for Hidden<'_> {
+    fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
+        self.0.outputs(e, ec)
+    }
+    fn output_bounds(&self) -> [[f64; 2]; 2] {
+        self.0.output_bounds()
+    }
+}
+
+#[test]
+fn the_inlined_lookup_is_the_surfaces_own_bit_for_bit() {
+    for method in [Method::Sampled, Method::Trapezoidal] {
+        let mut c = preset::config(Controller::FuzzyPi);
+        c.method = method;
+        (c.step_s, c.discretisation) = preset::method_defaults(method);
+        c.duration_s = 1e5 * c.step_s;
+        let r = QuinticMove {
+            t0: 0.0,
+            duration: c.duration_s,
+            from: 0.0,
+            to: 10.0,
+            horizon: c.duration_s,
+        };
+        let servo = Servo::new(&c).unwrap();
+        let sch = c.surface.schedule();
+        assert!(
+            sch.as_pair_surface().is_some(),
+            "the paper's surface is inlined"
+        );
+        let run = |s: &dyn prp3::servo::GainSchedule| {
+            servo.run(&r, s, Record::Every(10), &Never).unwrap()
+        };
+        let (inlined, called) = (run(sch), run(&Hidden(sch)));
+        assert!(
+            inlined.kp.iter().any(|&k| k != inlined.kp[0]),
+            "{method:?}: gains move"
+        );
+        assert!(same_bits(&inlined, &called), "{method:?}");
+    }
+}
+
 /// The PI loop saturating on a short move (0.5 deg in 2 ms, |u| ≤ 0.004): saturated from
 /// ≈ 0.3 ms to ≈ 7 ms, so every anti-windup scheme acts and the loop comes out of the limit.
 fn saturating(method: Method, step: f64, anti_windup: AntiWindup) -> prp3::servo::Response {

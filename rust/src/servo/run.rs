@@ -277,17 +277,29 @@ impl ErrorRate {
 }
 
 /// K_P, K_I of eq. 7: the rest gains plus the schedule's ΔK_P, ΔK_I at (e, ec), under
-/// the config's readings of the quantisation and proportionality factors.
+/// the config's readings of the quantisation and proportionality factors. The lookup
+/// is inlined when `pair` (the schedule's `as_pair_surface`, asked once before the loop)
+/// is a two-output bilinear surface: the same arithmetic as its `eval`, so the same
+/// bits, without a call on the chain from one step's speed error to the next step's
+/// gains (≈ 2 % of a trapezoidal run, in-process A/B).
 #[inline(always)]
 pub(crate) fn scheduled_gains(
     f: &super::config::FuzzyFactors,
     schedule: &dyn GainSchedule,
+    pair: Option<&crate::fuzzy::Surface>,
     e: f64,
     ec: f64,
     kp0: f64,
     ki0: f64,
 ) -> (f64, f64) {
-    let (up, ui) = schedule.outputs(reading_in(f, e, f.k_e), reading_in(f, ec, f.k_ec));
+    let (qe, qec) = (reading_in(f, e, f.k_e), reading_in(f, ec, f.k_ec));
+    let (up, ui) = match pair {
+        Some(s) => {
+            let [a, b] = s.pairs_lanes(&[qe], &[qec]);
+            (a[0], b[0])
+        }
+        None => schedule.outputs(qe, qec),
+    };
     (
         kp0 + reading_out(f, up, f.k_up),
         ki0 + reading_out(f, ui, f.k_ui),
@@ -1027,6 +1039,7 @@ fn sampled<const N: usize, const LEAN: bool>(
     let mut fz_count = 0usize;
     let bound = c.divergence_bound;
     let mut swings = Swings::new(servo, schedule);
+    let pair = schedule.as_pair_surface();
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
         let mut theta = 0.0;
@@ -1077,7 +1090,7 @@ fn sampled<const N: usize, const LEAN: bool>(
                 }
                 rate - wdot
             });
-            (kp, ki) = scheduled_gains(&f, schedule, e, ec, g.kp, g.ki);
+            (kp, ki) = scheduled_gains(&f, schedule, pair, e, ec, g.kp, g.ki);
             swings.update(kp, t);
             fz_count = c.fuzzy_every;
         }

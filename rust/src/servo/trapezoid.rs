@@ -449,6 +449,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     let analytic = fuzzy && f.ec_source == EcSource::Analytic;
     let mut ec_prev = f64::NAN;
     let mut swings = Swings::new(servo, schedule);
+    let pair = schedule.as_pair_surface();
     let (sat, aw) = match c.saturation {
         Some(s) if !LEAN => (s.limit, s.anti_windup),
         _ => (f64::INFINITY, AntiWindup::None),
@@ -499,7 +500,7 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
             } else {
                 (e, ec)
             };
-            (kp, ki) = scheduled_gains(&f, schedule, eg, ecg, kp0, ki0);
+            (kp, ki) = scheduled_gains(&f, schedule, pair, eg, ecg, kp0, ki0);
             swings.update(kp, t);
             fz_count = c.fuzzy_every;
         }
