@@ -565,10 +565,12 @@ def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
             assert np.array_equal(a.output, b.output) and np.array_equal(a.kp, b.kp)
     # One reference for all broadcasts (the batch then shares it across its lanes);
     # nothing to run is an empty list.
-    shared = prp3.servo.simulate_many(cascades[:4], t, q)
-    for c, res in zip(cascades[:4], shared, strict=True):
-        alone = c.simulate(t, q)
-        assert np.array_equal(res.output, alone.output) and np.array_equal(res.kp, alone.kp)
+    # A pair is a batch too (two lanes of four).
+    for n in (4, 2):
+        shared = prp3.servo.simulate_many(cascades[:n], t, q)
+        for c, res in zip(cascades[:n], shared, strict=True):
+            alone = c.simulate(t, q)
+            assert np.array_equal(res.output, alone.output) and np.array_equal(res.kp, alone.kp)
     assert prp3.servo.simulate_many([], t, q) == []
 
 

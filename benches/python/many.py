@@ -1,7 +1,7 @@
 """Many fuzzy-PI cascades in one call: ``prp3.servo.simulate_many`` against a Python loop
 of ``Cascade.simulate``, same work, same run, printed as ratios.
 
-1. Groups of 2 (run one by one), 3, 4 (the 4-lane batch), 5 and 8 (the 8-lane batch)
+1. Groups of 2, 3, 4 (the 4-lane batch), 5 and 8 (the 8-lane batch)
    cascades, one thread.
 2. Sixteen cascades (two 8-lane batches) on 1 and 2 threads.
 
@@ -41,7 +41,7 @@ def main() -> None:
         cs = cascades(n)
         loop = best_of(lambda cs=cs: [c.simulate(t, q) for c in cs], args.repeat)
         many = best_of(lambda cs=cs: prp3.servo.simulate_many(cs, t, q, threads=1), args.repeat)
-        how = "one by one" if n < 3 else ("4-lane batch" if n <= 4 else "8-lane batch")
+        how = "4-lane batch" if n <= 4 else "8-lane batch"
         print(f"  {n:2d} cascades ({how}, 1 thread)  loop {loop:6.3f} s  many {many:6.3f} s  ({loop / many:.2f}x)")
     cs = cascades(16)
     loop = best_of(lambda: [c.simulate(t, q) for c in cs], args.repeat)

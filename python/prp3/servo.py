@@ -418,9 +418,9 @@ def simulate_many(
     Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
     surface, no noise, quantisation, load or feedforward — for instance a gain study)
     advance together, up to eight at a time, in the servo's vectorised batch (a 4-lane
-    batch for groups of three or four; cascades on the same reference share it): 1.6× a
-    loop of :meth:`Cascade.simulate` for three, 1.9× for four, 2.6× for eight, on one
-    thread (``benches/python/many.py``). Pairs and every other cascade run one by one. The
+    batch for groups of two to four; cascades on the same reference share it): 1.3× a
+    loop of :meth:`Cascade.simulate` for two, 1.9× for three, 2.3× for four, 3.6× for
+    eight, on one thread (``benches/python/many.py``). Every other cascade runs alone. The
     batches and single runs spread over ``threads`` threads (default: one per core; ``1``
     runs in the calling thread); the results do not depend on the count. The call
     releases the GIL, and Ctrl-C stops it.

@@ -32,12 +32,12 @@ use crate::interrupt::Cancel;
 /// Lanes advanced together.
 pub const LANES: usize = 8;
 /// Width of the batch for a chunk of at most this many configurations: one 256-bit vector
-/// per operation, so three or four systems do not pay for eight.
+/// per operation, so two to four systems do not pay for eight.
 pub const HALF_LANES: usize = 4;
-/// The fewest configurations worth a batch. Measured (`benches/python/many.py`, 0.3 s
-/// runs of the paper's fuzzy PI through `simulate_many`, BENCHMARKS.md): two in the
-/// 4-lane batch ran at 0.96× a loop of single runs, three and four at 1.6× and 1.9×.
-pub const MIN_BATCH: usize = 3;
+/// The fewest configurations worth a batch. Measured (BENCHMARKS.md, servo): two in the
+/// 4-lane batch ran at 0.96× a loop of single runs until the batch's step was made
+/// faster, and at 1.3× since (30 ms runs of the paper's fuzzy PI on joint 3's path).
+pub const MIN_BATCH: usize = 2;
 
 fn same(name: &str, ok: bool) -> Result<()> {
     if ok {
