@@ -397,9 +397,10 @@ fn lanes<const N: usize, const M: usize, const L: usize, V: LaneMath>(
     }
     // Structure-of-arrays constants; unused lanes copy lane 0 and are ignored.
     let z = Lanes::<L>::splat(0.0);
-    let (mut ce, mut cth, mut cw, mut cwa, mut cen) = ([z; M], [z; M], [z; M], [z; M], [z; M]);
+    // The rows the state is multiplied by each step: c_θ, c_w, c_e, c_ẇ and c_eᵀN.
+    let mut rows = [[z; M]; 5];
     let (mut wb, mut wz, mut wzp, mut xs) = ([z; M], [z; M], [z; M], [z; M]);
-    // N by rows: nrows[i][j] = N[i][j] (a row is what `dot_lanes` reads).
+    // N by rows: nrows[i][j] = N[i][j] (a row is what `LaneMath::dots` reads).
     let mut nrows = [[z; M]; M];
     let (mut cwb, mut dz, mut kpp, mut kpi, mut kp0, mut ki0) = (z, z, z, z, z, z);
     let (mut ke, mut kec, mut kup, mut kui, mut tr, mut uprev) = (z, z, z, z, z, z);
@@ -434,11 +435,12 @@ fn lanes<const N: usize, const M: usize, const L: usize, V: LaneMath>(
         let g = s.gains();
         let f = s.config().fuzzy;
         for i in 0..M {
-            ce[i][l] = st.ce[i];
-            cth[i][l] = st.cth[i];
-            cw[i][l] = st.cw[i];
-            cwa[i][l] = st.cwa[i];
-            cen[i][l] = st.cen[i];
+            for (row, v) in rows
+                .iter_mut()
+                .zip([&st.cth, &st.cw, &st.ce, &st.cwa, &st.cen])
+            {
+                row[i][l] = v[i];
+            }
             wb[i][l] = st.wb[i];
             wz[i][l] = st.wz[i];
             wzp[i][l] = st.wzp[i];
@@ -494,8 +496,8 @@ fn lanes<const N: usize, const M: usize, const L: usize, V: LaneMath>(
         // every vector register it finds in use.
         let qn = if k < n_steps { eval(t + h) } else { q };
         // Every product with X at once (X is read once); each in the scalar step's order.
-        let [theta, w, cex, cwax, cenx] = V::dots([&cth, &cw, &ce, &cwa, &cen], &xs);
-        let nx = V::dots(std::array::from_fn::<_, M, _>(|i| &nrows[i]), &xs);
+        let [theta, w, cex, cwax, cenx] = V::dots(&rows, &xs);
+        let nx = V::dots(&nrows, &xs);
         let r: Lanes<L> = Lanes::of(|l| tr[l] * q[0][l]);
         let s_in: Lanes<L> = Lanes::of(|l| kpp[l] * r[l]);
         let e: Lanes<L> = Lanes::of(|l| cex[l] + s_in[l]);
@@ -567,10 +569,10 @@ fn lanes<const N: usize, const M: usize, const L: usize, V: LaneMath>(
         if k == n_steps {
             break;
         }
-        // The scalar step's gain-outside branch (see `trapezoid`), lane by lane. N X row
-        // by row with the scalar `matvec`'s two partial sums (even and odd columns, each
-        // in column order), so each row's sums stay in registers.
-        // Lane arrays one operation at a time (each loop over lanes is one vector op).
+        // The scalar step's gain-outside branch (see `trapezoid`), lane by lane; N X is
+        // `nx` above, row by row with the scalar `matvec`'s two partial sums (even and
+        // odd columns, each in column order). Lane arrays one operation at a time (each
+        // loop over lanes is one vector op).
         let rn: Lanes<L> = Lanes::of(|l| tr[l] * qn[0][l]);
         let ss: Lanes<L> = Lanes::of(|l| s_in[l] + kpp[l] * rn[l]);
         let hg: Lanes<L> = Lanes::of(|l| hh * (r[l] + rn[l]));

@@ -63,7 +63,7 @@ impl<const L: usize> IndexMut<usize> for Lanes<L> {
 /// apart, each in index order, then added), so every lane gets a single run's bits.
 pub(crate) trait LaneMath {
     fn dots<const M: usize, const L: usize, const K: usize>(
-        rows: [&[Lanes<L>; M]; K],
+        rows: &[[Lanes<L>; M]; K],
         x: &[Lanes<L>; M],
     ) -> [Lanes<L>; K];
 
@@ -77,7 +77,7 @@ pub(crate) struct Plain;
 impl LaneMath for Plain {
     #[inline(always)]
     fn dots<const M: usize, const L: usize, const K: usize>(
-        rows: [&[Lanes<L>; M]; K],
+        rows: &[[Lanes<L>; M]; K],
         x: &[Lanes<L>; M],
     ) -> [Lanes<L>; K] {
         let mut out = [Lanes::splat(0.0); K];
@@ -116,7 +116,7 @@ pub(crate) struct Avx2;
 impl LaneMath for Avx2 {
     #[inline(always)]
     fn dots<const M: usize, const L: usize, const K: usize>(
-        rows: [&[Lanes<L>; M]; K],
+        rows: &[[Lanes<L>; M]; K],
         x: &[Lanes<L>; M],
     ) -> [Lanes<L>; K] {
         if L % 4 != 0 {
@@ -138,7 +138,7 @@ impl LaneMath for Avx2 {
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 unsafe fn dots_avx2<const M: usize, const L: usize, const K: usize>(
-    rows: [&[Lanes<L>; M]; K],
+    rows: &[[Lanes<L>; M]; K],
     x: &[Lanes<L>; M],
 ) -> [Lanes<L>; K] {
     use std::arch::x86_64::*;
@@ -206,7 +206,7 @@ mod tests {
                 values::<8, 6>(&mut rng),
                 values::<8, 6>(&mut rng),
             );
-            let [pa, pb] = Plain::dots([&a, &b], &x);
+            let [pa, pb] = Plain::dots(&[a, b], &x);
             for l in 0..8 {
                 let lane = |v: &[Lanes<8>; 6]| std::array::from_fn::<f64, 6, _>(|i| v[i][l]);
                 let xl = lane(&x);
@@ -221,16 +221,16 @@ mod tests {
             }
             #[cfg(target_arch = "x86_64")]
             if crate::isa::Isa::detect() != crate::isa::Isa::Baseline {
-                let [va, vb] = Avx2::dots([&a, &b], &x);
+                let [va, vb] = Avx2::dots(&[a, b], &x);
                 for l in 0..8 {
                     assert_eq!(va[l].to_bits(), pa[l].to_bits());
                     assert_eq!(vb[l].to_bits(), pb[l].to_bits());
                 }
                 // Four lanes (one vector) and a width that is not a multiple of four.
                 let (a4, x4) = (values::<4, 6>(&mut rng), values::<4, 6>(&mut rng));
-                assert_eq!(Avx2::dots([&a4], &x4), Plain::dots([&a4], &x4));
+                assert_eq!(Avx2::dots(&[a4], &x4), Plain::dots(&[a4], &x4));
                 let (a3, x3) = (values::<3, 5>(&mut rng), values::<3, 5>(&mut rng));
-                assert_eq!(Avx2::dots([&a3], &x3), Plain::dots([&a3], &x3));
+                assert_eq!(Avx2::dots(&[a3], &x3), Plain::dots(&[a3], &x3));
             }
         }
     }
