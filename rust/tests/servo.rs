@@ -214,23 +214,30 @@ fn same_bits(a: &prp3::servo::Response, b: &prp3::servo::Response) -> bool {
     fields(a) == fields(b) && a.kp_swings == b.kp_swings && a.steps == b.steps
 }
 
+/// The paper's fuzzy PI by `method` at its default step, for 10⁵ steps of a 10 deg move
+/// over the whole run (its gains move), and that move.
+fn moving_fuzzy(method: Method) -> (ServoConfig, QuinticMove) {
+    let mut c = preset::config(Controller::FuzzyPi);
+    c.method = method;
+    (c.step_s, c.discretisation) = preset::method_defaults(method);
+    c.duration_s = 1e5 * c.step_s;
+    let r = QuinticMove {
+        t0: 0.0,
+        duration: c.duration_s,
+        from: 0.0,
+        to: 10.0,
+        horizon: c.duration_s,
+    };
+    (c, r)
+}
+
 #[test]
 fn the_lean_loops_are_the_general_loops_bit_for_bit() {
     // Configurations without options run a loop compiled without them; an option that
     // is set but inert (an infinite saturation limit, a load after the run) takes the
     // general loop, which must give the same bits.
     for method in [Method::Sampled, Method::Trapezoidal] {
-        let mut lean = preset::config(Controller::FuzzyPi);
-        lean.method = method;
-        (lean.step_s, lean.discretisation) = preset::method_defaults(method);
-        lean.duration_s = 1e5 * lean.step_s;
-        let r = QuinticMove {
-            t0: 0.0,
-            duration: lean.duration_s,
-            from: 0.0,
-            to: 10.0,
-            horizon: lean.duration_s,
-        };
+        let (lean, r) = moving_fuzzy(method);
         let mut general = lean.clone();
         match method {
             Method::Sampled => {
@@ -274,17 +281,7 @@ impl prp3::servo::GainSchedule for Hidden<'_> {
 #[test]
 fn the_inlined_lookup_is_the_surfaces_own_bit_for_bit() {
     for method in [Method::Sampled, Method::Trapezoidal] {
-        let mut c = preset::config(Controller::FuzzyPi);
-        c.method = method;
-        (c.step_s, c.discretisation) = preset::method_defaults(method);
-        c.duration_s = 1e5 * c.step_s;
-        let r = QuinticMove {
-            t0: 0.0,
-            duration: c.duration_s,
-            from: 0.0,
-            to: 10.0,
-            horizon: c.duration_s,
-        };
+        let (c, r) = moving_fuzzy(method);
         let servo = Servo::new(&c).unwrap();
         let sch = c.surface.schedule();
         assert!(

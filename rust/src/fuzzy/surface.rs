@@ -641,8 +641,8 @@ impl Surface {
         y: &[f64; L],
     ) -> [[f64; L]; 2] {
         use std::arch::x86_64::*;
-        let cells = self.cells_lanes(x, y);
-        let (Some((base, fx, fy)), true, 0) = (cells, self.n_out >= 2, L % 4) else {
+        let cells = (self.n_out >= 2 && L % 4 == 0).then(|| self.cells_lanes(x, y));
+        let Some(Some((base, fx, fy))) = cells else {
             return self.pairs_lanes(x, y);
         };
         let v = self.values.as_ptr();
