@@ -400,16 +400,28 @@ impl Surface {
         &self.max_error
     }
 
+    /// `v`'s position in nodes on an `n`-node axis starting at `lo` with `inv` nodes per
+    /// unit, clipped to [0, n − 1] by comparisons (NaN goes to 0): the shared first half of
+    /// [`Surface::locate`] and `locate32`.
+    #[inline(always)]
+    fn on_axis(v: f64, lo: f64, inv: f64, n: usize) -> f64 {
+        let umax = (n - 1) as f64;
+        let u = (v - lo) * inv;
+        let u = if u > 0.0 { u } else { 0.0 };
+        if u < umax {
+            u
+        } else {
+            umax
+        }
+    }
+
     /// Cell and fraction of `v` on an `n`-node axis starting at `lo` with `inv` nodes per
     /// unit. Clipped to the grid; NaN goes to the lower edge instead of
     /// indexing out (the comparisons are false for NaN). The same values as
     /// `clamp(0, n − 1)` followed by NaN → 0, written so that the compiler can vectorise it.
     #[inline(always)]
     fn locate(v: f64, lo: f64, inv: f64, n: usize) -> (usize, f64) {
-        let umax = (n - 1) as f64;
-        let u = (v - lo) * inv;
-        let u = if u > 0.0 { u } else { 0.0 };
-        let u = if u < umax { u } else { umax };
+        let u = Self::on_axis(v, lo, inv, n);
         // SAFETY: u is finite and in [0, umax] with umax = n − 1 ≤ MAX_SURFACE_SIDE − 1, so
         // it truncates to a u32 without overflow.
         let i = unsafe { u.to_int_unchecked::<u32>() } as usize;
@@ -616,10 +628,7 @@ impl Surface {
     /// 32-bit conversions have vector forms (the 64-bit `i as f64` went lane by lane).
     #[inline(always)]
     fn locate32(v: f64, lo: f64, inv: f64, n: usize) -> (u32, f64) {
-        let umax = (n - 1) as f64;
-        let u = (v - lo) * inv;
-        let u = if u > 0.0 { u } else { 0.0 };
-        let u = if u < umax { u } else { umax };
+        let u = Self::on_axis(v, lo, inv, n);
         // SAFETY: u is finite and in [0, umax], umax < MAX_SURFACE_SIDE < 2³¹.
         let i = unsafe { u.to_int_unchecked::<i32>() };
         let i = i.min(n as i32 - 2);
