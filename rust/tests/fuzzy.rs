@@ -798,3 +798,90 @@ fn eval_batch_gives_the_bits_of_eval() {
         assert!(s.eval_batch(&[], &[], &mut []).is_ok());
     }
 }
+
+#[test]
+fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
+    // `PairLookup::eval` branches on "strictly inside" and falls back to `eval` elsewhere:
+    // every kind of point must give `eval`'s bits, the edges, the nodes, zeros of either
+    // sign, NaN and infinities included. An asymmetric grid (nx ≠ ny, ranges not centred)
+    // catches a swapped axis.
+    let (nx, ny) = (7, 5);
+    let (xr, yr) = ([-3.0, 5.0], [-1.0, 2.5]);
+    let values: Vec<f64> = (0..nx * ny * 2)
+        .map(|i| ((i * 37 % 101) as f64 - 50.0) * 0.173 + (i % 3) as f64 * 1e-3)
+        .collect();
+    let s = Surface::from_parts(
+        xr,
+        yr,
+        nx,
+        ny,
+        2,
+        Interpolation::Bilinear,
+        values.clone(),
+        vec![0.0, 0.0],
+    )
+    .unwrap();
+    let look = s.pair_lookup().expect("a two-output bilinear surface");
+    let axis = |r: [f64; 2], n: usize| -> Vec<f64> {
+        let step = (r[1] - r[0]) / (n - 1) as f64;
+        let mut v = vec![
+            r[0],
+            r[1],
+            r[0] - 1.0,
+            r[1] + 1.0,
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE * 0.5,
+            r[0] + 1e-300,
+            r[1] - 1e-15,
+        ];
+        v.extend((0..n).map(|i| r[0] + i as f64 * step));
+        v.extend((0..40).map(|i| r[0] + (r[1] - r[0]) * ((i as f64 * 0.618_034) % 1.0)));
+        v
+    };
+    let mut inside = 0;
+    for &x in &axis(xr, nx) {
+        for &y in &axis(yr, ny) {
+            let (a, b) = (look.eval(x, y), s.eval(x, y));
+            assert_eq!(
+                [a[0].to_bits(), a[1].to_bits()],
+                [b[0].to_bits(), b[1].to_bits()],
+                "at ({x:e}, {y:e}): {a:?} against eval's {b:?}"
+            );
+            inside += (x > xr[0] && x < xr[1] && y > yr[0] && y < yr[1]) as usize;
+        }
+    }
+    assert!(
+        inside > 1000,
+        "most points take the inside branch ({inside})"
+    );
+    // Only two-output bilinear surfaces have the one-point form.
+    let one = Surface::from_parts(
+        xr,
+        yr,
+        nx,
+        ny,
+        1,
+        Interpolation::Bilinear,
+        values[..nx * ny].to_vec(),
+        vec![0.0],
+    )
+    .unwrap();
+    assert!(one.pair_lookup().is_none());
+    let cubic = Surface::from_parts(
+        xr,
+        yr,
+        nx,
+        ny,
+        2,
+        Interpolation::Bicubic,
+        values,
+        vec![0.0, 0.0],
+    )
+    .unwrap();
+    assert!(cubic.pair_lookup().is_none());
+}

@@ -19,7 +19,7 @@ pub mod system;
 
 pub use infer::Workspace;
 pub use mf::Mf;
-pub use surface::{Interpolation, Surface, DEFAULT_SURFACE_SIDE};
+pub use surface::{Interpolation, PairLookup, Surface, DEFAULT_SURFACE_SIDE};
 pub use system::{
     table_rules, Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, OrMethod,
     OutOfRange, Resolution, Rule, Term, Variable,

@@ -596,6 +596,29 @@ impl Surface {
         [a, b]
     }
 
+    /// The two-output bilinear lookup for one point at a time, inside a caller's loop
+    /// (see [`PairLookup`]); `None` unless the surface has two outputs, bilinear.
+    pub fn pair_lookup(&self) -> Option<PairLookup<'_>> {
+        (self.n_out == 2 && self.method == Interpolation::Bilinear).then(|| PairLookup {
+            x0: self.x_range[0],
+            y0: self.y_range[0],
+            inv_dx: self.inv_dx,
+            inv_dy: self.inv_dy,
+            umax_x: (self.nx - 1) as f64,
+            umax_y: (self.ny - 1) as f64,
+            nx: self.nx,
+            values: &self.values,
+            surface: self,
+        })
+    }
+
+    /// [`Surface::eval`] out of line, for [`PairLookup::eval`]'s points at the edges.
+    #[cold]
+    #[inline(never)]
+    fn eval_cold(&self, x: f64, y: f64) -> [f64; 2] {
+        self.eval(x, y)
+    }
+
     /// The cells of `L` points (the index of each one's lower-left node value, output 0)
     /// and the fractions within them, as `bilinear2` locates them. `None` for a table too
     /// large for 32-bit indices.
@@ -789,4 +812,62 @@ fn keys(t: f64) -> [f64; 4] {
         -1.5 * t3 + 2.0 * t2 + 0.5 * t,
         0.5 * t3 - 0.5 * t2,
     ]
+}
+
+/// A two-output bilinear [`Surface`]'s lookup at one point, for a caller's loop whose
+/// points are nearly always strictly inside the grid: the same arithmetic as
+/// [`Surface::eval`], so the same bits. Why a second form:
+/// - `eval` clips each axis by two comparisons that sit between the input and the
+///   table's loads. Here a point inside takes a branch instead, which the processor
+///   predicts and runs beside the loads; a point on or beyond an edge, or NaN, leaves by
+///   a cold call to `eval` itself.
+/// - The grid's constants are read once, when the lookup is made, instead of through the
+///   surface at every point (the compiler did not hoist them out of a servo loop).
+#[derive(Debug, Clone, Copy)]
+pub struct PairLookup<'a> {
+    x0: f64,
+    y0: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+    umax_x: f64,
+    umax_y: f64,
+    nx: usize,
+    values: &'a [f64],
+    surface: &'a Surface,
+}
+
+impl PairLookup<'_> {
+    /// Outputs 0 and 1 at (x, y), as [`Surface::eval`].
+    #[inline(always)]
+    pub fn eval(&self, x: f64, y: f64) -> [f64; 2] {
+        let ux = (x - self.x0) * self.inv_dx;
+        let uy = (y - self.y0) * self.inv_dy;
+        // Strictly inside, `on_axis` leaves u as it is, the cell below u is at most n − 2
+        // (so `locate`'s `min` changes nothing), and u > 0 keeps the sign of a zero
+        // fraction. False for NaN.
+        if !(ux > 0.0 && ux < self.umax_x && uy > 0.0 && uy < self.umax_y) {
+            return self.surface.eval_cold(x, y);
+        }
+        // SAFETY: 0 < u < n − 1 ≤ MAX_SURFACE_SIDE − 1, so u truncates to a u32.
+        let (ix, iy) = unsafe {
+            (
+                ux.to_int_unchecked::<u32>() as usize,
+                uy.to_int_unchecked::<u32>() as usize,
+            )
+        };
+        let (fx, fy) = (ux - ix as f64, uy - iy as f64);
+        let b = (iy * self.nx + ix) * 2;
+        let r = b + self.nx * 2;
+        let v = self.values.as_ptr();
+        let lerp = |k: usize| {
+            // SAFETY: ix ≤ nx − 2 and iy ≤ ny − 2, the indices of `bilinear2` for two
+            // outputs, below `values.len()` = nx·ny·2 (see there).
+            unsafe {
+                let t = *v.add(b + k) + fx * (*v.add(b + 2 + k) - *v.add(b + k));
+                let u = *v.add(r + k) + fx * (*v.add(r + 2 + k) - *v.add(r + k));
+                t + fy * (u - t)
+            }
+        };
+        [lerp(0), lerp(1)]
+    }
 }

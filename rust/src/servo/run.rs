@@ -212,6 +212,28 @@ pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64
     q.clamp(-f.input_range, f.input_range)
 }
 
+/// [`reading_in`] for one point in a single run: a reading inside the range takes a
+/// branch instead of the two comparisons of `clamp`, so that (predicted) it does not
+/// wait on them on its way to the lookup. The same value: `clamp` keeps such a reading
+/// as it is, and the rest (NaN included) takes `clamp` itself.
+#[inline(always)]
+fn reading_in_one(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
+    #[cold]
+    #[inline(never)]
+    fn clipped(q: f64, range: f64) -> f64 {
+        q.clamp(-range, range)
+    }
+    let q = match f.input_scaling {
+        InputScaling::Multiply => x * k,
+        InputScaling::Divide => x / k,
+    };
+    if q.abs() <= f.input_range {
+        q
+    } else {
+        clipped(q, f.input_range)
+    }
+}
+
 #[inline(always)]
 pub(crate) fn reading_out(f: &super::config::FuzzyFactors, u: f64, k: f64) -> f64 {
     // The factor first: it does not depend on u, so the division is off the chain from
@@ -286,17 +308,17 @@ impl ErrorRate {
 pub(crate) fn scheduled_gains(
     f: &super::config::FuzzyFactors,
     schedule: &dyn GainSchedule,
-    pair: Option<&crate::fuzzy::Surface>,
+    pair: Option<&crate::fuzzy::PairLookup>,
     e: f64,
     ec: f64,
     kp0: f64,
     ki0: f64,
 ) -> (f64, f64) {
-    let (qe, qec) = (reading_in(f, e, f.k_e), reading_in(f, ec, f.k_ec));
+    let (qe, qec) = (reading_in_one(f, e, f.k_e), reading_in_one(f, ec, f.k_ec));
     let (up, ui) = match pair {
         Some(s) => {
-            let [a, b] = s.pairs_lanes(&[qe], &[qec]);
-            (a[0], b[0])
+            let [a, b] = s.eval(qe, qec);
+            (a, b)
         }
         None => schedule.outputs(qe, qec),
     };
@@ -518,8 +540,9 @@ impl Servo {
                     $( (Method::Exact, $k) => exact::<$k, { $k + 2 }>(self, reference, &times, cancel), )*
                     $( (Method::Sampled, $k) if lean(self) => sampled::<$k, true>(self, reference, schedule, &times, cancel), )*
                     $( (Method::Sampled, $k) => sampled::<$k, false>(self, reference, schedule, &times, cancel), )*
-                    $( (Method::Trapezoidal, $k) if options_off(self) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true>(self, reference, schedule, &times, cancel), )*
-                    $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, false>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) if paper_path(self, schedule) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true, true>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) if options_off(self) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, true, false>(self, reference, schedule, &times, cancel), )*
+                    $( (Method::Trapezoidal, $k) => super::trapezoid::trapezoidal::<$k, { $k + 2 }, false, false>(self, reference, schedule, &times, cancel), )*
                     _ => Err(Error::invalid("plant", format!("order {n}"), "order 1 to 8")),
                 }
             };
@@ -932,6 +955,21 @@ fn lean(servo: &Servo) -> bool {
     options_off(servo) && !c.computation_delay && c.position_every == 1 && c.fuzzy_every == 1
 }
 
+/// The paper's fuzzy-PI path: no options ([`options_off`]), the fuzzy PI with the
+/// model's own error rate and the gain outside the integral, updated every step from a
+/// two-output bilinear surface (the trapezoidal loop's `PAPER` copy).
+fn paper_path(servo: &Servo, schedule: &dyn GainSchedule) -> bool {
+    let c = &servo.config;
+    options_off(servo)
+        && c.controller == Controller::FuzzyPi
+        && c.fuzzy.ec_source == EcSource::Analytic
+        && c.integral_form == IntegralForm::GainOutside
+        && c.fuzzy_every == 1
+        && schedule
+            .as_pair_surface()
+            .is_some_and(|s| s.pair_lookup().is_some())
+}
+
 /// No measurement errors, saturation, load or feedforward: the options both loops can
 /// compile out (the sampled loop's `lean` adds its delay and rates; the trapezoidal
 /// loop's lean copy is taken on this alone).
@@ -1039,9 +1077,12 @@ fn sampled<const N: usize, const LEAN: bool>(
     let mut fz_count = 0usize;
     let bound = c.divergence_bound;
     let mut swings = Swings::new(servo, schedule);
-    let pair = schedule.as_pair_surface();
+    let pair = schedule.as_pair_surface().and_then(|s| s.pair_lookup());
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
+        // The lean loop reads the reference every step: first, where few values are live
+        // (the call saves every live register around it).
+        let q_lean = if LEAN { reference.eval(t) } else { [0.0; 3] };
         let mut theta = 0.0;
         let mut w = 0.0;
         for j in 0..N {
@@ -1065,7 +1106,7 @@ fn sampled<const N: usize, const LEAN: bool>(
             w_m += c.speed_noise_deg_s * rng.normal();
         }
         if LEAN || pos_count == 0 {
-            let q = reference.eval(t);
+            let q = if LEAN { q_lean } else { reference.eval(t) };
             (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
             let eps = r - theta_m;
             wr = g.kpp * eps + g.kpi * zp;
@@ -1090,7 +1131,7 @@ fn sampled<const N: usize, const LEAN: bool>(
                 }
                 rate - wdot
             });
-            (kp, ki) = scheduled_gains(&f, schedule, pair, e, ec, g.kp, g.ki);
+            (kp, ki) = scheduled_gains(&f, schedule, pair.as_ref(), e, ec, g.kp, g.ki);
             swings.update(kp, t);
             fz_count = c.fuzzy_every;
         }
@@ -1239,6 +1280,39 @@ mod tests {
                 5.0 * (1.0 - (-(k as f64) * hf / tau).exp())
             };
             assert!((y - want).abs() < 1e-12, "update {k}: {y} vs {want}");
+        }
+    }
+
+    #[test]
+    fn the_branching_reading_is_the_clamped_one_bit_for_bit() {
+        // `reading_in_one` keeps a reading inside the range and clamps the rest; it must
+        // be `reading_in` for readings inside, on and beyond the range, zeros of either
+        // sign, NaN and infinities, under both scalings.
+        let mut f = crate::paper::servo::fuzzy_factors();
+        let r = f.input_range;
+        let xs = [
+            0.0,
+            -0.0,
+            1e-300,
+            0.5 * r,
+            -0.999 * r,
+            r,
+            -r,
+            r * (1.0 + f64::EPSILON),
+            -2.0 * r,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for scaling in [InputScaling::Multiply, InputScaling::Divide] {
+            f.input_scaling = scaling;
+            for &x in &xs {
+                for k in [1.0, 0.37, 3.0, 1e-9] {
+                    let (a, b) = (reading_in_one(&f, x, k), reading_in(&f, x, k));
+                    assert_eq!(a.to_bits(), b.to_bits(), "{scaling:?} x = {x:e}, k = {k}");
+                }
+            }
         }
     }
 }

@@ -373,19 +373,30 @@ fn saturated_inside(st: &Step, held: Held, aw: AntiWindup) -> (f64, f64) {
 
 /// Run the trapezoidal method for a plant of order N (M = N + 2 loop states); `LEAN`
 /// only where `run::options_off` holds (see `run`'s `lean` for why; the batch's
-/// conditions imply it).
-pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
+/// conditions imply it), `PAPER` only where `run::paper_path` also holds.
+///
+/// `PAPER` fixes the paper's reading at compile time: the fuzzy PI on the model's own
+/// rate, the gain outside the integral, gains every step from a two-output bilinear
+/// surface. Why a copy for it: the step then holds only that path's work, so fewer
+/// values stay live across it, and the single run's chain from one state to the next
+/// waits less (measured: 5 % of the paper's run, in-process A/B, same bits).
+pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool, const PAPER: bool>(
     servo: &Servo,
     reference: &dyn Reference,
     schedule: &dyn GainSchedule,
     times: &[f64],
     cancel: &dyn Cancel,
 ) -> Result<Response> {
+    let pair = schedule.as_pair_surface().and_then(|s| s.pair_lookup());
+    if PAPER && pair.is_none() {
+        // Not the paper's path after all (`run::paper_path` checks this too).
+        return trapezoidal::<N, M, LEAN, false>(servo, reference, schedule, times, cancel);
+    }
     let c = servo.config();
     let g = servo.gains();
     let f = c.fuzzy;
-    let fuzzy = c.controller == Controller::FuzzyPi;
-    let inside = c.integral_form == IntegralForm::GainInside;
+    let fuzzy = PAPER || c.controller == Controller::FuzzyPi;
+    let inside = !PAPER && c.integral_form == IntegralForm::GainInside;
     let tr = c.transmission;
     let h = c.step_s;
     let Setup {
@@ -406,8 +417,11 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         hh,
         xs,
         u0,
-        iz,
+        iz: iz_setup,
     } = setup::<N, M>(servo, schedule, reference)?;
+    // z is the last state (M = N + 2), a constant index.
+    let iz = M - 1;
+    debug_assert_eq!(iz, iz_setup);
     let (ce, cth, cw, cwa, wb, wz, wzp, cen) = (
         arr(&ce),
         arr(&cth),
@@ -446,16 +460,37 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
     let hf = h * c.fuzzy_every as f64;
     let mut ec_state = ErrorRate::new(&f, hf);
     let hf2 = 0.5 * hf;
-    let analytic = fuzzy && f.ec_source == EcSource::Analytic;
-    let mut ec_prev = f64::NAN;
+    let analytic = PAPER || (fuzzy && f.ec_source == EcSource::Analytic);
+    // ec from the state: the model's exact rate of the speed error.
+    let rate = |xs: &[f64; M], theta: f64, w: f64, uprev: f64, [r, rd, rdd]: [f64; 3]| {
+        let wdot = cwb * uprev + dot(&cwa, xs);
+        let mut rate = g.kpp * (rd - w) + g.kpi * (r - theta);
+        if !LEAN {
+            rate += g.kv * rdd;
+        }
+        rate - wdot
+    };
+    // The rate at the previous update, for the midpoint's extrapolation: at the first
+    // update, that update's own (ec computed here as the loop computes it at k = 0), so
+    // that the step needs no test for a first update.
+    let mut ec_prev = {
+        let r0 = [tr * q[0], tr * q[1], tr * q[2]];
+        rate(&xs, dot(&cth, &xs), dot(&cw, &xs), u0, r0)
+    };
     let mut swings = Swings::new(servo, schedule);
-    let pair = schedule.as_pair_surface();
     let (sat, aw) = match c.saturation {
         Some(s) if !LEAN => (s.limit, s.anti_windup),
         _ => (f64::INFINITY, AntiWindup::None),
     };
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
+        // The next reference first, where few values are live: the call saves every
+        // live register around it, and in mid-step they are the chain's (≈ 3 %).
+        let qn = if k < n_steps {
+            reference.eval(t + h)
+        } else {
+            q
+        };
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
         let theta = dot(&cth, &xs);
         let w = dot(&cw, &xs);
@@ -481,30 +516,30 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
         let s_in = g.kpp * r + g.kv * rd + de;
         let cex = dot(&ce, &xs);
         let e = cex + s_in;
-        if fuzzy && fz_count == 0 {
-            let ec = ec_state.next(e, || {
-                let wdot = cwb * uprev + dot(&cwa, &xs);
-                let mut rate = g.kpp * (rd - w) + g.kpi * (r - theta);
-                if !LEAN {
-                    rate += g.kv * rdd;
-                }
-                rate - wdot
-            });
+        if fuzzy && (PAPER || fz_count == 0) {
+            let exact = || rate(&xs, theta, w, uprev, [r, rd, rdd]);
+            let ec = if PAPER {
+                exact()
+            } else {
+                ec_state.next(e, exact)
+            };
             // The gains hold over the update interval; with the model's own rate they
             // are read at its midpoint, e + (H/2)·ec and ec extrapolated from the last
             // update (see the module note).
             let (eg, ecg) = if analytic {
-                let back = if ec_prev.is_nan() { ec } else { ec_prev };
+                let back = ec_prev;
                 ec_prev = ec;
                 (e + hf2 * ec, ec + 0.5 * (ec - back))
             } else {
                 (e, ec)
             };
-            (kp, ki) = scheduled_gains(&f, schedule, pair, eg, ecg, kp0, ki0);
+            (kp, ki) = scheduled_gains(&f, schedule, pair.as_ref(), eg, ecg, kp0, ki0);
             swings.update(kp, t);
-            fz_count = c.fuzzy_every;
+            if !PAPER {
+                fz_count = c.fuzzy_every;
+            }
         }
-        if fuzzy {
+        if fuzzy && !PAPER {
             fz_count -= 1;
         }
         let z = dz * xs[iz];
@@ -535,7 +570,6 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool>(
             break;
         }
         let tn = t + h;
-        let qn = reference.eval(tn);
         let (rn, rdn, rddn) = (tr * qn[0], tr * qn[1], tr * qn[2]);
         let s_n = g.kpp * rn + g.kv * rdn + de;
         // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
