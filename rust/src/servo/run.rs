@@ -1078,11 +1078,21 @@ fn sampled<const N: usize, const LEAN: bool>(
     let bound = c.divergence_bound;
     let mut swings = Swings::new(servo, schedule);
     let pair = schedule.as_pair_surface().and_then(|s| s.pair_lookup());
+    // The lean loop reads the reference every step, a step ahead: the value at step k + 1
+    // is asked at the top of step k (at that step's own time, so the same bits), where few
+    // values are live (the call saves every live register around it) and where its
+    // latency has a whole step to hide in (a leg path's reference reads a table).
+    let mut q_lean = if LEAN {
+        reference.eval(t0 + 0.0 * h)
+    } else {
+        [0.0; 3]
+    };
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
-        // The lean loop reads the reference every step: first, where few values are live
-        // (the call saves every live register around it).
-        let q_lean = if LEAN { reference.eval(t) } else { [0.0; 3] };
+        let q_here = q_lean;
+        if LEAN && k < n_steps {
+            q_lean = reference.eval(t0 + (k + 1) as f64 * h);
+        }
         let mut theta = 0.0;
         let mut w = 0.0;
         for j in 0..N {
@@ -1106,7 +1116,7 @@ fn sampled<const N: usize, const LEAN: bool>(
             w_m += c.speed_noise_deg_s * rng.normal();
         }
         if LEAN || pos_count == 0 {
-            let q = if LEAN { q_lean } else { reference.eval(t) };
+            let q = if LEAN { q_here } else { reference.eval(t) };
             (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
             let eps = r - theta_m;
             wr = g.kpp * eps + g.kpi * zp;
