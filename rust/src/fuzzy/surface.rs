@@ -120,6 +120,27 @@ pub struct Surface {
     inv_dy: f64,
 }
 
+/// Output `k` of the bilinear cell whose lower row starts at index `b` and upper row at
+/// `r` (`n` outputs a node), at fractions (fx, fy) within it: the arithmetic every
+/// bilinear form here shares, in one order, so that they all give the same bits.
+///
+/// # Safety
+/// `r + n + k` (the largest index read) must be below the table's length.
+#[inline(always)]
+unsafe fn cell_lerp(
+    v: *const f64,
+    b: usize,
+    r: usize,
+    n: usize,
+    k: usize,
+    fx: f64,
+    fy: f64,
+) -> f64 {
+    let t = *v.add(b + k) + fx * (*v.add(b + n + k) - *v.add(b + k));
+    let u = *v.add(r + k) + fx * (*v.add(r + n + k) - *v.add(r + k));
+    t + fy * (u - t)
+}
+
 /// Per output k, [min, max] of `values[i·n_out + k]`.
 fn node_ranges(values: &[f64], n_out: usize) -> Vec<[f64; 2]> {
     let mut r = vec![[f64::INFINITY, f64::NEG_INFINITY]; n_out];
@@ -439,16 +460,10 @@ impl Surface {
         let b = (iy * self.nx + ix) * n;
         let r = b + self.nx * n;
         let v = self.values.as_ptr();
-        let lerp = |k: usize| {
-            // SAFETY: ix ≤ nx − 2, iy ≤ ny − 2 and k < n (locate, callers), so the largest
-            // index r + n + k < ((ny − 2)·nx + nx − 2)·n + nx·n + 2n = nx·ny·n, which is
-            // `values.len()` (checked by `tabulate` and `from_parts`).
-            unsafe {
-                let t = *v.add(b + k) + fx * (*v.add(b + n + k) - *v.add(b + k));
-                let u = *v.add(r + k) + fx * (*v.add(r + n + k) - *v.add(r + k));
-                t + fy * (u - t)
-            }
-        };
+        // SAFETY: ix ≤ nx − 2, iy ≤ ny − 2 and k < n (locate, callers), so the largest
+        // index r + n + k < ((ny − 2)·nx + nx − 2)·n + nx·n + 2n = nx·ny·n, which is
+        // `values.len()` (checked by `tabulate` and `from_parts`).
+        let lerp = |k: usize| unsafe { cell_lerp(v, b, r, n, k, fx, fy) };
         [lerp(k0), lerp(k1)]
     }
 
@@ -583,14 +598,8 @@ impl Surface {
         for l in 0..L {
             let b0 = base[l] as usize;
             let r0 = b0 + row;
-            let lerp = |k: usize| {
-                // SAFETY: as in `bilinear2` (the same indices).
-                unsafe {
-                    let t = *v.add(b0 + k) + fx[l] * (*v.add(b0 + n + k) - *v.add(b0 + k));
-                    let u = *v.add(r0 + k) + fx[l] * (*v.add(r0 + n + k) - *v.add(r0 + k));
-                    t + fy[l] * (u - t)
-                }
-            };
+            // SAFETY: as in `bilinear2` (the same indices).
+            let lerp = |k: usize| unsafe { cell_lerp(v, b0, r0, n, k, fx[l], fy[l]) };
             (a[l], b[l]) = (lerp(0), lerp(k1));
         }
         [a, b]
@@ -859,15 +868,9 @@ impl PairLookup<'_> {
         let b = (iy * self.nx + ix) * 2;
         let r = b + self.nx * 2;
         let v = self.values.as_ptr();
-        let lerp = |k: usize| {
-            // SAFETY: ix ≤ nx − 2 and iy ≤ ny − 2, the indices of `bilinear2` for two
-            // outputs, below `values.len()` = nx·ny·2 (see there).
-            unsafe {
-                let t = *v.add(b + k) + fx * (*v.add(b + 2 + k) - *v.add(b + k));
-                let u = *v.add(r + k) + fx * (*v.add(r + 2 + k) - *v.add(r + k));
-                t + fy * (u - t)
-            }
-        };
+        // SAFETY: ix ≤ nx − 2 and iy ≤ ny − 2, the indices of `bilinear2` for two
+        // outputs, below `values.len()` = nx·ny·2 (see there).
+        let lerp = |k: usize| unsafe { cell_lerp(v, b, r, 2, k, fx, fy) };
         [lerp(0), lerp(1)]
     }
 }

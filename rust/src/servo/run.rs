@@ -203,13 +203,19 @@ pub struct Servo {
     gains: Gains,
 }
 
+/// `x` in the fuzzy universe under the reading of the quantisation factor `k`, before
+/// clipping.
 #[inline(always)]
-pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
-    let q = match f.input_scaling {
+fn scaled_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
+    match f.input_scaling {
         InputScaling::Multiply => x * k,
         InputScaling::Divide => x / k,
-    };
-    q.clamp(-f.input_range, f.input_range)
+    }
+}
+
+#[inline(always)]
+pub(crate) fn reading_in(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
+    scaled_in(f, x, k).clamp(-f.input_range, f.input_range)
 }
 
 /// [`reading_in`] for one point in a single run: a reading inside the range takes a
@@ -223,10 +229,7 @@ fn reading_in_one(f: &super::config::FuzzyFactors, x: f64, k: f64) -> f64 {
     fn clipped(q: f64, range: f64) -> f64 {
         q.clamp(-range, range)
     }
-    let q = match f.input_scaling {
-        InputScaling::Multiply => x * k,
-        InputScaling::Divide => x / k,
-    };
+    let q = scaled_in(f, x, k);
     if q.abs() <= f.input_range {
         q
     } else {
