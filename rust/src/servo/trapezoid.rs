@@ -484,13 +484,10 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool, cons
     };
     for k in 0..=n_steps {
         let t = t0 + k as f64 * h;
+        let tn = t + h;
         // The next reference first, where few values are live: the call saves every
         // live register around it, and in mid-step they are the chain's (≈ 3 %).
-        let qn = if k < n_steps {
-            reference.eval(t + h)
-        } else {
-            q
-        };
+        let qn = if k < n_steps { reference.eval(tn) } else { q };
         let (r, rd, rdd) = (tr * q[0], tr * q[1], tr * q[2]);
         let theta = dot(&cth, &xs);
         let w = dot(&cw, &xs);
@@ -569,7 +566,6 @@ pub(crate) fn trapezoidal<const N: usize, const M: usize, const LEAN: bool, cons
         if k == n_steps {
             break;
         }
-        let tn = t + h;
         let (rn, rdn, rddn) = (tr * qn[0], tr * qn[1], tr * qn[2]);
         let s_n = g.kpp * rn + g.kv * rdn + de;
         // f = B_x (K_P s + k_a r̈ + d) + e_z (s or K_I s) + e_∫ε r; M⁻¹f by linearity.
