@@ -3,26 +3,23 @@
 //! Reading is line-based and bounded: at most [`MAX_FILE_BYTES`] of text, every count
 //! checked against the caps of [`super::system`] before anything is allocated for it, so a
 //! broken or hostile file gets a [`Error::Parse`] with its line number, never a panic,
-//! a hang or a large allocation. prp3's own settings (resolution, out-of-range policy)
-//! are not part of the format; they ride in optional keys `Prp3Resolution` and
-//! `Prp3OutOfRange` of `[System]` that MATLAB ignores.
+//! a hang or a large allocation. It reads every MATLAB built-in, the names fuzzylite
+//! writes for its own terms (`rampmf`, `rectmf`, `cosinemf`, `spikemf`, `concavemf`,
+//! `discretemf`) and methods (`einstein_sum`, …), the zero padding of old files'
+//! parameter vectors, and a UTF-8 byte-order mark. prp3's own settings (resolution,
+//! out-of-range and no-rule-fired policies) are not part of the format; they ride in
+//! optional keys `Prp3Resolution`, `Prp3OutOfRange` and `Prp3NoRuleFired` of `[System]`
+//! that MATLAB ignores.
 
-use super::mf::Mf;
+use super::methods::MethodNames;
+use super::mf::{Mf, MAX_SET_POINTS};
 use super::system::{
-    Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, OrMethod, OutOfRange,
-    Resolution, Rule, Term, Variable, MAX_RULES, MAX_TERMS, MAX_VARIABLES,
+    Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, NoRuleFired, OrMethod,
+    OutOfRange, Resolution, Rule, Term, Variable, MAX_RULES, MAX_TERMS, MAX_VARIABLES,
 };
-use crate::{Error, Result};
-
-/// Largest file the readers accept.
-pub const MAX_FILE_BYTES: usize = 16 << 20;
-
-fn perr(line: usize, message: impl Into<String>) -> Error {
-    Error::Parse {
-        line,
-        message: message.into(),
-    }
-}
+pub use super::text::MAX_FILE_BYTES;
+use super::text::{num, perr, ReadOptions};
+use crate::Result;
 
 fn unquote(v: &str) -> &str {
     let v = v.trim();
@@ -67,13 +64,19 @@ fn vector(line: usize, what: &str, v: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = inner
         .split(|c: char| c.is_whitespace() || c == ',')
         .filter(|s| !s.is_empty())
-        .take(MAX_VARIABLES + 2)
+        .take(MAX_NUMBERS + 1)
         .collect();
-    if parts.len() > MAX_VARIABLES + 1 {
-        return Err(perr(line, format!("too many numbers for {what}")));
+    if parts.len() > MAX_NUMBERS {
+        return Err(perr(
+            line,
+            format!("more than {MAX_NUMBERS} numbers for {what} (the cap)"),
+        ));
     }
     parts.iter().map(|p| number(line, what, p)).collect()
 }
+
+/// Most numbers in one `[…]` vector: a point list of [`MAX_SET_POINTS`] points.
+const MAX_NUMBERS: usize = 2 * MAX_SET_POINTS;
 
 #[derive(Default)]
 struct VarDraft {
@@ -86,9 +89,7 @@ struct VarDraft {
 
 /// Parse the text of a `.fis` file.
 pub fn parse(text: &str) -> Result<FisSpec> {
-    if text.len() > MAX_FILE_BYTES {
-        return Err(perr(0, format!("file larger than {MAX_FILE_BYTES} bytes")));
-    }
+    let text = super::text::checked(text)?;
     enum Section {
         None,
         System,
@@ -192,7 +193,7 @@ pub fn parse(text: &str) -> Result<FisSpec> {
             other => {
                 return Err(perr(
                     l,
-                    format!("Type must be 'mamdani' or 'sugeno', found {other:?}"),
+                    format!("Type must be 'mamdani' or 'sugeno' (type-1 systems), found {other:?}"),
                 ))
             }
         },
@@ -204,62 +205,39 @@ pub fn parse(text: &str) -> Result<FisSpec> {
     };
     for (key, val, l) in &sys {
         let v = unquote(val).to_ascii_lowercase();
-        let bad = |allowed: &str| perr(*l, format!("{key} must be {allowed}, found {v:?}"));
+        let bad = |allowed: String| perr(*l, format!("{key} must be one of {allowed}, found {v:?}"));
         match key.as_str() {
             "AndMethod" => {
-                spec.and_method = match v.as_str() {
-                    "min" => AndMethod::Min,
-                    "prod" => AndMethod::Prod,
-                    _ => return Err(bad("'min' or 'prod'")),
-                }
+                spec.and_method = AndMethod::from_name(&v).ok_or_else(|| bad(AndMethod::names()))?
             }
             "OrMethod" => {
-                spec.or_method = match v.as_str() {
-                    "max" => OrMethod::Max,
-                    "probor" => OrMethod::ProbOr,
-                    _ => return Err(bad("'max' or 'probor'")),
-                }
+                spec.or_method = OrMethod::from_name(&v).ok_or_else(|| bad(OrMethod::names()))?
             }
             "ImpMethod" => {
-                spec.implication = match v.as_str() {
-                    "min" => Implication::Min,
-                    "prod" => Implication::Prod,
-                    _ => return Err(bad("'min' or 'prod'")),
-                }
+                spec.implication =
+                    Implication::from_name(&v).ok_or_else(|| bad(Implication::names()))?
             }
             "AggMethod" => {
-                spec.aggregation = match v.as_str() {
-                    "max" => Aggregation::Max,
-                    "sum" => Aggregation::Sum,
-                    "probor" => Aggregation::ProbOr,
-                    _ => return Err(bad("'max', 'sum' or 'probor'")),
-                }
+                spec.aggregation =
+                    Aggregation::from_name(&v).ok_or_else(|| bad(Aggregation::names()))?
             }
             "DefuzzMethod" => {
-                spec.defuzz = match v.as_str() {
-                    "centroid" => Defuzz::Centroid,
-                    "bisector" => Defuzz::Bisector,
-                    "mom" => Defuzz::Mom,
-                    "som" => Defuzz::Som,
-                    "lom" => Defuzz::Lom,
-                    "wtaver" => Defuzz::WtAver,
-                    "wtsum" => Defuzz::WtSum,
-                    _ => return Err(bad("centroid, bisector, mom, som, lom, wtaver or wtsum")),
-                }
+                spec.defuzz = Defuzz::from_name(&v).ok_or_else(|| bad(Defuzz::names()))?
             }
-            "Prp3Resolution" => {
-                spec.resolution = if v == "exact" {
-                    Resolution::Exact
-                } else {
-                    Resolution::Points(count(*l, "Prp3Resolution", &v, super::system::MAX_POINTS)?)
-                }
-            }
+            "Prp3Resolution" => spec.resolution = resolution(*l, &v)?,
             "Prp3OutOfRange" => {
                 spec.out_of_range = match v.as_str() {
                     "saturate" => OutOfRange::Saturate,
                     "raw" => OutOfRange::Raw,
-                    _ => return Err(bad("'saturate' or 'raw'")),
+                    _ => return Err(bad("'saturate', 'raw'".into())),
                 }
+            }
+            "Prp3NoRuleFired" => {
+                spec.no_rule_fired = v
+                    .split_whitespace()
+                    .take(MAX_VARIABLES + 1)
+                    .map(|w| no_rule_fired(*l, w))
+                    .collect::<Result<_>>()?
             }
             _ => {}
         }
@@ -275,10 +253,19 @@ pub fn parse(text: &str) -> Result<FisSpec> {
     };
     expect_count("NumInputs", inputs.len())?;
     expect_count("NumOutputs", outputs.len())?;
+    let n_inputs = inputs.len();
     let finish = |d: VarDraft, what: &str, k: usize| -> Result<Variable> {
         let name = d
             .name
             .ok_or_else(|| perr(d.line, format!("[{what}{k}] has no Name")))?;
+        for (i, m) in d.mfs.iter().enumerate() {
+            if d.mfs[..i].iter().any(|n| n.1 == m.1) {
+                return Err(perr(
+                    d.line,
+                    format!("[{what}{k}] ({name}) has two sets named {:?}", m.1),
+                ));
+            }
+        }
         let range = d
             .range
             .ok_or_else(|| perr(d.line, format!("[{what}{k}] has no Range")))?;
@@ -297,20 +284,27 @@ pub fn parse(text: &str) -> Result<FisSpec> {
                 ));
             }
         }
-        Ok(Variable {
-            name,
-            range,
-            terms: mfs
-                .into_iter()
-                .map(|(_, name, mf)| Term { name, mf })
-                .collect(),
-        })
+        let terms = mfs
+            .into_iter()
+            .map(|(_, name, mf)| Term {
+                name,
+                mf: unpad_linear(mf, n_inputs),
+            })
+            .collect();
+        Ok(Variable { name, range, terms })
     };
     for (k, d) in inputs.into_iter().enumerate() {
         spec.inputs.push(finish(d, "Input", k + 1)?);
     }
     for (k, d) in outputs.into_iter().enumerate() {
         spec.outputs.push(finish(d, "Output", k + 1)?);
+    }
+    let vars: Vec<&Variable> = spec.inputs.iter().chain(&spec.outputs).collect();
+    for (i, v) in vars.iter().enumerate() {
+        if vars[..i].iter().any(|w| w.name == v.name) {
+            let l = get("Name").map_or(1, |(_, l)| l);
+            return Err(perr(l, format!("two variables are named {:?}", v.name)));
+        }
     }
     expect_count("NumRules", rules.len())?;
     let (ni, no) = (spec.inputs.len(), spec.outputs.len());
@@ -351,7 +345,9 @@ fn var_key(d: &mut VarDraft, k: &str, v: &str, ln: usize) -> Result<()> {
                 .ok_or_else(|| perr(ln, "expected 'type',[params] after the set's name"))?;
             let p = vector(ln, "MF parameters", params)?;
             let name = unquote(name).to_string();
-            let mf = Mf::from_params(unquote(ty), &p, &format!("set {name}"))
+            let ty = mf_type(unquote(ty));
+            let p = unpad(&ty, p);
+            let mf = Mf::from_params(&ty, &p, &format!("set {name}"))
                 .map_err(|e| perr(ln, e.to_string()))?;
             d.mfs.push((idx, name, mf));
         }
@@ -360,8 +356,98 @@ fn var_key(d: &mut VarDraft, k: &str, v: &str, ln: usize) -> Result<()> {
     Ok(())
 }
 
+/// A type name of MATLAB's, or of fuzzylite's `.fis` export, as `Mf::from_params` names it.
+fn mf_type(ty: &str) -> String {
+    let t = ty.to_ascii_lowercase();
+    match t.as_str() {
+        "rampmf" => "ramp",
+        "rectmf" => "rectangle",
+        "cosinemf" => "cosine",
+        "spikemf" => "spike",
+        "concavemf" => "concave",
+        "discretemf" => "discrete",
+        other => other,
+    }
+    .to_string()
+}
+
+/// The parameter count of a fixed-size type.
+fn fixed_count(ty: &str) -> Option<usize> {
+    Some(match ty {
+        "constant" => 1,
+        "gaussmf" | "sigmf" | "smf" | "zmf" | "ramp" | "rectangle" | "cosine" | "spike"
+        | "concave" => 2,
+        "trimf" | "gbellmf" => 3,
+        "trapmf" | "gauss2mf" | "dsigmf" | "psigmf" | "pimf" => 4,
+        _ => return None,
+    })
+}
+
+/// Old MATLAB files pad every parameter vector with zeros to the longest one's length.
+fn unpad(ty: &str, mut p: Vec<f64>) -> Vec<f64> {
+    if let Some(n) = fixed_count(ty) {
+        if p.len() > n && p[n..].iter().all(|&x| x == 0.0) {
+            p.truncate(n);
+        }
+    }
+    p
+}
+
+/// A linear consequent padded past its n_inputs + 1 coefficients.
+fn unpad_linear(mf: Mf, n_inputs: usize) -> Mf {
+    match mf {
+        Mf::Linear { mut coefs } if coefs.len() > n_inputs + 1 => {
+            if coefs[n_inputs + 1..].iter().all(|&x| x == 0.0) {
+                coefs.truncate(n_inputs + 1);
+            }
+            Mf::Linear { coefs }
+        }
+        mf => mf,
+    }
+}
+
+/// `Prp3Resolution`: `exact`, a point count (MATLAB's points) or `midpoint N`.
+fn resolution(l: usize, v: &str) -> Result<Resolution> {
+    let max = super::system::MAX_POINTS;
+    if v == "exact" {
+        return Ok(Resolution::Exact);
+    }
+    if let Some(n) = v.strip_prefix("midpoint") {
+        return Ok(Resolution::Midpoints(count(l, "Prp3Resolution", n, max)?));
+    }
+    Ok(Resolution::Points(count(l, "Prp3Resolution", v, max)?))
+}
+
+fn no_rule_fired(l: usize, w: &str) -> Result<NoRuleFired> {
+    match w {
+        "middle" => Ok(NoRuleFired::Middle),
+        "nan" => Ok(NoRuleFired::Nan),
+        v => Ok(NoRuleFired::Value(number(l, "Prp3NoRuleFired", v)?)),
+    }
+}
+
+fn no_rule_name(d: &NoRuleFired) -> String {
+    match d {
+        NoRuleFired::Middle => "middle".into(),
+        NoRuleFired::Nan => "nan".into(),
+        NoRuleFired::Value(v) => num(*v),
+    }
+}
+
+/// The resolution as `Prp3Resolution` writes it.
+pub fn resolution_name(r: Resolution) -> String {
+    match r {
+        Resolution::Exact => "exact".into(),
+        Resolution::Points(n) => n.to_string(),
+        Resolution::Midpoints(n) => format!("midpoint {n}"),
+    }
+}
+
 fn parse_rule(ln: usize, text: &str, ni: usize, no: usize) -> Result<Rule> {
-    // "a1 a2 ..., c1 c2 ... (w) : k"
+    // "a1 a2 ..., c1 c2 ... (w) : k", or the oldest form "a1 a2 ... c1 c2 ... w k".
+    if !text.contains(',') {
+        return parse_plain_rule(ln, text, ni, no);
+    }
     let (lhs, rest) = text.split_once(',').ok_or_else(|| {
         perr(
             ln,
@@ -383,32 +469,12 @@ fn parse_rule(ln: usize, text: &str, ni: usize, no: usize) -> Result<Rule> {
         if parts.len() != n {
             return Err(perr(ln, format!("expected {n} {what} indices")));
         }
-        parts
-            .iter()
-            .map(|p| {
-                let v: f64 = p.parse().map_err(|_| {
-                    perr(ln, format!("expected an integer {what} index, found {p:?}"))
-                })?;
-                if v.fract() != 0.0 || v.abs() > MAX_TERMS as f64 {
-                    return Err(perr(ln, format!("{what} index {p} out of range")));
-                }
-                Ok(v as i32)
-            })
-            .collect()
+        parts.iter().map(|p| index(ln, p, what)).collect()
     };
     let antecedent = ints(lhs, ni, "antecedent")?;
     let consequent = ints(cons, no, "consequent")?;
     let weight = number(ln, "rule weight", w)?;
-    let and = match conn.trim() {
-        "1" => true,
-        "2" => false,
-        other => {
-            return Err(perr(
-                ln,
-                format!("connective must be 1 (AND) or 2 (OR), found {other:?}"),
-            ))
-        }
-    };
+    let and = connective(ln, conn)?;
     Ok(Rule {
         antecedent,
         consequent,
@@ -417,14 +483,74 @@ fn parse_rule(ln: usize, text: &str, ni: usize, no: usize) -> Result<Rule> {
     })
 }
 
-/// Read a `.fis` text into a validated system (validation errors keep their item names).
-pub fn read(text: &str) -> Result<Fis> {
-    Fis::new(parse(text)?)
+fn index(ln: usize, p: &str, what: &str) -> Result<i32> {
+    let v: f64 = p
+        .parse()
+        .map_err(|_| perr(ln, format!("expected an integer {what} index, found {p:?}")))?;
+    if v.fract() != 0.0 || v.abs() > MAX_TERMS as f64 {
+        return Err(perr(
+            ln,
+            format!("{what} index {p} out of range (integers, |k| <= {MAX_TERMS})"),
+        ));
+    }
+    Ok(v as i32)
 }
 
-fn num(x: f64) -> String {
-    // Shortest text that reads back to the same f64.
-    format!("{x:?}")
+/// The oldest rule form: ni + no indices, the weight, the connective, space separated.
+fn parse_plain_rule(ln: usize, text: &str, ni: usize, no: usize) -> Result<Rule> {
+    let parts: Vec<&str> = text
+        .split(|c: char| c.is_whitespace() || c == '(' || c == ')' || c == ':')
+        .filter(|s| !s.is_empty())
+        .take(ni + no + 3)
+        .collect();
+    if parts.len() != ni + no + 2 {
+        return Err(perr(
+            ln,
+            format!(
+                "expected 'antecedents, consequents (weight) : connective' or {} numbers",
+                ni + no + 2
+            ),
+        ));
+    }
+    let antecedent = parts[..ni]
+        .iter()
+        .map(|p| index(ln, p, "antecedent"))
+        .collect::<Result<_>>()?;
+    let consequent = parts[ni..ni + no]
+        .iter()
+        .map(|p| index(ln, p, "consequent"))
+        .collect::<Result<_>>()?;
+    let weight = number(ln, "rule weight", parts[ni + no])?;
+    let and = connective(ln, parts[ni + no + 1])?;
+    Ok(Rule {
+        antecedent,
+        consequent,
+        weight,
+        and,
+    })
+}
+
+fn connective(ln: usize, c: &str) -> Result<bool> {
+    match c.trim() {
+        "1" => Ok(true),
+        "2" => Ok(false),
+        other => Err(perr(
+            ln,
+            format!("connective must be 1 (AND) or 2 (OR), found {other:?}"),
+        )),
+    }
+}
+
+/// Read a `.fis` text into a validated system (validation errors keep their item names).
+pub fn read(text: &str) -> Result<Fis> {
+    read_with(text, &ReadOptions::default())
+}
+
+/// [`read`] with options (the no-rule-fired override; `.fis` has no dialects).
+pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Fis> {
+    let mut spec = parse(text)?;
+    super::text::apply(&mut spec, opts);
+    Fis::new(spec)
 }
 
 /// Write `fis` as `.fis` text (MATLAB's layout; numbers round-trip exactly).
@@ -448,43 +574,12 @@ pub fn write(fis: &Fis) -> String {
         s.outputs.len(),
         s.rules.len()
     );
-    o += &format!(
-        "AndMethod={}\n",
-        q(match s.and_method {
-            AndMethod::Min => "min",
-            AndMethod::Prod => "prod",
-        })
-    );
-    o += &format!(
-        "OrMethod={}\n",
-        q(match s.or_method {
-            OrMethod::Max => "max",
-            OrMethod::ProbOr => "probor",
-        })
-    );
-    o += &format!(
-        "ImpMethod={}\n",
-        q(match s.implication {
-            Implication::Min => "min",
-            Implication::Prod => "prod",
-        })
-    );
-    o += &format!(
-        "AggMethod={}\n",
-        q(match s.aggregation {
-            Aggregation::Max => "max",
-            Aggregation::Sum => "sum",
-            Aggregation::ProbOr => "probor",
-        })
-    );
-    o += &format!("DefuzzMethod={}\n", q(defuzz_name(s.defuzz)));
-    o += &format!(
-        "Prp3Resolution={}\n",
-        q(&match s.resolution {
-            Resolution::Exact => "exact".to_string(),
-            Resolution::Points(n) => n.to_string(),
-        })
-    );
+    o += &format!("AndMethod={}\n", q(s.and_method.name()));
+    o += &format!("OrMethod={}\n", q(s.or_method.name()));
+    o += &format!("ImpMethod={}\n", q(s.implication.name()));
+    o += &format!("AggMethod={}\n", q(s.aggregation.name()));
+    o += &format!("DefuzzMethod={}\n", q(s.defuzz.name()));
+    o += &format!("Prp3Resolution={}\n", q(&resolution_name(s.resolution)));
     o += &format!(
         "Prp3OutOfRange={}\n",
         q(match s.out_of_range {
@@ -492,6 +587,10 @@ pub fn write(fis: &Fis) -> String {
             OutOfRange::Raw => "raw",
         })
     );
+    if s.no_rule_fired.iter().any(|d| *d != NoRuleFired::Middle) {
+        let d: Vec<String> = s.no_rule_fired.iter().map(no_rule_name).collect();
+        o += &format!("Prp3NoRuleFired={}\n", q(&d.join(" ")));
+    }
     for (what, vars) in [("Input", &s.inputs), ("Output", &s.outputs)] {
         for (k, v) in vars.iter().enumerate() {
             o += &format!("\n[{what}{}]\nName={}\n", k + 1, q(&v.name));
@@ -507,7 +606,7 @@ pub fn write(fis: &Fis) -> String {
                     "MF{}={}:{},[{}]\n",
                     i + 1,
                     q(&t.name),
-                    q(t.mf.type_name()),
+                    q(fis_type_name(&t.mf)),
                     p.join(" ")
                 );
             }
@@ -530,13 +629,18 @@ pub fn write(fis: &Fis) -> String {
 
 /// MATLAB's name of a defuzzification method.
 pub fn defuzz_name(d: Defuzz) -> &'static str {
-    match d {
-        Defuzz::Centroid => "centroid",
-        Defuzz::Bisector => "bisector",
-        Defuzz::Mom => "mom",
-        Defuzz::Som => "som",
-        Defuzz::Lom => "lom",
-        Defuzz::WtAver => "wtaver",
-        Defuzz::WtSum => "wtsum",
+    d.name()
+}
+
+/// The type name a `.fis` file holds: MATLAB's, or fuzzylite's for its own terms.
+fn fis_type_name(mf: &Mf) -> &'static str {
+    match mf {
+        Mf::Ramp { .. } => "rampmf",
+        Mf::Rectangle { .. } => "rectmf",
+        Mf::Cosine { .. } => "cosinemf",
+        Mf::Spike { .. } => "spikemf",
+        Mf::Concave { .. } => "concavemf",
+        Mf::Discrete { .. } => "discretemf",
+        mf => mf.type_name(),
     }
 }

@@ -230,7 +230,7 @@ impl Kernel {
             *o = match &fis.closed_form[j] {
                 Some(lc) if lc.centres.len() <= SMALL => self.output::<SMALL>(fis, ws, j, lc),
                 Some(lc) => self.output::<MAX_SETS>(fis, ws, j, lc),
-                None => middle(fis.spec.outputs[j].range),
+                None => fis.no_rule_value(j),
             };
         }
         Ok(())
@@ -273,7 +273,7 @@ impl Kernel {
             any |= level[t] > 0.0;
         }
         if !any {
-            return middle(var.range);
+            return fis.no_rule_value(j);
         }
         let memo = &mut ws.tail;
         let (m0, m1) = lc.moments_at(&level[..nt], &rr[..nt], |t| {
@@ -288,22 +288,13 @@ impl Kernel {
                 *slot
             }
         });
-        let value = if m0 > 0.0 && m1.is_finite() {
-            (m1 / m0).clamp(var.range[0], var.range[1])
-        } else {
-            middle(var.range)
-        };
-        if value.is_finite() {
+        let value = (m1 / m0).clamp(var.range[0], var.range[1]);
+        if m0 > 0.0 && value.is_finite() {
             value
         } else {
-            middle(var.range)
+            fis.no_rule_value(j)
         }
     }
-}
-
-#[inline]
-fn middle(r: [f64; 2]) -> f64 {
-    0.5 * (r[0] + r[1])
 }
 
 #[cfg(test)]

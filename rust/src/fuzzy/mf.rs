@@ -1,13 +1,20 @@
-//! Membership functions, with MATLAB's names and parameter orders (`gaussmf [σ c]`,
-//! `gauss2mf [σ1 c1 σ2 c2]`, `trimf [a b c]`, `trapmf [a b c d]`, `gbellmf [a b c]`,
-//! `sigmf [a c]`), and the Takagi–Sugeno output "functions" `constant` and `linear`.
+//! Membership functions: every MATLAB built-in, with MATLAB's names and parameter orders
+//! (`trimf [a b c]`, `trapmf [a b c d]`, `gaussmf [σ c]`, `gauss2mf [σ1 c1 σ2 c2]`,
+//! `gbellmf [a b c]`, `sigmf [a c]`, `dsigmf`/`psigmf [a1 c1 a2 c2]`, `smf`/`zmf [a b]`,
+//! `pimf [a b c d]`), fuzzylite's other terms in fuzzylite's orders (`ramp [start end]`,
+//! `rectangle [start end]`, `cosine [centre width]`, `spike [centre width]`,
+//! `concave [inflection end]`, `discrete [x1 y1 x2 y2 …]`), and the Takagi–Sugeno output
+//! "functions" `constant` and `linear`. The formulas are in `docs/fuzzy-files.md`.
 
 use crate::{Error, Result};
+
+/// Most points of one `discrete` set (a point list): a cap on what a file can ask for.
+pub const MAX_SET_POINTS: usize = 4096;
 
 /// One membership function (or, for Sugeno outputs, one consequent function).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Mf {
-    /// `exp(−(x−mean)²/(2σ²))` (with the factor 2 that scikit-fuzzy#146 once missed).
+    /// `exp(−(x−mean)²/(2σ²))`.
     Gaussian { sigma: f64, mean: f64 },
     /// Left half a gaussian (σ1, c1) below c1, right half (σ2, c2) above c2, 1 between.
     Gauss2 {
@@ -24,14 +31,84 @@ pub enum Mf {
     Bell { a: f64, b: f64, c: f64 },
     /// Sigmoid `1/(1 + exp(−a(x−c)))`.
     Sigmoid { a: f64, c: f64 },
+    /// `|sig(a1, c1) − sig(a2, c2)|` (MATLAB `dsigmf`, fuzzylite `SigmoidDifference`).
+    SigmoidDifference { a1: f64, c1: f64, a2: f64, c2: f64 },
+    /// `sig(a1, c1) · sig(a2, c2)` (MATLAB `psigmf`, fuzzylite `SigmoidProduct`).
+    SigmoidProduct { a1: f64, c1: f64, a2: f64, c2: f64 },
+    /// Spline-based S curve from 0 at `a` to 1 at `b` (MATLAB `smf`, fuzzylite `SShape`).
+    SShape { a: f64, b: f64 },
+    /// Its mirror, from 1 at `a` to 0 at `b` (MATLAB `zmf`, fuzzylite `ZShape`).
+    ZShape { a: f64, b: f64 },
+    /// `smf(a, b) · zmf(c, d)` (MATLAB `pimf`, fuzzylite `PiShape`).
+    PiShape { a: f64, b: f64, c: f64, d: f64 },
+    /// Linear from 0 at `start` to 1 at `end` (either direction), flat beyond.
+    Ramp { start: f64, end: f64 },
+    /// 1 on [start, end], 0 elsewhere.
+    Rectangle { start: f64, end: f64 },
+    /// `½(1 + cos(2π(x−centre)/width))` on |x − centre| ≤ width/2, 0 elsewhere.
+    Cosine { centre: f64, width: f64 },
+    /// `exp(−|10(x−centre)/width|)`.
+    Spike { centre: f64, width: f64 },
+    /// `(end−i)/(2·end−i−x)` below `end` (rising when i ≤ end; mirrored otherwise), 1 beyond.
+    Concave { inflection: f64, end: f64 },
+    /// Piecewise linear through `points` (x ascending, y in [0, 1]), flat beyond the ends
+    /// (an FCL point list, fuzzylite `Discrete`).
+    Discrete { points: Vec<[f64; 2]> },
     /// Sugeno zero-order consequent: the constant `value`.
     Constant { value: f64 },
     /// Sugeno first-order consequent `Σ coefs[i]·x[i] + coefs[n]` (MATLAB's order).
     Linear { coefs: Vec<f64> },
 }
 
+/// The names `from_params` accepts, for error messages.
+pub const TYPE_NAMES: &str = "trimf, trapmf, gaussmf, gauss2mf, gbellmf, sigmf, dsigmf, psigmf, \
+     smf, zmf, pimf, ramp, rectangle, cosine, spike, concave, discrete, constant, linear";
+
+#[inline]
+fn sig(a: f64, c: f64, x: f64) -> f64 {
+    1.0 / (1.0 + (-a * (x - c)).exp())
+}
+
+/// MATLAB's `smf` (a < b; a step at the midpoint otherwise, as MATLAB).
+#[inline]
+fn s_curve(a: f64, b: f64, x: f64) -> f64 {
+    if a >= b {
+        return if x >= 0.5 * (a + b) { 1.0 } else { 0.0 };
+    }
+    if x <= a {
+        0.0
+    } else if x <= 0.5 * (a + b) {
+        let t = (x - a) / (b - a);
+        2.0 * t * t
+    } else if x <= b {
+        let t = (x - b) / (b - a);
+        1.0 - 2.0 * t * t
+    } else {
+        1.0
+    }
+}
+
+/// MATLAB's `zmf`.
+#[inline]
+fn z_curve(a: f64, b: f64, x: f64) -> f64 {
+    if a >= b {
+        return if x <= 0.5 * (a + b) { 1.0 } else { 0.0 };
+    }
+    if x <= a {
+        1.0
+    } else if x <= 0.5 * (a + b) {
+        let t = (x - a) / (b - a);
+        1.0 - 2.0 * t * t
+    } else if x <= b {
+        let t = (x - b) / (b - a);
+        2.0 * t * t
+    } else {
+        0.0
+    }
+}
+
 impl Mf {
-    /// MATLAB's type name (`gaussmf`, ..., `constant`, `linear`).
+    /// MATLAB's type name where MATLAB has the function, fuzzylite's (lower case) otherwise.
     pub fn type_name(&self) -> &'static str {
         match self {
             Mf::Gaussian { .. } => "gaussmf",
@@ -40,12 +117,37 @@ impl Mf {
             Mf::Trapezoid { .. } => "trapmf",
             Mf::Bell { .. } => "gbellmf",
             Mf::Sigmoid { .. } => "sigmf",
+            Mf::SigmoidDifference { .. } => "dsigmf",
+            Mf::SigmoidProduct { .. } => "psigmf",
+            Mf::SShape { .. } => "smf",
+            Mf::ZShape { .. } => "zmf",
+            Mf::PiShape { .. } => "pimf",
+            Mf::Ramp { .. } => "ramp",
+            Mf::Rectangle { .. } => "rectangle",
+            Mf::Cosine { .. } => "cosine",
+            Mf::Spike { .. } => "spike",
+            Mf::Concave { .. } => "concave",
+            Mf::Discrete { .. } => "discrete",
             Mf::Constant { .. } => "constant",
             Mf::Linear { .. } => "linear",
         }
     }
 
-    /// Parameters in MATLAB's order.
+    /// True for the functions MATLAB's toolbox has (what a `.fis` file can hold).
+    pub fn is_matlab(&self) -> bool {
+        !matches!(
+            self,
+            Mf::Ramp { .. }
+                | Mf::Rectangle { .. }
+                | Mf::Cosine { .. }
+                | Mf::Spike { .. }
+                | Mf::Concave { .. }
+                | Mf::Discrete { .. }
+        )
+    }
+
+    /// Parameters in the order of [`Mf::from_params`] (MATLAB's, or fuzzylite's for its
+    /// own terms; a point list flattened x1 y1 x2 y2 …).
     pub fn params(&self) -> Vec<f64> {
         match self {
             Mf::Gaussian { sigma, mean } => vec![*sigma, *mean],
@@ -56,15 +158,24 @@ impl Mf {
                 mean2,
             } => vec![*sigma1, *mean1, *sigma2, *mean2],
             Mf::Triangle { a, b, c } => vec![*a, *b, *c],
-            Mf::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
+            Mf::Trapezoid { a, b, c, d } | Mf::PiShape { a, b, c, d } => vec![*a, *b, *c, *d],
             Mf::Bell { a, b, c } => vec![*a, *b, *c],
             Mf::Sigmoid { a, c } => vec![*a, *c],
+            Mf::SigmoidDifference { a1, c1, a2, c2 } | Mf::SigmoidProduct { a1, c1, a2, c2 } => {
+                vec![*a1, *c1, *a2, *c2]
+            }
+            Mf::SShape { a, b } | Mf::ZShape { a, b } => vec![*a, *b],
+            Mf::Ramp { start, end } | Mf::Rectangle { start, end } => vec![*start, *end],
+            Mf::Cosine { centre, width } | Mf::Spike { centre, width } => vec![*centre, *width],
+            Mf::Concave { inflection, end } => vec![*inflection, *end],
+            Mf::Discrete { points } => points.iter().flat_map(|p| [p[0], p[1]]).collect(),
             Mf::Constant { value } => vec![*value],
             Mf::Linear { coefs } => coefs.clone(),
         }
     }
 
-    /// Build from MATLAB's type name and parameters; `item` names the set in errors.
+    /// Build from a type name (MATLAB's, or fuzzylite's in any case) and parameters in
+    /// the order of [`Mf::params`]; `item` names the set in errors.
     pub fn from_params(type_name: &str, p: &[f64], item: &str) -> Result<Mf> {
         let want = |n: usize| -> Result<()> {
             if p.len() == n {
@@ -77,8 +188,9 @@ impl Mf {
                 ))
             }
         };
+        let four = |p: &[f64]| (p[0], p[1], p[2], p[3]);
         let mf = match type_name.to_ascii_lowercase().as_str() {
-            "gaussmf" | "gaussian" => {
+            "gaussmf" => {
                 want(2)?;
                 Mf::Gaussian {
                     sigma: p[0],
@@ -87,14 +199,15 @@ impl Mf {
             }
             "gauss2mf" => {
                 want(4)?;
+                let (sigma1, mean1, sigma2, mean2) = four(p);
                 Mf::Gauss2 {
-                    sigma1: p[0],
-                    mean1: p[1],
-                    sigma2: p[2],
-                    mean2: p[3],
+                    sigma1,
+                    mean1,
+                    sigma2,
+                    mean2,
                 }
             }
-            "trimf" | "triangle" => {
+            "trimf" => {
                 want(3)?;
                 Mf::Triangle {
                     a: p[0],
@@ -102,16 +215,12 @@ impl Mf {
                     c: p[2],
                 }
             }
-            "trapmf" | "trapezoid" => {
+            "trapmf" => {
                 want(4)?;
-                Mf::Trapezoid {
-                    a: p[0],
-                    b: p[1],
-                    c: p[2],
-                    d: p[3],
-                }
+                let (a, b, c, d) = four(p);
+                Mf::Trapezoid { a, b, c, d }
             }
-            "gbellmf" | "bell" => {
+            "gbellmf" => {
                 want(3)?;
                 Mf::Bell {
                     a: p[0],
@@ -119,9 +228,68 @@ impl Mf {
                     c: p[2],
                 }
             }
-            "sigmf" | "sigmoid" => {
+            "sigmf" => {
                 want(2)?;
                 Mf::Sigmoid { a: p[0], c: p[1] }
+            }
+            "dsigmf" | "psigmf" => {
+                want(4)?;
+                let (a1, c1, a2, c2) = four(p);
+                if type_name.eq_ignore_ascii_case("dsigmf") {
+                    Mf::SigmoidDifference { a1, c1, a2, c2 }
+                } else {
+                    Mf::SigmoidProduct { a1, c1, a2, c2 }
+                }
+            }
+            "smf" | "zmf" => {
+                want(2)?;
+                if type_name.eq_ignore_ascii_case("smf") {
+                    Mf::SShape { a: p[0], b: p[1] }
+                } else {
+                    Mf::ZShape { a: p[0], b: p[1] }
+                }
+            }
+            "pimf" => {
+                want(4)?;
+                let (a, b, c, d) = four(p);
+                Mf::PiShape { a, b, c, d }
+            }
+            "ramp" | "rectangle" => {
+                want(2)?;
+                let (start, end) = (p[0], p[1]);
+                if type_name.eq_ignore_ascii_case("ramp") {
+                    Mf::Ramp { start, end }
+                } else {
+                    Mf::Rectangle { start, end }
+                }
+            }
+            "cosine" | "spike" => {
+                want(2)?;
+                let (centre, width) = (p[0], p[1]);
+                if type_name.eq_ignore_ascii_case("cosine") {
+                    Mf::Cosine { centre, width }
+                } else {
+                    Mf::Spike { centre, width }
+                }
+            }
+            "concave" => {
+                want(2)?;
+                Mf::Concave {
+                    inflection: p[0],
+                    end: p[1],
+                }
+            }
+            "discrete" => {
+                if p.is_empty() || p.len() % 2 != 0 || p.len() > 2 * MAX_SET_POINTS {
+                    return Err(Error::invalid(
+                        format!("{item} parameters"),
+                        format!("{} values", p.len()),
+                        format!("x y pairs, 1 to {MAX_SET_POINTS} points, for discrete"),
+                    ));
+                }
+                Mf::Discrete {
+                    points: p.chunks_exact(2).map(|q| [q[0], q[1]]).collect(),
+                }
             }
             "constant" => {
                 want(1)?;
@@ -141,7 +309,7 @@ impl Mf {
                 return Err(Error::invalid(
                     format!("{item} type"),
                     format!("{other:?}"),
-                    "one of gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, constant, linear",
+                    format!("one of {TYPE_NAMES}"),
                 ))
             }
         };
@@ -149,7 +317,7 @@ impl Mf {
         Ok(mf)
     }
 
-    /// Check the parameters: finite, σ > 0, ordered feet; the error names `item`.
+    /// Check the parameters: finite, widths > 0, ordered feet; the error names `item`.
     pub fn validate(&self, item: &str) -> Result<()> {
         for (i, v) in self.params().iter().enumerate() {
             if !v.is_finite() {
@@ -190,7 +358,21 @@ impl Mf {
                 pos("a", *a)?;
                 pos("b", *b)
             }
-            Mf::Sigmoid { .. } | Mf::Constant { .. } | Mf::Linear { .. } => Ok(()),
+            Mf::Rectangle { start, end } => ordered(&[*start, *end], "start <= end"),
+            Mf::Cosine { width, .. } | Mf::Spike { width, .. } => pos("width", *width),
+            Mf::Discrete { points } => {
+                let xs: Vec<f64> = points.iter().map(|p| p[0]).collect();
+                ordered(&xs, "x values (ascending)")?;
+                match points.iter().find(|p| !(0.0..=1.0).contains(&p[1])) {
+                    Some(p) => Err(Error::invalid(
+                        format!("{item} membership"),
+                        p[1],
+                        "a number in [0, 1]",
+                    )),
+                    None => Ok(()),
+                }
+            }
+            _ => Ok(()),
         }
     }
 
@@ -245,7 +427,46 @@ impl Mf {
                 }
             }
             Mf::Bell { a, b, c } => 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * b)),
-            Mf::Sigmoid { a, c } => 1.0 / (1.0 + (-a * (x - c)).exp()),
+            Mf::Sigmoid { a, c } => sig(a, c, x),
+            Mf::SigmoidDifference { a1, c1, a2, c2 } => (sig(a1, c1, x) - sig(a2, c2, x)).abs(),
+            Mf::SigmoidProduct { a1, c1, a2, c2 } => sig(a1, c1, x) * sig(a2, c2, x),
+            Mf::SShape { a, b } => s_curve(a, b, x),
+            Mf::ZShape { a, b } => z_curve(a, b, x),
+            Mf::PiShape { a, b, c, d } => s_curve(a, b, x) * z_curve(c, d, x),
+            Mf::Ramp { start, end } => {
+                if start == end {
+                    0.0
+                } else if start < end {
+                    ((x - start) / (end - start)).clamp(0.0, 1.0)
+                } else {
+                    ((start - x) / (start - end)).clamp(0.0, 1.0)
+                }
+            }
+            Mf::Rectangle { start, end } => {
+                if x >= start && x <= end {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Mf::Cosine { centre, width } => {
+                if (x - centre).abs() > 0.5 * width {
+                    0.0
+                } else {
+                    0.5 * (1.0 + (2.0 * std::f64::consts::PI * (x - centre) / width).cos())
+                }
+            }
+            Mf::Spike { centre, width } => (-(10.0 * (x - centre) / width).abs()).exp(),
+            Mf::Concave { inflection, end } => {
+                if inflection <= end && x < end {
+                    (end - inflection) / (2.0 * end - inflection - x)
+                } else if inflection > end && x > end {
+                    (inflection - end) / (inflection - 2.0 * end + x)
+                } else {
+                    1.0
+                }
+            }
+            Mf::Discrete { ref points } => discrete(points, x),
             Mf::Constant { .. } | Mf::Linear { .. } => 0.0,
         }
     }
@@ -272,52 +493,229 @@ impl Mf {
         matches!(self, Mf::Constant { .. } | Mf::Linear { .. })
     }
 
-    /// The α-cut `{x : μ(x) ≥ level}` for 0 < level ≤ 1 as an interval (these functions are
-    /// all unimodal or monotone); `None` when empty. Half-lines use ±∞.
-    pub fn alpha_cut(&self, level: f64) -> Option<(f64, f64)> {
-        if level.is_nan() || level <= 0.0 || level > 1.0 {
-            return None;
-        }
+    /// True where the function is a polynomial of degree ≤ 4 between its
+    /// [`Mf::kinks`]: a 3-point Gauss rule integrates it (times y) exactly.
+    pub fn is_piecewise_polynomial(&self) -> bool {
+        matches!(
+            self,
+            Mf::Triangle { .. }
+                | Mf::Trapezoid { .. }
+                | Mf::SShape { .. }
+                | Mf::ZShape { .. }
+                | Mf::PiShape { .. }
+                | Mf::Ramp { .. }
+                | Mf::Rectangle { .. }
+                | Mf::Discrete { .. }
+        )
+    }
+
+    /// The points where the function has a kink, a jump or a peak, or changes from
+    /// rising to falling (in any order, possibly repeated): between two consecutive ones
+    /// it is smooth and monotone. Peaks without a closed form (`psigmf`, a `dsigmf`'s
+    /// turning point, a `gauss2mf` with c1 > c2) are found numerically on `[lo, hi]`.
+    pub fn kinks(&self, lo: f64, hi: f64, out: &mut Vec<f64>) {
         match *self {
-            Mf::Gaussian { sigma, mean } => {
-                let w = sigma * (-2.0 * level.ln()).max(0.0).sqrt();
-                Some((mean - w, mean + w))
-            }
+            Mf::Gaussian { mean, .. } | Mf::Bell { c: mean, .. } => out.push(mean),
             Mf::Gauss2 {
                 sigma1,
                 mean1,
                 sigma2,
                 mean2,
             } => {
-                if mean1 <= mean2 {
-                    let r = (-2.0 * level.ln()).max(0.0).sqrt();
-                    Some((mean1 - sigma1 * r, mean2 + sigma2 * r))
-                } else {
-                    None // a degenerate shape whose peak is below 1: left to sampling
+                out.extend([mean1, mean2]);
+                if mean1 > mean2 {
+                    let (w1, w2) = (1.0 / (sigma1 * sigma1), 1.0 / (sigma2 * sigma2));
+                    out.push((mean1 * w1 + mean2 * w2) / (w1 + w2));
                 }
             }
-            Mf::Triangle { a, b, c } => Some((a + level * (b - a), c - level * (c - b))),
-            Mf::Trapezoid { a, b, c, d } => Some((a + level * (b - a), d - level * (d - c))),
-            Mf::Bell { a, b, c } => {
-                let w = a * ((1.0 / level - 1.0).max(0.0)).powf(0.5 / b);
-                Some((c - w, c + w))
-            }
-            Mf::Sigmoid { a, c } => {
-                if level >= 1.0 {
-                    return None;
+            Mf::Triangle { a, b, c } => out.extend([a, b, c]),
+            Mf::Trapezoid { a, b, c, d } => out.extend([a, b, c, d]),
+            Mf::Sigmoid { .. } | Mf::Constant { .. } | Mf::Linear { .. } => {}
+            Mf::SigmoidDifference { a1, c1, a2, c2 } => {
+                if a1 != a2 {
+                    out.push((a1 * c1 - a2 * c2) / (a1 - a2));
                 }
-                let x = c - (1.0 / level - 1.0).ln() / a;
-                if a > 0.0 {
-                    Some((x, f64::INFINITY))
-                } else if a < 0.0 {
-                    Some((f64::NEG_INFINITY, x))
-                } else if level <= 0.5 {
-                    Some((f64::NEG_INFINITY, f64::INFINITY))
-                } else {
-                    None
+                out.extend([c1, c2]);
+                out.push(peak(self, lo, hi));
+            }
+            Mf::SigmoidProduct { c1, c2, .. } => {
+                out.extend([c1, c2]);
+                out.push(peak(self, lo, hi));
+            }
+            Mf::SShape { a, b } | Mf::ZShape { a, b } => out.extend([a, 0.5 * (a + b), b]),
+            Mf::PiShape { a, b, c, d } => {
+                out.extend([a, 0.5 * (a + b), b, c, 0.5 * (c + d), d]);
+                if c < b {
+                    out.push(peak(self, lo, hi));
                 }
             }
-            Mf::Constant { .. } | Mf::Linear { .. } => None,
+            Mf::Ramp { start, end } | Mf::Rectangle { start, end } => out.extend([start, end]),
+            Mf::Cosine { centre, width } => {
+                out.extend([centre - 0.5 * width, centre, centre + 0.5 * width])
+            }
+            Mf::Spike { centre, .. } => out.push(centre),
+            Mf::Concave { end, .. } => out.push(end),
+            Mf::Discrete { ref points } => out.extend(points.iter().map(|p| p[0])),
         }
     }
+
+    /// A point `x` in `[a, b]` with μ(x) = `level`, where μ is monotone on `[a, b]` and
+    /// `level` lies between μ(a) = `fa` and μ(b) = `fb`: the closed form where the
+    /// function has one, a bracketed root search otherwise.
+    pub fn crossing(&self, a: f64, b: f64, fa: f64, fb: f64, level: f64) -> f64 {
+        let pick = |cands: [f64; 2]| -> Option<f64> {
+            cands
+                .into_iter()
+                .find(|x| x.is_finite() && *x >= a && *x <= b)
+        };
+        let t = (-2.0 * level.ln()).max(0.0).sqrt();
+        let closed = match *self {
+            _ if self.is_piecewise_linear_on_pieces() && fa != fb => {
+                Some(a + (level - fa) / (fb - fa) * (b - a))
+            }
+            Mf::Gaussian { sigma, mean } => pick([mean - sigma * t, mean + sigma * t]),
+            Mf::Gauss2 {
+                sigma1,
+                mean1,
+                sigma2,
+                mean2,
+            } if mean1 <= mean2 => pick([mean1 - sigma1 * t, mean2 + sigma2 * t]),
+            Mf::Bell { a: w, b: s, c } => {
+                let d = w * (1.0 / level - 1.0).max(0.0).powf(0.5 / s);
+                pick([c - d, c + d])
+            }
+            Mf::Sigmoid { a: g, c } if g != 0.0 => pick([c - (1.0 / level - 1.0).ln() / g; 2]),
+            Mf::Cosine { centre, width } => {
+                let d = width / (2.0 * std::f64::consts::PI) * (2.0 * level - 1.0).acos();
+                pick([centre - d, centre + d])
+            }
+            Mf::Spike { centre, width } => {
+                let d = -level.ln() * width / 10.0;
+                pick([centre - d, centre + d])
+            }
+            _ => None,
+        };
+        closed.unwrap_or_else(|| root(|x| self.eval(x) - level, a, b, fa - level, fb - level))
+    }
+
+    fn is_piecewise_linear_on_pieces(&self) -> bool {
+        matches!(
+            self,
+            Mf::Triangle { .. }
+                | Mf::Trapezoid { .. }
+                | Mf::Ramp { .. }
+                | Mf::Discrete { .. }
+        )
+    }
+}
+
+fn discrete(points: &[[f64; 2]], x: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if x <= first[0] {
+        return first[1];
+    }
+    if x >= last[0] {
+        return last[1];
+    }
+    // The first point at or beyond x (x is strictly inside, so 1 ≤ k < len).
+    let k = points.partition_point(|p| p[0] < x);
+    let (p, q) = (points[k - 1], points[k]);
+    if q[0] == p[0] {
+        return q[1];
+    }
+    p[1] + (q[1] - p[1]) * (x - p[0]) / (q[0] - p[0])
+}
+
+/// The maximiser of a unimodal `mf` on `[lo, hi]` (golden-section search to ~1e-13 of
+/// the interval, after a coarse scan that finds the right bracket).
+fn peak(mf: &Mf, lo: f64, hi: f64) -> f64 {
+    const SCAN: usize = 64;
+    let step = (hi - lo) / SCAN as f64;
+    let mut best = (0, f64::NEG_INFINITY);
+    for i in 0..=SCAN {
+        let v = mf.eval(lo + step * i as f64);
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    let (mut a, mut b) = (
+        lo + step * best.0.saturating_sub(1) as f64,
+        (lo + step * (best.0 + 1) as f64).min(hi),
+    );
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (mf.eval(c), mf.eval(d));
+    for _ in 0..80 {
+        if b - a <= 1e-13 * (hi - lo) {
+            break;
+        }
+        if fc >= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = mf.eval(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = mf.eval(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// A root of `f` in `[a, b]` where `f(a) = fa` and `f(b) = fb` have opposite signs (or
+/// one is 0): the Illinois variant of regula falsi, with bisection when it stalls, to
+/// the last bits of the interval.
+pub(crate) fn root(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 || fa.signum() == fb.signum() {
+        return b;
+    }
+    let mut side = 0i8;
+    for i in 0..200 {
+        let x = if i % 8 == 7 {
+            0.5 * (a + b)
+        } else {
+            let x = (a * fb - b * fa) / (fb - fa);
+            if x > a && x < b {
+                x
+            } else {
+                0.5 * (a + b)
+            }
+        };
+        if x <= a || x >= b {
+            break;
+        }
+        let fx = f(x);
+        if fx == 0.0 {
+            return x;
+        }
+        if fx.signum() == fa.signum() {
+            a = x;
+            fa = fx;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = x;
+            fb = fx;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+        if b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(f64::MIN_POSITIVE) {
+            break;
+        }
+    }
+    0.5 * (a + b)
 }

@@ -8,19 +8,24 @@
 //! validates everything a file or a user can get wrong) and evaluated by
 //! [`Fis::evaluate_into`] (one input vector into an output slice, allocation-free).
 
+mod exact;
 pub mod fcl;
 pub mod fisfile;
+pub mod fll;
 pub mod infer;
 mod kernel;
 pub mod layer;
+pub mod methods;
 pub mod mf;
+pub mod text;
 pub mod surface;
 pub mod system;
 
 pub use infer::Workspace;
+pub use methods::MethodNames;
 pub use mf::Mf;
 pub use surface::{Interpolation, PairLookup, Surface, DEFAULT_SURFACE_SIDE};
 pub use system::{
-    table_rules, Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, OrMethod,
-    OutOfRange, Resolution, Rule, Term, Variable,
+    table_rules, Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, NoRuleFired,
+    OrMethod, OutOfRange, Resolution, Rule, Term, Variable,
 };

@@ -13,36 +13,57 @@ pub enum Kind {
     Sugeno,
 }
 
-/// The AND of a rule's antecedents.
+/// The AND of a rule's antecedents (a t-norm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AndMethod {
     Min,
     Prod,
+    /// Łukasiewicz: max(0, a + b − 1).
+    BoundedDifference,
+    /// ab / (2 − (a + b − ab)).
+    EinsteinProduct,
+    /// ab / (a + b − ab).
+    HamacherProduct,
 }
 
-/// The OR of a rule's antecedents.
+/// The OR of a rule's antecedents (an s-norm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OrMethod {
     Max,
     /// Probabilistic sum a + b − ab.
     ProbOr,
+    /// min(1, a + b).
+    BoundedSum,
+    /// (a + b) / (1 + ab).
+    EinsteinSum,
+    /// (a + b − 2ab) / (1 − ab).
+    HamacherSum,
 }
 
-/// How a rule's firing strength shapes its consequent set.
+/// How a rule's firing strength shapes its consequent set (a t-norm of strength and
+/// membership).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Implication {
     /// Clip the set at the firing strength.
     Min,
     /// Scale the set by the firing strength.
     Prod,
+    BoundedDifference,
+    EinsteinProduct,
+    HamacherProduct,
 }
 
 /// How the implied sets of all rules combine into one output set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Aggregation {
     Max,
+    /// The plain (unbounded) sum, MATLAB's `sum`.
     Sum,
     ProbOr,
+    /// min(1, a + b) (FCL's `BSUM`).
+    BoundedSum,
+    EinsteinSum,
+    HamacherSum,
 }
 
 /// Defuzzification (Mamdani) or output combination (Sugeno).
@@ -67,12 +88,25 @@ pub enum Defuzz {
 /// How the output universe is integrated (Mamdani only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Resolution {
-    /// No sampling error: closed form (erf) for gaussian output sets with max aggregation,
-    /// adaptive quadrature to 1e-10 of the universe otherwise (see `fuzzy::defuzz`).
+    /// No sampling error: closed forms where the sets have them, Gauss–Kronrod per smooth
+    /// piece of the aggregated set elsewhere (`fuzzy::exact`).
     Exact,
-    /// Sample the output universe at `n` evenly spaced points, ends included, and apply
-    /// the defuzzifier to the samples as MATLAB does (MATLAB's default is 101).
+    /// MATLAB's convention: `n` evenly spaced points, ends included, and the defuzzifier
+    /// applied to the samples (MATLAB's default is 101).
     Points(usize),
+    /// fuzzylite's convention: the midpoints of `n` equal bins of the universe.
+    Midpoints(usize),
+}
+
+/// The output when no rule fires for it (every firing strength 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NoRuleFired {
+    /// The middle of the output's range (MATLAB's choice).
+    Middle,
+    /// A fixed value (FCL's and FLL's `DEFAULT`).
+    Value(f64),
+    /// NaN (fuzzylite's `DEFAULT := nan`).
+    Nan,
 }
 
 /// What happens to an input outside its universe.
@@ -124,6 +158,8 @@ pub struct FisSpec {
     pub defuzz: Defuzz,
     pub resolution: Resolution,
     pub out_of_range: OutOfRange,
+    /// Per output, what it is when no rule fires (empty: [`NoRuleFired::Middle`] for all).
+    pub no_rule_fired: Vec<NoRuleFired>,
     pub inputs: Vec<Variable>,
     pub outputs: Vec<Variable>,
     pub rules: Vec<Rule>,
@@ -148,6 +184,7 @@ impl FisSpec {
             defuzz: Defuzz::Centroid,
             resolution: Resolution::Exact,
             out_of_range: OutOfRange::Saturate,
+            no_rule_fired: Vec::new(),
             inputs,
             outputs,
             rules,
@@ -201,6 +238,8 @@ pub struct Fis {
     /// The specialised exact evaluation, when the system is of its class (boxed: a `Fis`
     /// is embedded by value elsewhere).
     pub(crate) kernel: Option<Box<Kernel>>,
+    /// Per output, per set: its kinks inside the universe, sorted (see `exact`).
+    pub(crate) kinks: Vec<Vec<Vec<f64>>>,
 }
 
 fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
@@ -213,6 +252,43 @@ fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
             "finite with min < max (a non-empty universe)",
         ))
     }
+}
+
+fn check_sugeno_range(item: &str, r: [f64; 2]) -> Result<()> {
+    if r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            format!("{item} range"),
+            format!("[{}, {}]", r[0], r[1]),
+            "finite with min <= max",
+        ))
+    }
+}
+
+/// Variable names unique over inputs and outputs, set names unique in each variable: a
+/// rule (or a file's reader) binds by name.
+fn check_names(spec: &FisSpec) -> Result<()> {
+    let vars: Vec<&Variable> = spec.inputs.iter().chain(&spec.outputs).collect();
+    for (i, v) in vars.iter().enumerate() {
+        if vars[..i].iter().any(|w| w.name == v.name) {
+            return Err(Error::invalid(
+                "variable name",
+                format!("{:?}", v.name),
+                "a name no other input or output has",
+            ));
+        }
+        for (k, t) in v.terms.iter().enumerate() {
+            if v.terms[..k].iter().any(|u| u.name == t.name) {
+                return Err(Error::invalid(
+                    format!("set name of {}", v.name),
+                    format!("{:?}", t.name),
+                    "a name no other set of the variable has",
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_count(item: &str, n: usize, max: usize) -> Result<()> {
@@ -236,13 +312,42 @@ impl Fis {
         check_count("number of inputs", spec.inputs.len(), MAX_VARIABLES)?;
         check_count("number of outputs", spec.outputs.len(), MAX_VARIABLES)?;
         check_count("number of rules", spec.rules.len(), MAX_RULES)?;
-        if let Resolution::Points(n) = spec.resolution {
-            if !(2..=MAX_POINTS).contains(&n) {
+        let n_points = match spec.resolution {
+            Resolution::Exact => None,
+            Resolution::Points(n) => Some((n, 2)),
+            Resolution::Midpoints(n) => Some((n, 1)),
+        };
+        if let Some((n, least)) = n_points {
+            if !(least..=MAX_POINTS).contains(&n) {
                 return Err(Error::invalid(
                     "resolution",
                     n,
-                    format!("2 to {MAX_POINTS} output points"),
+                    format!("{least} to {MAX_POINTS} output points"),
                 ));
+            }
+        }
+        check_names(&spec)?;
+        let mut spec = spec;
+        match spec.no_rule_fired.len() {
+            0 => spec.no_rule_fired = vec![NoRuleFired::Middle; spec.outputs.len()],
+            n if n == spec.outputs.len() => {}
+            n => {
+                return Err(Error::invalid(
+                    "no_rule_fired",
+                    format!("{n} entries"),
+                    format!("one per output ({})", spec.outputs.len()),
+                ))
+            }
+        }
+        for (j, d) in spec.no_rule_fired.iter().enumerate() {
+            if let NoRuleFired::Value(v) = d {
+                if !v.is_finite() {
+                    return Err(Error::invalid(
+                        format!("output {} ({}) no-rule-fired value", j + 1, spec.outputs[j].name),
+                        v,
+                        "a finite number (or NaN as its own policy)",
+                    ));
+                }
             }
         }
         let sugeno = spec.kind == Kind::Sugeno;
@@ -269,13 +374,6 @@ impl Fis {
         for (i, v) in spec.inputs.iter().enumerate() {
             let item = format!("input {} ({})", i + 1, v.name);
             check_range(&item, v.range)?;
-            if v.terms.is_empty() {
-                return Err(Error::invalid(
-                    format!("{item} sets"),
-                    0,
-                    "at least one set",
-                ));
-            }
             check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
             for t in &v.terms {
                 let what = format!("{item} set {}", t.name);
@@ -292,15 +390,15 @@ impl Fis {
             n_input_terms += v.terms.len();
         }
         let mut closed_form = Vec::with_capacity(spec.outputs.len());
+        let mut kinks = Vec::with_capacity(spec.outputs.len());
         for (j, v) in spec.outputs.iter().enumerate() {
             let item = format!("output {} ({})", j + 1, v.name);
-            check_range(&item, v.range)?;
-            if v.terms.is_empty() {
-                return Err(Error::invalid(
-                    format!("{item} sets"),
-                    0,
-                    "at least one set",
-                ));
+            if sugeno {
+                // A Sugeno output's range only places the no-rule-fired middle: MATLAB
+                // writes [0 0] (juggler.fis).
+                check_sugeno_range(&item, v.range)?;
+            } else {
+                check_range(&item, v.range)?;
             }
             check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
             for t in &v.terms {
@@ -332,6 +430,12 @@ impl Fis {
                 t.mf.validate(&what)?;
             }
             closed_form.push(LayerCake::for_output(v));
+            kinks.push(
+                v.terms
+                    .iter()
+                    .map(|t| super::exact::kinks_in(&t.mf, v.range))
+                    .collect(),
+            );
         }
         for (r, rule) in spec.rules.iter().enumerate() {
             let item = format!("rule {}", r + 1);
@@ -377,7 +481,8 @@ impl Fis {
                 ));
             }
         }
-        let mut literals = Vec::new();
+        let total: usize = spec.rules.iter().map(|r| r.antecedent.len()).sum();
+        let mut literals = Vec::with_capacity(total);
         let mut literal_start = vec![0u32];
         let mut consequents = vec![Vec::new(); spec.outputs.len()];
         for (r, rule) in spec.rules.iter().enumerate() {
@@ -404,6 +509,7 @@ impl Fis {
             literal_start,
             consequents,
             kernel,
+            kinks,
         })
     }
 
