@@ -605,15 +605,19 @@ FUZZIFY x\n RANGE := (0 .. 10);\n TERM lo := (0, 0) (2, 1) (5, 0);\n TERM hi := 
 DEFUZZIFY y\n RANGE := (0 .. 1);\n TERM a := trian 0 0.2 0.4;\n TERM b := trian 0.5 0.8 1;\n METHOD : COG;\n DEFAULT := 0;\nEND_DEFUZZIFY\n\
 RULEBLOCK r\n AND : MIN;\n ACT : MIN;\n ACCU : MAX;\n RULE 1 : IF x IS lo THEN y IS a;\n RULE 2 : IF x IS hi THEN y IS b;\nEND_RULEBLOCK\nEND_FUNCTION_BLOCK\n";
     let fis = prp3::fuzzy::fcl::read(text).unwrap();
-    assert_eq!(
-        fis.spec().inputs[0].terms[1].mf,
-        Mf::Trapezoid {
-            a: 3.0,
-            b: 6.0,
-            c: 8.0,
-            d: 10.0
-        }
-    );
+    // A point list of any length is a piecewise-linear set: this one is a trapezoid.
+    let trapezoid = Mf::Trapezoid {
+        a: 3.0,
+        b: 6.0,
+        c: 8.0,
+        d: 10.0,
+    };
+    let set = &fis.spec().inputs[0].terms[1].mf;
+    assert!(matches!(set, Mf::Discrete { points } if points.len() == 4));
+    for i in 0..=1000 {
+        let x = -1.0 + 12.0 * i as f64 / 1000.0;
+        assert!((set.eval(x) - trapezoid.eval(x)).abs() < 1e-15, "x = {x}");
+    }
     let bad = text.replace("RULE 2 : IF x IS hi", "RULE 2 : IF x IS middle");
     match prp3::fuzzy::fcl::read(&bad).unwrap_err() {
         Error::Parse { line, message } => {

@@ -13,10 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import joints, plan, reproduce, sweep
+from . import fuzzy, joints, plan, reproduce, sweep
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [reproduce, plan, joints, sweep]
+COMMANDS: list[ModuleType] = [reproduce, plan, joints, sweep, fuzzy]
 
 
 class UsageError(Exception):

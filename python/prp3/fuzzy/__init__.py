@@ -1,19 +1,24 @@
 """Fuzzy inference systems (paper section 3): Mamdani and Takagi–Sugeno, evaluated in the
-Rust core over whole arrays, a precomputed lookup :class:`Surface`, MATLAB ``.fis`` and
-IEC 61131-7 FCL files.
+Rust core over whole arrays (all cores for large batches), a precomputed lookup
+:class:`Surface`, and the files of MATLAB (``.fis``), FCL (IEC 61131-7, jFuzzyLogic's and
+fuzzylite's dialects) and fuzzylite's FLL, read by :func:`load` and written by
+:meth:`Fis.save` by extension (``docs/fuzzy-files.md`` says what each format can hold).
 
-Numerics: the default resolution ``"exact"`` computes the Mamdani centroid of gaussian
-output sets of one σ in closed form (erf) and every other centroid or bisector by adaptive
-quadrature to 1e-10 of the output universe — no sampling error. ``resolution=101`` is
-MATLAB's discrete defuzzification on 101 points (its default), for comparisons. Inputs
-outside their universe are clipped to it (``out_of_range="saturate"``) unless
-``out_of_range="raw"`` (MATLAB after its warning). When no rule fires an output is the
-middle of its universe, never NaN.
+Numerics: the default resolution ``"exact"`` defuzzifies without sampling (closed forms
+per piece of the aggregated set, Gauss–Kronrod where there is none, to ~1e-12 of the
+range). ``resolution=101`` is MATLAB's discrete defuzzification on 101 points, ends
+included (its default); ``resolution=200, sampling="midpoint"`` is fuzzylite's, on the
+midpoints of 200 bins. Inputs outside their universe are clipped to it
+(``out_of_range="saturate"``) unless ``out_of_range="raw"`` (MATLAB after its warning).
+When no rule fires an output follows ``no_rule_fired``: ``"middle"`` of its range
+(MATLAB's, the default for ``.fis`` and for systems built here), a value (a file's
+``DEFAULT``), or ``"nan"``.
 """
 
 from __future__ import annotations
 
 import os
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,14 +27,17 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._arrays import FloatArray, _invalid, _what, number, real
+from .._arrays import FloatArray, _invalid, _what, integer, number, real
 from .._files import MAX_TEXT_BYTES, read_at_most
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, ParseError
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["Fis", "Set", "Surface", "Variable", "load"]
+__all__ = ["FORMATS", "Fis", "Set", "Surface", "Variable", "load"]
+
+#: The file formats, by extension.
+FORMATS = ("fis", "fcl", "fll")
 
 
 @dataclass(frozen=True)
@@ -53,6 +61,11 @@ class Variable:
 
 
 def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
+    # The size cap on the shape, before numpy copies anything (a broadcast view can
+    # stand for terabytes).
+    shape = np.shape(value) if not isinstance(value, np.ndarray) else value.shape
+    if len(shape) >= 1 and int(np.prod(shape[:-1], dtype=np.float64)) > _core.MAX_SAMPLES:
+        raise _invalid(name, f"an array of shape {shape}", f"at most {_core.MAX_SAMPLES} rows per call")
     a = real(name, value, f"an array of shape (N, {cols})")
     single = a.ndim <= 1
     if a.ndim == 0 and cols == 1:
@@ -106,6 +119,29 @@ def _rules(rules: Any) -> list[tuple[list[int], list[int], float, bool]]:
     return out
 
 
+def _resolution(value: Any) -> str:
+    """``resolution`` as the core takes it: "exact" or a point count."""
+    if isinstance(value, str):
+        return value
+    return str(integer("resolution", value, 1, 1_000_000))
+
+
+def _no_rule_fired(value: Any, n_outputs: int) -> list[str]:
+    """``no_rule_fired`` (one policy, or one per output) as the core's strings."""
+    values = list(value) if isinstance(value, (list, tuple)) else [value] * n_outputs
+    out = []
+    for v in values:
+        if isinstance(v, str):
+            out.append(v)
+        else:
+            out.append(repr(number("no_rule_fired", v)))
+    return out
+
+
+def _fis_from_parts(parts: tuple[Any, ...]) -> Fis:
+    return Fis._wrap(_core.Fis.build(*parts))
+
+
 class Fis:
     """A validated fuzzy inference system.
 
@@ -140,7 +176,9 @@ class Fis:
         aggregation: str = "max",
         defuzz: str | None = None,
         resolution: str | int = "exact",
+        sampling: str = "points",
         out_of_range: str = "saturate",
+        no_rule_fired: str | float | list[str | float] = "middle",
     ) -> Fis:
         """Build a system from plain parts.
 
@@ -148,22 +186,39 @@ class Fis:
         ----------
         inputs, outputs : list of (name, (lo, hi), [(set, type, params), ...])
             Variables with their universe (in their own units) and sets; ``type`` is
-            MATLAB's (``gaussmf [σ c]``, ``gauss2mf [σ1 c1 σ2 c2]``, ``trimf [a b c]``,
-            ``trapmf [a b c d]``, ``gbellmf [a b c]``, ``sigmf [a c]``; Sugeno outputs
-            ``constant [z]`` or ``linear [a1 … an c]``).
+            MATLAB's with MATLAB's parameter order (``trimf [a b c]``, ``trapmf [a b c d]``,
+            ``gaussmf [σ c]``, ``gauss2mf [σ1 c1 σ2 c2]``, ``gbellmf [a b c]``,
+            ``sigmf [a c]``, ``dsigmf``/``psigmf [a1 c1 a2 c2]``, ``smf``/``zmf [a b]``,
+            ``pimf [a b c d]``), or fuzzylite's in its order (``ramp``/``rectangle
+            [start end]``, ``cosine``/``spike [centre width]``, ``concave [inflection
+            end]``, ``discrete [x1 y1 x2 y2 …]``); Sugeno outputs ``constant [z]`` or
+            ``linear [a1 … an c]``. Names must be unique (variables overall, sets per
+            variable).
         rules : list of (antecedent, consequent, weight, and)
             MATLAB numbering: ``antecedent[i]`` is the 1-based set of input i (0 unused,
             −k NOT set k); ``consequent[j]`` the 1-based set of output j (0 unset);
             weight in [0, 1]; ``and`` True joins antecedents by AND, False by OR.
         kind : {"mamdani", "sugeno"}
-        and_method : {"min", "prod"}, default "min" (Mamdani) / "prod" (Sugeno)
-        or_method : {"max", "probor"}, default "max" / "probor"
-        implication : {"min", "prod"}
-        aggregation : {"max", "sum", "probor"}
+        and_method : {"min", "prod", "bounded_difference", "einstein_product", "hamacher_product"}
+            Default "min" (Mamdani) / "prod" (Sugeno).
+        or_method : {"max", "probor", "bounded_sum", "einstein_sum", "hamacher_sum"}
+            Default "max" / "probor".
+        implication : {"min", "prod", "bounded_difference", "einstein_product", "hamacher_product"}
+        aggregation : {"max", "sum", "probor", "bounded_sum", "einstein_sum", "hamacher_sum"}
         defuzz : {"centroid", "bisector", "mom", "som", "lom"} or {"wtaver", "wtsum"}
         resolution : "exact" or int
-            Output integration: exact, or MATLAB's discrete sum on that many points.
+            Output integration: exact, or sampled on that many points.
+        sampling : {"points", "midpoint"}
+            With an integer resolution: MATLAB's points (ends included) or fuzzylite's
+            bin midpoints.
         out_of_range : {"saturate", "raw"}
+        no_rule_fired : "middle", "nan", a number, or one of these per output
+            An output's value when no rule fires for it.
+
+        Raises
+        ------
+        InvalidParameterError
+            Naming the item (variable, set, rule) and what is allowed.
         """
         sugeno = kind == "sugeno"
         methods = (
@@ -173,15 +228,18 @@ class Fis:
             aggregation,
             defuzz or ("wtaver" if sugeno else "centroid"),
         )
+        outs = _variables("outputs", outputs)
         return cls._wrap(
             _core.Fis.build(
-                name,
-                kind,
-                methods,
-                str(resolution),
-                out_of_range,
+                str(name),
+                str(kind),
+                tuple(str(m) for m in methods),  # type: ignore[arg-type]
+                _resolution(resolution),
+                str(sampling),
+                str(out_of_range),
+                _no_rule_fired(no_rule_fired, len(outs)),
                 _variables("inputs", inputs),
-                _variables("outputs", outputs),
+                outs,
                 _rules(rules),
             )
         )
@@ -212,9 +270,19 @@ class Fis:
         return "exact" if r == "exact" else int(r)
 
     @property
+    def sampling(self) -> str:
+        """``"points"`` (MATLAB's) or ``"midpoint"`` (fuzzylite's), for an integer resolution."""
+        return str(self._parts()[4])
+
+    @property
     def out_of_range(self) -> str:
         """``"saturate"`` or ``"raw"``."""
-        return str(self._parts()[4])
+        return str(self._parts()[5])
+
+    @property
+    def no_rule_fired(self) -> list[str | float]:
+        """Per output, its value when no rule fires: ``"middle"``, ``"nan"`` or a number."""
+        return [v if v in ("middle", "nan") else float(v) for v in self._parts()[6]]
 
     @staticmethod
     def _vars(vs: list[Any]) -> tuple[Variable, ...]:
@@ -223,19 +291,19 @@ class Fis:
     @property
     def inputs(self) -> tuple[Variable, ...]:
         """The input variables."""
-        return self._vars(self._parts()[5])
+        return self._vars(self._parts()[7])
 
     @property
     def outputs(self) -> tuple[Variable, ...]:
         """The output variables."""
-        return self._vars(self._parts()[6])
+        return self._vars(self._parts()[8])
 
     @property
     def rules(self) -> list[tuple[list[int], list[int], float, bool]]:
         """The rules as (antecedent, consequent, weight, and), MATLAB numbering."""
-        return list(self._parts()[7])
+        return list(self._parts()[9])
 
-    def evaluate(self, inputs: ArrayLike) -> FloatArray:
+    def evaluate(self, inputs: ArrayLike, *, threads: int = 0) -> FloatArray:
         """Crisp outputs at crisp inputs.
 
         Parameters
@@ -244,13 +312,24 @@ class Fis:
             One row per evaluation, each input in its universe's units (for the paper's
             system the columns are E and EC, dimensionless on [−6, 6]).
 
+        threads : int, default 0
+            Threads for batches of 10⁴ rows or more (0: all cores). Every row is
+            evaluated alone: the result has the same bits for any thread count.
+
         Returns
         -------
         ndarray, shape (N, n_outputs) (or (n_outputs,) for one row)
             For the paper's system (ΔK_P, ΔK_I) on [−60, 60].
+
+        Raises
+        ------
+        InvalidParameterError
+            A non-finite input (naming the input and the row), a wrong shape, more than
+            ``prp3._core.MAX_SAMPLES`` rows.
         """
+        n = integer("threads", threads, 0, 1024)
         flat, single = _rows("inputs", inputs, self._core_fis.n_inputs)
-        out = self._core_fis.evaluate(flat)
+        out = self._core_fis.evaluate(flat, n)
         return out[0] if single else out
 
     def membership(self, variable: str, x: ArrayLike) -> FloatArray:
@@ -264,12 +343,38 @@ class Fis:
         names = [v.name for v in self.inputs + self.outputs]
         raise _invalid("variable", repr(variable), f"one of {names}")
 
-    def with_options(self, *, resolution: str | int | None = None, out_of_range: str | None = None) -> Fis:
-        """A copy with another ``resolution`` (``"exact"`` or output points) and/or
-        ``out_of_range`` policy (``"saturate"`` or ``"raw"``)."""
+    def with_options(
+        self,
+        *,
+        resolution: str | int | None = None,
+        sampling: str | None = None,
+        out_of_range: str | None = None,
+        no_rule_fired: str | float | list[str | float] | None = None,
+    ) -> Fis:
+        """A copy with other options, each as :meth:`build` takes it (``None`` keeps it).
+
+        Parameters
+        ----------
+        resolution : "exact" or int, optional
+        sampling : {"points", "midpoint"}, optional
+        out_of_range : {"saturate", "raw"}, optional
+        no_rule_fired : "middle", "nan", a number, or one per output, optional
+
+        Returns
+        -------
+        Fis
+        """
         r = self.resolution if resolution is None else resolution
-        o = self.out_of_range if out_of_range is None else out_of_range
-        return Fis._wrap(self._core_fis.with_options(str(r), o))
+        p = self._parts()
+        d = p[6] if no_rule_fired is None else _no_rule_fired(no_rule_fired, len(p[8]))
+        return Fis._wrap(
+            self._core_fis.with_options(
+                _resolution(r),
+                self.sampling if sampling is None else str(sampling),
+                self.out_of_range if out_of_range is None else str(out_of_range),
+                list(d),
+            )
+        )
 
     def surface(self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear") -> Surface:
         """Tabulate a two-input system for O(1) lookup.
@@ -291,18 +396,47 @@ class Fis:
         return Surface._wrap(self._core_fis.surface(int(nx), int(ny), method))
 
     def to_fis(self) -> str:
-        """MATLAB ``.fis`` text."""
-        return self._core_fis.to_fis_text()
+        """MATLAB ``.fis`` text (fuzzylite's names for the sets and methods MATLAB lacks)."""
+        return self._core_fis.write("fis")
 
     def to_fcl(self) -> str:
-        """IEC 61131-7 FCL text (function terms as in jFuzzyLogic/fuzzylite)."""
-        return self._core_fis.to_fcl_text()
+        """FCL text in fuzzylite's dialect, laid out as IEC 61131-7.
+
+        Raises
+        ------
+        InvalidParameterError
+            A name that is not an identifier, or a rule FCL cannot state.
+        """
+        return self._core_fis.write("fcl")
+
+    def to_fll(self) -> str:
+        """fuzzylite's FLL text.
+
+        Raises
+        ------
+        InvalidParameterError
+            A name that is not an identifier, or a rule FLL cannot state.
+        """
+        return self._core_fis.write("fll")
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the system to ``path``: FCL for a ``.fcl`` extension, MATLAB ``.fis``
-        text otherwise."""
+        """Write the system to ``path`` in the format its extension names.
+
+        Parameters
+        ----------
+        path : str or path-like
+            Ending in ``.fis`` (MATLAB), ``.fcl`` (FCL) or ``.fll`` (fuzzylite).
+
+        Raises
+        ------
+        InvalidParameterError
+            Another extension, or what the format cannot express (a name, a rule).
+        """
         p = Path(path)
-        text = self.to_fcl() if p.suffix.lower() == ".fcl" else self.to_fis()
+        ext = p.suffix.lower().lstrip(".")
+        if ext not in FORMATS:
+            raise _invalid("path", str(p), "a file name ending in .fis, .fcl or .fll")
+        text = self._core_fis.write(ext)
         p.write_text(text, encoding="utf-8")
 
     def plot(self, kind: str = "membership", **kwargs: Any) -> Figure:
@@ -316,13 +450,13 @@ class Fis:
         raise _invalid("kind", repr(kind), "'membership' or 'surface'")
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (Fis, (self.to_fis(),))
+        return (_fis_from_parts, (self._parts(),))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Fis) and self._parts() == other._parts()
 
     def __hash__(self) -> int:
-        return hash(self.to_fis())
+        return hash(repr(self._parts()))
 
     def __repr__(self) -> str:
         return (
@@ -400,7 +534,18 @@ class Surface:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Surface:
-        """Rebuild from :meth:`to_dict` parts."""
+        """Rebuild from :meth:`to_dict` parts.
+
+        Raises
+        ------
+        InvalidParameterError
+            A missing key (named) or a malformed part.
+        """
+        if not isinstance(d, dict):
+            raise _invalid("d", _what(d), "a dict of x_range, y_range, method, values, max_error")
+        for key in ("x_range", "y_range", "method", "values", "max_error"):
+            if key not in d:
+                raise _invalid(key, "missing", "a key of Surface.to_dict()")
         v = real("values", d["values"], "an array of shape (ny, nx, n_outputs)")
         if v.ndim != 3:
             raise _invalid("values", f"an array of shape {v.shape}", "shape (ny, nx, n_outputs)")
@@ -426,9 +571,27 @@ class Surface:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Surface:
-        """Read a surface written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            return cls.from_dict({k: z[k] for k in z.files} | {"method": str(z["method"])})
+        """Read a surface written by :meth:`save`.
+
+        Raises
+        ------
+        ParseError
+            A file that is not such an archive (named, with what is wrong).
+        InvalidParameterError
+            An archive without a part :meth:`from_dict` needs.
+        """
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                parts = {k: z[k] for k in z.files}
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError)):
+                raise
+            err = ParseError(f"{path}: not a surface archive written by Surface.save ({exc})")
+            err.line = 0
+            raise err from None
+        if "method" in parts:
+            parts["method"] = str(parts["method"])
+        return cls.from_dict(parts)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_surface_from_dict, (self.to_dict(),))
@@ -442,19 +605,53 @@ def _surface_from_dict(d: dict[str, Any]) -> Surface:
     return Surface.from_dict(d)
 
 
-def load(path: str | os.PathLike[str]) -> Fis:
-    """Read a fuzzy system from ``path``: MATLAB ``.fis`` (extension ``.fis`` or a
-    ``[System]`` section) or IEC 61131-7 FCL (extension ``.fcl`` or ``FUNCTION_BLOCK``).
-    Errors are :class:`prp3.errors.ParseError` with ``line``."""
+def load(
+    path: str | os.PathLike[str],
+    *,
+    dialect: str = "auto",
+    no_rule_fired: str | float = "file",
+    format: str | None = None,
+) -> Fis:
+    """Read a fuzzy system from a file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A MATLAB ``.fis``, an FCL ``.fcl`` or a fuzzylite ``.fll`` file (by extension, or
+        by content: a ``[System]`` section, ``FUNCTION_BLOCK``, ``Engine:``). A UTF-8
+        byte-order mark is skipped.
+    dialect : {"auto", "iec", "jfuzzylogic", "fuzzylite"}
+        FCL only: whose parameter orders the terms follow; ``"auto"`` reads it from the
+        file (``docs/fuzzy-files.md``).
+    no_rule_fired : "file", "middle", "nan" or a number
+        ``"file"`` keeps the file's (FCL/FLL ``DEFAULT``, MATLAB's middle for ``.fis``).
+    format : {"fis", "fcl", "fll"}, optional
+        Overrides the extension and the content.
+
+    Returns
+    -------
+    Fis
+
+    Raises
+    ------
+    ParseError
+        A malformed file, with ``line`` (and the file named in the message).
+    InvalidParameterError
+        A file over 16 MiB, an unknown format, or a system that does not validate.
+    """
     p = Path(path)
     data = read_at_most(p)
     if len(data) > MAX_TEXT_BYTES:
         raise _invalid("path", str(p), "a file of at most 16 MiB")
     text = data.decode("utf-8", errors="replace")
-    ext = p.suffix.lower()
-    head = text.lstrip()[:200].upper()
-    if ext == ".fis" or "[SYSTEM]" in head:
-        return Fis._wrap(_core.Fis.from_fis_text(text))
-    if ext == ".fcl" or "FUNCTION_BLOCK" in head:
-        return Fis._wrap(_core.Fis.from_fcl_text(text))
-    raise _invalid("path", str(p), "a .fis or .fcl file (by extension, a [System] section or FUNCTION_BLOCK)")
+    fmt = format or (p.suffix.lower().lstrip(".") if p.suffix.lower().lstrip(".") in FORMATS else None)
+    fmt = fmt or _core.Fis.sniff(text)
+    if fmt not in FORMATS:
+        raise _invalid("path", str(p), "a .fis, .fcl or .fll file (by extension or content)")
+    d = no_rule_fired if isinstance(no_rule_fired, str) else repr(number("no_rule_fired", no_rule_fired))
+    try:
+        return Fis._wrap(_core.Fis.read(text, str(fmt), str(dialect), d))
+    except ParseError as exc:
+        err = ParseError(f"{p}: {exc}")
+        err.line = getattr(exc, "line", 0)
+        raise err from None

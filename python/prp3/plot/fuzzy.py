@@ -22,11 +22,14 @@ _UNITS = {
 }
 
 
-def membership_figure(fis: Fis, n: int = 601, axes: Any = None) -> Figure:
+def membership_figure(
+    fis: Fis, n: int = 601, axes: Any = None, title: str = "Fig. 8: membership functions"
+) -> Figure:
     """Membership functions of every variable, one panel each (paper Fig. 8). Axes show
-    each variable's universe in its own units (dimensionless for the paper's system)."""
+    each variable's universe in its own units (dimensionless for the paper's system); a
+    Takagi–Sugeno system's outputs (functions, not sets) are left out."""
     plt = require_matplotlib()
-    variables = fis.inputs + fis.outputs
+    variables = fis.inputs + (fis.outputs if fis.kind == "mamdani" else ())
     if axes is None:
         fig, axes = plt.subplots(len(variables), 1, figsize=(6.4, 2.0 * len(variables)))
         axes = np.atleast_1d(axes)
@@ -37,17 +40,21 @@ def membership_figure(fis: Fis, n: int = 601, axes: Any = None) -> Figure:
         mu = fis.membership(v.name, x)
         for s, m in zip(v.sets, mu, strict=True):
             ax.plot(x, m, label=s.name)
-        ax.set_xlim(*v.range)
+        if v.range[1] > v.range[0]:
+            ax.set_xlim(*v.range)
         ax.set_ylim(0, 1.05)
         ax.set_xlabel(_UNITS.get(v.name, v.name))
         ax.set_ylabel("membership")
-    axes[0].legend(ncol=min(7, len(variables[0].sets)), fontsize="small", loc="upper center")
-    fig.suptitle("Fig. 8: membership functions")
+    if variables and variables[0].sets:
+        axes[0].legend(ncol=min(7, len(variables[0].sets)), fontsize="small", loc="upper center")
+    fig.suptitle(title)
     fig.tight_layout()
     return cast("Figure", fig)
 
 
-def surface_figure(fis: Fis, n: int = 61, axes: Any = None) -> Figure:
+def surface_figure(
+    fis: Fis, n: int = 61, axes: Any = None, title: str = "Fig. 9: output surfaces of fuzzy reasoning"
+) -> Figure:
     """Output surfaces of a two-input system over its input universes, one 3-D panel per
     output (paper Fig. 9), from exact inference on an n × n grid."""
     plt = require_matplotlib()
@@ -68,5 +75,5 @@ def surface_figure(fis: Fis, n: int = 61, axes: Any = None) -> Figure:
         ax.set_ylabel(_UNITS.get(b.name, b.name))
         ax.set_zlabel(_UNITS.get(v.name, v.name))
         ax.set_title(v.name)
-    fig.suptitle("Fig. 9: output surfaces of fuzzy reasoning")
+    fig.suptitle(title)
     return cast("Figure", fig)

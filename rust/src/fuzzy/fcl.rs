@@ -6,7 +6,7 @@
 //!
 //! Methods: `COG` centroid, `COA` bisector, `LM` / `RM` / `MM` smallest / largest / mean
 //! of maximum, `COGS` / `COGSS` a Sugeno weighted average / sum. prp3's own options ride in
-//! a comment `(* prp3: resolution = exact; out_of_range = saturate *)`. The reader is a
+//! a comment `// prp3: resolution = exact; out_of_range = saturate` (or `(* prp3: … *)`). The reader is a
 //! bounded tokenizer and a recursive-descent parser: errors carry the line and what was
 //! expected, nothing panics, every list is capped before it grows.
 
@@ -62,8 +62,14 @@ fn lex(text: &str) -> Result<(Vec<(Tok, usize)>, Vec<(usize, String)>)> {
             }
             i = j + 2;
         } else if (c == '/' && b.get(i + 1) == Some(&'/')) || c == '#' {
+            let start = i;
             while i < b.len() && b[i] != '\n' {
                 i += 1;
+            }
+            let body: String = b[start..i].iter().collect();
+            let body = body.trim_start_matches(['/', '#']).trim();
+            if let Some(rest) = body.strip_prefix("prp3:") {
+                options.push((line, rest.to_string()));
             }
         } else if c.is_ascii_digit()
             || (c == '.' && b.get(i + 1).is_some_and(|d| d.is_ascii_digit()))
@@ -1113,7 +1119,8 @@ pub(crate) fn rule_sentence(
 /// condition, a rule of no conclusion.
 pub fn write(fis: &Fis) -> Result<String> {
     let s = fis.spec();
-    let mut o = format!("(* {} *)\n", options_comment(s));
+    // A `//` comment: fuzzylite's reader refuses `(* *)` before the block.
+    let mut o = format!("// {}\n", options_comment(s));
     o += &format!(
         "FUNCTION_BLOCK {}\n\nVAR_INPUT\n",
         identifier(&s.name).unwrap_or_else(|_| "fis".into())

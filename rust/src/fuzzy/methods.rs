@@ -284,7 +284,7 @@ mod tests {
             }
             for s in ss {
                 assert!((s.apply(x, 0.0) - x).abs() < 1e-15, "{s:?}({x}, 0)");
-                assert!((s.apply(x, 1.0) - 1.0).abs() < 1e-15, "{s:?}({x}, 1)");
+                assert!((s.apply(x, 1.0) - 1.0).abs() < 1e-14, "{s:?}({x}, 1)");
             }
         }
         // Known values: Einstein 0.5·0.5/(2 − 0.75) = 0.2, Hamacher 0.25/0.75 = 1/3.

@@ -6,10 +6,11 @@ use pyo3::prelude::*;
 use super::arrays::{matrix, slice1};
 use super::errors::{run, SignalCheck};
 use crate::error::sample_count;
-use crate::fuzzy::fisfile::{self, defuzz_name};
+use crate::fuzzy::fisfile;
+use crate::fuzzy::text::{Dialect, Format, ReadOptions};
 use crate::fuzzy::{
-    Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Interpolation, Kind, Mf, OrMethod,
-    OutOfRange, Resolution, Rule, Surface, Term, Variable,
+    Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Interpolation, Kind, MethodNames,
+    Mf, NoRuleFired, OrMethod, OutOfRange, Resolution, Rule, Surface, Term, Variable,
 };
 use crate::paper::fuzzy::Variant;
 use crate::Error;
@@ -19,28 +20,98 @@ type Arr2<'py> = Bound<'py, PyArray2<f64>>;
 type VarTuple = (String, (f64, f64), Vec<(String, String, Vec<f64>)>);
 /// (antecedent, consequent, weight, and)
 type RuleTuple = (Vec<i32>, Vec<i32>, f64, bool);
+/// (and, or, implication, aggregation, defuzz)
+type Methods = (String, String, String, String, String);
+/// The arguments of `build`, as `parts` returns them.
+type Parts = (
+    String,
+    String,
+    Methods,
+    String,
+    String,
+    String,
+    Vec<String>,
+    Vec<VarTuple>,
+    Vec<VarTuple>,
+    Vec<RuleTuple>,
+);
 
 fn bad(name: &str, v: &str, allowed: &str) -> Error {
     Error::invalid(name, format!("{v:?}"), allowed)
 }
 
-fn parse_resolution(v: &str) -> crate::Result<Resolution> {
-    if v == "exact" {
-        return Ok(Resolution::Exact);
-    }
-    v.parse::<usize>().map(Resolution::Points).map_err(|_| {
-        bad(
-            "resolution",
-            v,
-            "\"exact\" or a number of output points (2 to 1000000)",
-        )
-    })
+fn method<T: MethodNames>(name: &str, v: &str) -> crate::Result<T> {
+    T::from_name(v).ok_or_else(|| bad(name, v, &T::names()))
 }
 
-fn resolution_name(r: Resolution) -> String {
+/// `resolution` ("exact" or a count) and `sampling` ("points": MATLAB's, "midpoint":
+/// fuzzylite's).
+fn parse_resolution(v: &str, sampling: &str) -> crate::Result<Resolution> {
+    let n = match v {
+        "exact" => return Ok(Resolution::Exact),
+        v => v.parse::<usize>().map_err(|_| {
+            bad(
+                "resolution",
+                v,
+                "\"exact\" or a number of output points (2 to 1000000)",
+            )
+        })?,
+    };
+    match sampling {
+        "points" => Ok(Resolution::Points(n)),
+        "midpoint" => Ok(Resolution::Midpoints(n)),
+        s => Err(bad("sampling", s, "\"points\" (MATLAB) or \"midpoint\" (fuzzylite)")),
+    }
+}
+
+fn resolution_parts(r: Resolution) -> (String, String) {
     match r {
-        Resolution::Exact => "exact".into(),
-        Resolution::Points(n) => n.to_string(),
+        Resolution::Exact => ("exact".into(), "points".into()),
+        Resolution::Points(n) => (n.to_string(), "points".into()),
+        Resolution::Midpoints(n) => (n.to_string(), "midpoint".into()),
+    }
+}
+
+fn parse_out_of_range(v: &str) -> crate::Result<OutOfRange> {
+    match v {
+        "saturate" => Ok(OutOfRange::Saturate),
+        "raw" => Ok(OutOfRange::Raw),
+        v => Err(bad("out_of_range", v, "\"saturate\" or \"raw\"")),
+    }
+}
+
+fn out_of_range_name(o: OutOfRange) -> String {
+    match o {
+        OutOfRange::Saturate => "saturate".into(),
+        OutOfRange::Raw => "raw".into(),
+    }
+}
+
+/// "middle", "nan" or a number's text.
+fn parse_no_rule_fired(v: &str) -> crate::Result<NoRuleFired> {
+    match v {
+        "middle" => Ok(NoRuleFired::Middle),
+        "nan" => Ok(NoRuleFired::Nan),
+        v => v
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .map(NoRuleFired::Value)
+            .ok_or_else(|| {
+                bad(
+                    "no_rule_fired",
+                    v,
+                    "\"middle\" (MATLAB), \"nan\", \"file\" or a finite number",
+                )
+            }),
+    }
+}
+
+fn no_rule_fired_name(d: &NoRuleFired) -> String {
+    match d {
+        NoRuleFired::Middle => "middle".into(),
+        NoRuleFired::Nan => "nan".into(),
+        NoRuleFired::Value(v) => format!("{v:?}"),
     }
 }
 
@@ -69,6 +140,10 @@ fn from_var(v: &Variable) -> VarTuple {
     )
 }
 
+fn format_of(format: &str) -> crate::Result<Format> {
+    Format::from_name(format).ok_or_else(|| bad("format", format, "\"fis\", \"fcl\" or \"fll\""))
+}
+
 /// A validated fuzzy inference system (see `prp3.fuzzy.Fis`).
 #[pyclass(name = "Fis", module = "prp3._core", frozen)]
 #[derive(Clone)]
@@ -78,16 +153,18 @@ pub struct PyFis {
 
 #[pymethods]
 impl PyFis {
-    /// Build from plain parts; every string is MATLAB's method name.
+    /// Build from plain parts; method strings are prp3's (MATLAB's) names.
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
     fn build(
         py: Python<'_>,
         name: String,
         kind: String,
-        methods: (String, String, String, String, String),
+        methods: Methods,
         resolution: String,
+        sampling: String,
         out_of_range: String,
+        no_rule_fired: Vec<String>,
         inputs: Vec<VarTuple>,
         outputs: Vec<VarTuple>,
         rules: Vec<RuleTuple>,
@@ -103,49 +180,17 @@ impl PyFis {
                 Kind::Mamdani => FisSpec::mamdani(name, vec![], vec![], vec![]),
                 Kind::Sugeno => FisSpec::sugeno(name, vec![], vec![], vec![]),
             };
-            spec.and_method = match and_m.as_str() {
-                "min" => AndMethod::Min,
-                "prod" => AndMethod::Prod,
-                v => return Err(bad("and_method", v, "\"min\" or \"prod\"")),
-            };
-            spec.or_method = match or_m.as_str() {
-                "max" => OrMethod::Max,
-                "probor" => OrMethod::ProbOr,
-                v => return Err(bad("or_method", v, "\"max\" or \"probor\"")),
-            };
-            spec.implication = match imp.as_str() {
-                "min" => Implication::Min,
-                "prod" => Implication::Prod,
-                v => return Err(bad("implication", v, "\"min\" or \"prod\"")),
-            };
-            spec.aggregation = match agg.as_str() {
-                "max" => Aggregation::Max,
-                "sum" => Aggregation::Sum,
-                "probor" => Aggregation::ProbOr,
-                v => return Err(bad("aggregation", v, "\"max\", \"sum\" or \"probor\"")),
-            };
-            spec.defuzz = match dz.as_str() {
-                "centroid" => Defuzz::Centroid,
-                "bisector" => Defuzz::Bisector,
-                "mom" => Defuzz::Mom,
-                "som" => Defuzz::Som,
-                "lom" => Defuzz::Lom,
-                "wtaver" => Defuzz::WtAver,
-                "wtsum" => Defuzz::WtSum,
-                v => {
-                    return Err(bad(
-                        "defuzz",
-                        v,
-                        "centroid, bisector, mom, som, lom (Mamdani) or wtaver, wtsum (Sugeno)",
-                    ))
-                }
-            };
-            spec.resolution = parse_resolution(&resolution)?;
-            spec.out_of_range = match out_of_range.as_str() {
-                "saturate" => OutOfRange::Saturate,
-                "raw" => OutOfRange::Raw,
-                v => return Err(bad("out_of_range", v, "\"saturate\" or \"raw\"")),
-            };
+            spec.and_method = method::<AndMethod>("and_method", &and_m)?;
+            spec.or_method = method::<OrMethod>("or_method", &or_m)?;
+            spec.implication = method::<Implication>("implication", &imp)?;
+            spec.aggregation = method::<Aggregation>("aggregation", &agg)?;
+            spec.defuzz = method::<Defuzz>("defuzz", &dz)?;
+            spec.resolution = parse_resolution(&resolution, &sampling)?;
+            spec.out_of_range = parse_out_of_range(&out_of_range)?;
+            spec.no_rule_fired = no_rule_fired
+                .iter()
+                .map(|v| parse_no_rule_fired(v))
+                .collect::<crate::Result<_>>()?;
             for v in inputs {
                 spec.inputs.push(to_var(v, "input")?);
             }
@@ -173,45 +218,59 @@ impl PyFis {
         run(py, || crate::paper::fuzzy::fis(v)).map(|inner| PyFis { inner })
     }
 
-    /// Parse MATLAB `.fis` text.
+    /// Parse `text` in `format` ("fis", "fcl", "fll"); `dialect` for FCL ("auto", "iec",
+    /// "jfuzzylogic", "fuzzylite"); `no_rule_fired` replaces the file's policy ("file"
+    /// keeps it).
     #[staticmethod]
-    fn from_fis_text(py: Python<'_>, text: String) -> PyResult<Self> {
-        run(py, move || fisfile::read(&text)).map(|inner| PyFis { inner })
+    fn read(
+        py: Python<'_>,
+        text: String,
+        format: &str,
+        dialect: &str,
+        no_rule_fired: &str,
+    ) -> PyResult<Self> {
+        run(py, move || {
+            let opts = ReadOptions {
+                dialect: Dialect::from_name(dialect)?,
+                no_rule_fired: match no_rule_fired {
+                    "file" => None,
+                    v => Some(parse_no_rule_fired(v)?),
+                },
+            };
+            match format_of(format)? {
+                Format::Fis => fisfile::read_with(&text, &opts),
+                Format::Fcl => crate::fuzzy::fcl::read_with(&text, &opts),
+                Format::Fll => crate::fuzzy::fll::read_with(&text, &opts),
+            }
+        })
+        .map(|inner| PyFis { inner })
     }
 
-    /// MATLAB `.fis` text.
-    fn to_fis_text(&self) -> String {
-        fisfile::write(&self.inner)
-    }
-
-    /// Parse IEC 61131-7 FCL text.
+    /// The format a text is in, from its content ("fis", "fcl", "fll"), or None.
     #[staticmethod]
-    fn from_fcl_text(py: Python<'_>, text: String) -> PyResult<Self> {
-        run(py, move || crate::fuzzy::fcl::read(&text)).map(|inner| PyFis { inner })
+    fn sniff(text: &str) -> Option<&'static str> {
+        Format::sniff(text).map(|f| match f {
+            Format::Fis => "fis",
+            Format::Fcl => "fcl",
+            Format::Fll => "fll",
+        })
     }
 
-    /// IEC 61131-7 FCL text.
-    fn to_fcl_text(&self, py: Python<'_>) -> PyResult<String> {
+    /// The system's text in `format`.
+    fn write(&self, py: Python<'_>, format: &str) -> PyResult<String> {
         let fis = &self.inner;
-        run(py, || crate::fuzzy::fcl::write(fis))
+        run(py, || match format_of(format)? {
+            Format::Fis => Ok(fisfile::write(fis)),
+            Format::Fcl => crate::fuzzy::fcl::write(fis),
+            Format::Fll => crate::fuzzy::fll::write(fis),
+        })
     }
 
-    /// (name, kind, (and, or, imp, agg, defuzz), resolution, out_of_range, inputs,
-    /// outputs, rules) — the arguments of `build`.
-    #[allow(clippy::type_complexity)]
-    fn parts(
-        &self,
-    ) -> (
-        String,
-        String,
-        (String, String, String, String, String),
-        String,
-        String,
-        Vec<VarTuple>,
-        Vec<VarTuple>,
-        Vec<RuleTuple>,
-    ) {
+    /// (name, kind, (and, or, imp, agg, defuzz), resolution, sampling, out_of_range,
+    /// no_rule_fired, inputs, outputs, rules) — the arguments of `build`.
+    fn parts(&self) -> Parts {
         let s = self.inner.spec();
+        let (resolution, sampling) = resolution_parts(s.resolution);
         (
             s.name.clone(),
             match s.kind {
@@ -220,35 +279,16 @@ impl PyFis {
             }
             .into(),
             (
-                match s.and_method {
-                    AndMethod::Min => "min",
-                    AndMethod::Prod => "prod",
-                }
-                .into(),
-                match s.or_method {
-                    OrMethod::Max => "max",
-                    OrMethod::ProbOr => "probor",
-                }
-                .into(),
-                match s.implication {
-                    Implication::Min => "min",
-                    Implication::Prod => "prod",
-                }
-                .into(),
-                match s.aggregation {
-                    Aggregation::Max => "max",
-                    Aggregation::Sum => "sum",
-                    Aggregation::ProbOr => "probor",
-                }
-                .into(),
-                defuzz_name(s.defuzz).into(),
+                s.and_method.name().into(),
+                s.or_method.name().into(),
+                s.implication.name().into(),
+                s.aggregation.name().into(),
+                s.defuzz.name().into(),
             ),
-            resolution_name(s.resolution),
-            match s.out_of_range {
-                OutOfRange::Saturate => "saturate",
-                OutOfRange::Raw => "raw",
-            }
-            .into(),
+            resolution,
+            sampling,
+            out_of_range_name(s.out_of_range),
+            s.no_rule_fired.iter().map(no_rule_fired_name).collect(),
             s.inputs.iter().map(from_var).collect(),
             s.outputs.iter().map(from_var).collect(),
             s.rules
@@ -267,11 +307,13 @@ impl PyFis {
         self.inner.n_outputs()
     }
 
-    /// Evaluate row-major `inputs` (N·n_inputs values) into an (N, n_outputs) array.
+    /// Evaluate row-major `inputs` (N·n_inputs values) into an (N, n_outputs) array, on
+    /// `threads` threads (0: all cores for large batches; the same bits for any count).
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         inputs: PyReadonlyArray1<'py, f64>,
+        threads: usize,
     ) -> PyResult<Arr2<'py>> {
         let x = slice1(&inputs, "inputs")?;
         let fis = &self.inner;
@@ -280,7 +322,7 @@ impl PyFis {
         let out = run(py, || {
             let n = sample_count("inputs", x.len() / ni.max(1))?;
             let mut out = vec![0.0; n * no];
-            fis.evaluate_batch(x, &mut out, &check)?;
+            fis.evaluate_batch_threads(x, &mut out, threads, &check)?;
             Ok(out)
         })?;
         matrix(py, out, no)
@@ -307,6 +349,7 @@ impl PyFis {
                 )
             })?;
             let n = sample_count("x", x.len())?;
+            sample_count("sets × points", n.saturating_mul(v.terms.len().max(1)))?;
             let mut out = Vec::with_capacity(v.terms.len() * n);
             for t in &v.terms {
                 out.extend(x.iter().map(|&xi| t.mf.eval(xi)));
@@ -316,24 +359,24 @@ impl PyFis {
         matrix(py, out, n)
     }
 
-    /// A copy with another resolution ("exact" or a point count) and out-of-range policy.
-    fn with_options(&self, py: Python<'_>, resolution: &str, out_of_range: &str) -> PyResult<Self> {
-        let r = run(py, || parse_resolution(resolution))?;
-        let o = match out_of_range {
-            "saturate" => OutOfRange::Saturate,
-            "raw" => OutOfRange::Raw,
-            v => {
-                return Err(super::errors::to_py(
-                    py,
-                    bad("out_of_range", v, "\"saturate\" or \"raw\""),
-                ))
-            }
-        };
+    /// A copy with other options (each as `build` takes it).
+    fn with_options(
+        &self,
+        py: Python<'_>,
+        resolution: &str,
+        sampling: &str,
+        out_of_range: &str,
+        no_rule_fired: Vec<String>,
+    ) -> PyResult<Self> {
         let fis = self.inner.clone();
         run(py, move || {
             let mut spec = fis.spec().clone();
-            spec.resolution = r;
-            spec.out_of_range = o;
+            spec.resolution = parse_resolution(resolution, sampling)?;
+            spec.out_of_range = parse_out_of_range(out_of_range)?;
+            spec.no_rule_fired = no_rule_fired
+                .iter()
+                .map(|v| parse_no_rule_fired(v))
+                .collect::<crate::Result<_>>()?;
             Fis::new(spec)
         })
         .map(|inner| PyFis { inner })
@@ -347,13 +390,9 @@ impl PyFis {
         run(py, || Surface::from_fis(fis, nx, ny, m, &check)).map(|inner| PySurface { inner })
     }
 
-    fn __getnewargs__(&self) -> (String,) {
-        (fisfile::write(&self.inner),)
-    }
-
     #[new]
     fn new(py: Python<'_>, text: String) -> PyResult<Self> {
-        Self::from_fis_text(py, text)
+        run(py, move || fisfile::read(&text)).map(|inner| PyFis { inner })
     }
 }
 
