@@ -215,7 +215,7 @@ def test_fcl_round_trip(tmp_path: Path) -> None:
     fis = prp3.paper.fis()
     p = tmp_path / "paper.fcl"
     fis.save(p)
-    assert p.read_text().startswith("FUNCTION_BLOCK")
+    assert "\nFUNCTION_BLOCK" in p.read_text()
     back = prp3.fuzzy.load(p)
     assert back == fis
     bad = tmp_path / "bad.fcl"
@@ -376,7 +376,7 @@ def test_fuzzed_fcl_never_crashes(edits: list[tuple[int, str]]) -> None:
     for pos, s in edits:
         text = text[:pos] + s + text[pos + 1 :]
     try:
-        fis = prp3.fuzzy.Fis._wrap(prp3._core.Fis.from_fcl_text(text))
+        fis = prp3.fuzzy.Fis._wrap(prp3._core.Fis.read(text, "fcl", "auto", "file"))
     except (ParseError, InvalidParameterError):
         return
     assert np.all(np.isfinite(fis.evaluate(np.zeros((1, len(fis.inputs))))))

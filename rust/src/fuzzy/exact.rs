@@ -303,10 +303,16 @@ impl Aggregate<'_> {
             };
             for _ in 0..100 {
                 let g = self.integrate(&s.keep, t, a, x).0 - want;
+                if g.abs() <= 1e-15 * m0 {
+                    break;
+                }
                 if g > 0.0 {
                     r = x;
                 } else {
                     l = x;
+                }
+                if r - l <= 1e-14 * (self.hi - self.lo) {
+                    break;
                 }
                 let d = f(x);
                 let newton = if d > 0.0 { x - g / d } else { f64::NAN };
@@ -315,9 +321,6 @@ impl Aggregate<'_> {
                 } else {
                     mid(l, r)
                 };
-                if r - l <= 1e-14 * (self.hi - self.lo) || g.abs() <= 1e-15 * m0 {
-                    break;
-                }
             }
             return x;
         }
@@ -333,7 +336,7 @@ impl Aggregate<'_> {
         if !(h > 0.0) || self.agg != SNorm::Max {
             return None;
         }
-        let cut = h * (1.0 - 1e-12);
+        let cut = h * (1.0 - 4.0 * f64::EPSILON);
         let (mut smallest, mut largest) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut len, mut mom, mut pts, mut npts) = (0.0, 0.0, 0.0, 0.0);
         let (mut run_a, mut run_b) = (f64::NAN, f64::NAN);

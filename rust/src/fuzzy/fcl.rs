@@ -679,7 +679,7 @@ fn detect(inputs: &[VarDraft], outputs: &[VarDraft], m: &Methods) -> Result<Dial
                     && !ORDER_DIFFERS.contains(&lw.as_str()))
             {
                 fl.get_or_insert(t.line);
-            } else {
+            } else if ORDER_DIFFERS.contains(&lw.as_str()) {
                 unsure.get_or_insert((t.line, w.clone()));
             }
         }
@@ -1034,6 +1034,17 @@ pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Fis> {
     Fis::new(spec)
 }
 
+/// A system's name as FCL and FLL hold it (identifiers with inner hyphens), else `fis`.
+pub(crate) fn block_name(n: &str) -> String {
+    let plain: String = n.replace('-', "_");
+    let inner = !n.starts_with('-') && !n.ends_with('-') && !n.contains("--");
+    if inner && identifier(&plain).is_ok() {
+        n.to_string()
+    } else {
+        "fis".into()
+    }
+}
+
 /// `n` as an identifier FCL and FLL read back.
 pub(crate) fn identifier(n: &str) -> Result<String> {
     let ok = !n.is_empty()
@@ -1054,16 +1065,11 @@ pub(crate) fn identifier(n: &str) -> Result<String> {
     }
 }
 
-/// Rule `n` as a sentence, with the given keywords (`IF`, `IS`, `THEN`, `WITH`).
-pub(crate) fn rule_sentence(
-    s: &FisSpec,
-    n: usize,
-    r: &Rule,
-    kw_if: &str,
-    kw_is: &str,
-    kw_then: &str,
-    kw_with: &str,
-) -> Result<String> {
+/// Rule `n` as a sentence, keywords in upper case (FCL) or lower case (FLL).
+pub(crate) fn rule_sentence(s: &FisSpec, n: usize, r: &Rule, upper: bool) -> Result<String> {
+    let kw = |w: &str| if upper { w.to_ascii_uppercase() } else { w.to_string() };
+    let (kw_if, kw_is, kw_then, kw_with) = (kw("if"), kw("is"), kw("then"), kw("with"));
+    let (kw_not, kw_and, kw_or, kw_any) = (kw("not "), kw(" and "), kw(" or "), kw("any"));
     let conds: Vec<String> = r
         .antecedent
         .iter()
@@ -1072,7 +1078,7 @@ pub(crate) fn rule_sentence(
         .map(|(i, &k)| {
             let v = &s.inputs[i];
             let t = &v.terms[k.unsigned_abs() as usize - 1].name;
-            format!("{} {kw_is} {}{t}", v.name, if k < 0 { "not " } else { "" })
+            format!("{} {kw_is} {}{t}", v.name, if k < 0 { kw_not.as_str() } else { "" })
         })
         .collect();
     let outs: Vec<String> = r
@@ -1087,7 +1093,7 @@ pub(crate) fn rule_sentence(
         .collect();
     let conds = match (conds.is_empty(), r.and, s.inputs.first()) {
         // An AND of no condition always fires: fuzzylite's `any`.
-        (true, true, Some(v)) => vec![format!("{} {kw_is} any", v.name)],
+        (true, true, Some(v)) => vec![format!("{} {kw_is} {kw_any}", v.name)],
         (false, _, _) => conds,
         _ => {
             return Err(Error::invalid(
@@ -1104,13 +1110,13 @@ pub(crate) fn rule_sentence(
             "at least one conclusion for FCL and FLL",
         ));
     }
-    let joined = conds.join(if r.and { " and " } else { " or " });
+    let joined = conds.join(if r.and { kw_and.as_str() } else { kw_or.as_str() });
     let w = if r.weight != 1.0 {
         format!(" {kw_with} {}", num(r.weight))
     } else {
         String::new()
     };
-    Ok(format!("{kw_if} {joined} {kw_then} {}{w}", outs.join(" and ")))
+    Ok(format!("{kw_if} {joined} {kw_then} {}{w}", outs.join(&kw_and)))
 }
 
 /// Write `fis` as FCL in fuzzylite's dialect (the one that can hold every prp3 set), laid
@@ -1121,10 +1127,7 @@ pub fn write(fis: &Fis) -> Result<String> {
     let s = fis.spec();
     // A `//` comment: fuzzylite's reader refuses `(* *)` before the block.
     let mut o = format!("// {}\n", options_comment(s));
-    o += &format!(
-        "FUNCTION_BLOCK {}\n\nVAR_INPUT\n",
-        identifier(&s.name).unwrap_or_else(|_| "fis".into())
-    );
+    o += &format!("FUNCTION_BLOCK {}\n\nVAR_INPUT\n", block_name(&s.name));
     for v in &s.inputs {
         o += &format!("    {} : REAL;\n", identifier(&v.name)?);
     }
@@ -1178,7 +1181,7 @@ pub fn write(fis: &Fis) -> Result<String> {
         o += &format!("    ACCU : {};\n", s.aggregation.fcl());
     }
     for (n, r) in s.rules.iter().enumerate() {
-        let text = rule_sentence(s, n, r, "IF", "IS", "THEN", "WITH")?;
+        let text = rule_sentence(s, n, r, true)?;
         o += &format!("    RULE {} : {};\n", n + 1, text);
     }
     o += "END_RULEBLOCK\n\nEND_FUNCTION_BLOCK\n";

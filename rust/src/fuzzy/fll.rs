@@ -468,7 +468,7 @@ pub fn write(fis: &Fis) -> Result<String> {
     let s = fis.spec();
     let ident = fcl::identifier;
     let mut o = format!("# {}\n", fcl::options_comment(s));
-    o += &format!("Engine: {}\n", ident(&s.name).unwrap_or_else(|_| "fis".into()));
+    o += &format!("Engine: {}\n", fcl::block_name(&s.name));
     let lock = s.out_of_range == OutOfRange::Saturate;
     let terms = |o: &mut String, v: &Variable| -> Result<()> {
         for t in &v.terms {
@@ -507,7 +507,7 @@ pub fn write(fis: &Fis) -> Result<String> {
         s.implication.fll()
     );
     for (n, r) in s.rules.iter().enumerate() {
-        o += &format!("  rule: {}\n", fcl::rule_sentence(s, n, r, "if", "is", "then", "with")?);
+        o += &format!("  rule: {}\n", fcl::rule_sentence(s, n, r, false)?);
     }
     Ok(o)
 }
