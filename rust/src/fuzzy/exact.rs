@@ -20,6 +20,11 @@ use super::system::Defuzz;
 pub(crate) const REL_TOL: f64 = 1e-12;
 /// Deepest bisection of one piece (adaptive quadrature) or of one envelope interval.
 const MAX_DEPTH: u32 = 30;
+/// Most Gauss–Kronrod panels of one defuzzification, and most pieces of its envelope: a
+/// near-jump (a sigmoid of enormous gain) could otherwise split without end. Past them
+/// a piece keeps its current estimate.
+const MAX_PANELS: u32 = 20_000;
+const MAX_PIECES: usize = 20_000;
 /// A set whose level is below this share of the largest level is left out first; the
 /// result is recomputed with it when the bound on what it could add is not negligible.
 const DROP: f64 = 1e-13;
@@ -51,6 +56,8 @@ pub(crate) struct Scratch {
     pieces: Vec<(f64, f64, u32)>,
     areas: Vec<f64>,
     keep: Vec<usize>,
+    /// Panels left to the adaptive quadrature of this defuzzification.
+    budget: std::cell::Cell<u32>,
 }
 
 const MIXED: u32 = u32::MAX;
@@ -112,6 +119,7 @@ impl Aggregate<'_> {
                 .filter(|&t| self.sets[t].level <= floor)
                 .map(|t| self.sets[t].level)
                 .sum();
+            s.budget.set(MAX_PANELS);
             self.pieces(s);
             let (m0, m1) = self.moments(s);
             // What the sets left out could add to ∫f, against what is there.
@@ -199,7 +207,7 @@ impl Aggregate<'_> {
         depth: u32,
         out: &mut Vec<(f64, f64, u32)>,
     ) {
-        if depth > MAX_DEPTH || b - a <= 1e-15 * (self.hi - self.lo) {
+        if depth > MAX_DEPTH || out.len() > MAX_PIECES || b - a <= 1e-15 * (self.hi - self.lo) {
             out.push((a, b, MIXED));
             return;
         }
@@ -239,7 +247,7 @@ impl Aggregate<'_> {
         let (mut m0, mut m1) = (0.0, 0.0);
         s.areas.clear();
         for &(a, b, t) in &s.pieces {
-            let (p0, p1) = self.integrate(&s.keep, t, a, b);
+            let (p0, p1) = self.integrate(&s.keep, t, a, b, &s.budget);
             s.areas.push(p0);
             m0 += p0;
             m1 += p1;
@@ -248,12 +256,19 @@ impl Aggregate<'_> {
     }
 
     /// (∫f, ∫y f) of piece `t` (a set, or `MIXED`) over `[a, b]`.
-    fn integrate(&self, keep: &[usize], t: u32, a: f64, b: f64) -> (f64, f64) {
+    fn integrate(
+        &self,
+        keep: &[usize],
+        t: u32,
+        a: f64,
+        b: f64,
+        budget: &std::cell::Cell<u32>,
+    ) -> (f64, f64) {
         if b <= a {
             return (0.0, 0.0);
         }
         if t == MIXED {
-            return adaptive(&|y| self.value(keep, y), a, b, 0);
+            return adaptive(&|y| self.value(keep, y), a, b, 0, budget);
         }
         let (mf, level) = (self.mf(t as usize), self.sets[t as usize].level);
         let mu = mf.eval(mid(a, b));
@@ -273,7 +288,7 @@ impl Aggregate<'_> {
             }
             _ => {}
         }
-        adaptive(&|y| self.phi(t as usize, y), a, b, 0)
+        adaptive(&|y| self.phi(t as usize, y), a, b, 0, budget)
     }
 
     /// The point that halves the area: the piece where the running area passes half,
@@ -302,7 +317,7 @@ impl Aggregate<'_> {
                 mid(a, b)
             };
             for _ in 0..100 {
-                let g = self.integrate(&s.keep, t, a, x).0 - want;
+                let g = self.integrate(&s.keep, t, a, x, &s.budget).0 - want;
                 if g.abs() <= 1e-15 * m0 {
                     break;
                 }
@@ -483,8 +498,16 @@ const WG: [f64; 4] = [
 ];
 
 /// Adaptive Gauss–Kronrod on (f, y f): bisect until both moments' Kronrod–Gauss
-/// differences are under [`REL_TOL`] × width × the largest sample.
-fn adaptive(f: &dyn Fn(f64) -> f64, a: f64, b: f64, depth: u32) -> (f64, f64) {
+/// differences are under [`REL_TOL`] × width × the largest sample (or the panels of
+/// `budget` run out).
+fn adaptive(
+    f: &dyn Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    depth: u32,
+    budget: &std::cell::Cell<u32>,
+) -> (f64, f64) {
+    budget.set(budget.get().saturating_sub(1));
     let (c, h) = (mid(a, b), 0.5 * (b - a));
     let (mut k0, mut k1, mut g0, mut g1, mut top) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
     for (i, (&x, &w)) in XGK.iter().zip(&WGK).enumerate() {
@@ -503,11 +526,12 @@ fn adaptive(f: &dyn Fn(f64) -> f64, a: f64, b: f64, depth: u32) -> (f64, f64) {
         }
     }
     let tol = REL_TOL * top;
-    if depth >= MAX_DEPTH || ((k0 - g0).abs() <= tol && (k1 - g1).abs() <= tol) {
+    let done = (k0 - g0).abs() <= tol && (k1 - g1).abs() <= tol;
+    if done || depth >= MAX_DEPTH || budget.get() == 0 {
         return (h * k0, h * (c * k0 + h * k1));
     }
-    let l = adaptive(f, a, c, depth + 1);
-    let r = adaptive(f, c, b, depth + 1);
+    let l = adaptive(f, a, c, depth + 1, budget);
+    let r = adaptive(f, c, b, depth + 1, budget);
     (l.0 + r.0, l.1 + r.1)
 }
 
@@ -520,13 +544,14 @@ mod tests {
         // ∫₀² y³ = 4, ∫₀² y·y³ = 32/5: Gauss-3 is exact to degree 5, Kronrod-15 beyond.
         let (p0, p1) = gauss3(&|y| y * y * y, 0.0, 2.0);
         assert!((p0 - 4.0).abs() < 1e-14 && (p1 - 6.4).abs() < 1e-14);
-        let (q0, q1) = adaptive(&|y: f64| y.sin(), 0.0, std::f64::consts::PI, 0);
+        let budget = std::cell::Cell::new(MAX_PANELS);
+        let (q0, q1) = adaptive(&|y: f64| y.sin(), 0.0, std::f64::consts::PI, 0, &budget);
         assert!((q0 - 2.0).abs() < 1e-13, "{q0}");
         assert!((q1 - std::f64::consts::PI).abs() < 1e-13, "{q1}");
         // The erf moments against Kronrod on a gaussian piece.
         let g = |y: f64| 0.7 * (-0.5 * ((y - 1.0) / 0.3f64).powi(2)).exp();
         let (e0, e1) = gauss_moments(0.7, 0.3, 1.0, 0.2, 2.5);
-        let (k0, k1) = adaptive(&g, 0.2, 2.5, 0);
+        let (k0, k1) = adaptive(&g, 0.2, 2.5, 0, &budget);
         assert!((e0 - k0).abs() < 1e-14 && (e1 - k1).abs() < 1e-14, "{e0} {k0} {e1} {k1}");
     }
 }
