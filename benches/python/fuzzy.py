@@ -1,10 +1,19 @@
-"""Python peer benchmark of the paper's fuzzy system (both outputs per evaluation):
-prp3 exact, prp3 lookup surface, scikit-fuzzy (control API, array inputs), pyfuzzylite
-(vectorised engine) and simpful, same rule base, same run, printed as evaluations/s and
-ratios. The slow peers run on a subset of the points (their rate is per point, the same
-work per point). Usage:
+"""Python peer benchmarks of fuzzy inference.
+
+1. The paper's fuzzy system (both outputs per evaluation): prp3 exact, prp3 lookup
+   surface, scikit-fuzzy (control API, array inputs), pyfuzzylite (vectorised engine) and
+   simpful, same rule base, same run, printed as evaluations/s and ratios. The slow peers
+   run on a subset of the points (their rate is per point, the same work per point).
+2. ``--systems``: MATLAB-style example systems (written below) against fuzzylite 6's C++
+   engine (Debian's ``fuzzylite`` command, ``fuzzylite benchmark``), one thread each, the
+   same FLL files and inputs: prp3's exact centroid, and prp3 sampled at fuzzylite's own
+   convention (midpoints) at the same resolution, 200 and 1000; with the exact path's
+   error against a 10⁶-midpoint reference (fraction of the output range).
+
+Usage:
 
     python benches/python/fuzzy.py [--n 100000]
+    python benches/python/fuzzy.py --systems [--rows 4000]
 """
 
 from __future__ import annotations
@@ -135,10 +144,164 @@ def simpful_system(fis: prp3.fuzzy.Fis) -> Callable[[np.ndarray], object]:
     return run
 
 
+def _partition(name: str, lo: float, hi: float, n: int, kind: str) -> tuple:
+    """n evenly spaced sets of one MATLAB type over [lo, hi] (neighbours cross at ½)."""
+    c = np.linspace(lo, hi, n)
+    w = (hi - lo) / (n - 1)
+    sets = []
+    for k, ck in enumerate(c):
+        ck = float(ck)
+        if kind == "trimf":
+            sets.append((f"S{k}", "trimf", [ck - w, ck, ck + w]))
+        elif kind == "trapmf":
+            sets.append((f"S{k}", "trapmf", [ck - w, ck - 0.25 * w, ck + 0.25 * w, ck + w]))
+        elif kind == "gaussmf":
+            sets.append((f"S{k}", "gaussmf", [w / 2.3548 * 2, ck]))
+        elif kind == "gaussmf_varied":
+            sets.append((f"S{k}", "gaussmf", [w * (0.4 + 0.15 * (k % 3)), ck]))
+        elif kind == "gbellmf":
+            sets.append((f"S{k}", "gbellmf", [w / 2, 2.0, ck]))
+        else:
+            raise ValueError(kind)
+    return (name, (lo, hi), sets)
+
+
+def benchmark_systems() -> dict[str, prp3.fuzzy.Fis]:
+    """MATLAB-style Mamdani and Sugeno systems of 3–49 rules (written for this bench)."""
+    b = prp3.fuzzy.Fis.build
+    table = [[(r + c) // 2 + 1 for c in range(7)] for r in range(7)]
+    grid49 = [([c + 1, r + 1], [table[r][c]], 1.0, True) for r in range(7) for c in range(7)]
+    grid25 = [([c + 1, r + 1], [(r + c) // 2 + 1], 1.0, True) for r in range(5) for c in range(5)]
+    out: dict[str, prp3.fuzzy.Fis] = {}
+    out["tipper (3 rules, gaussmf/trapmf in, trimf out)"] = b(
+        [
+            ("service", (0, 10), [("poor", "gaussmf", [1.5, 0]), ("good", "gaussmf", [1.5, 5]), ("great", "gaussmf", [1.5, 10])]),
+            ("food", (0, 10), [("bad", "trapmf", [0, 0, 1, 3]), ("tasty", "trapmf", [7, 9, 10, 10])]),
+        ],
+        [("tip", (0, 30), [("cheap", "trimf", [0, 5, 10]), ("average", "trimf", [10, 15, 20]), ("generous", "trimf", [20, 25, 30])])],
+        [([1, 1], [1], 1.0, False), ([2, 0], [2], 1.0, True), ([3, 2], [3], 1.0, False)],
+    )
+    out["trimf 7x7 (49 rules)"] = b(
+        [_partition("e", -1, 1, 7, "trimf"), _partition("de", -1, 1, 7, "trimf")],
+        [_partition("u", -1, 1, 7, "trimf")],
+        grid49,
+    )
+    out["gaussmf in, gbellmf out (49 rules)"] = b(
+        [_partition("e", -6, 6, 7, "gaussmf"), _partition("de", -6, 6, 7, "gaussmf")],
+        [_partition("u", -60, 60, 7, "gbellmf")],
+        grid49,
+    )
+    out["trapmf in, varied gaussmf out (25 rules)"] = b(
+        [_partition("x", 0, 1, 5, "trapmf"), _partition("y", 0, 1, 5, "trapmf")],
+        [_partition("z", 0, 10, 5, "gaussmf_varied")],
+        grid25,
+    )
+    out["trimf, prod/sum (25 rules)"] = b(
+        [_partition("x", 0, 1, 5, "trimf"), _partition("y", 0, 1, 5, "gaussmf")],
+        [_partition("z", 0, 10, 5, "trimf")],
+        grid25,
+        and_method="prod",
+        implication="prod",
+        aggregation="sum",
+    )
+    out["smf/zmf/pimf in, gauss2mf/trapmf out (9 rules)"] = b(
+        [
+            ("a", (0, 10), [("lo", "zmf", [1, 5]), ("mid", "pimf", [2, 4, 6, 8]), ("hi", "smf", [5, 9])]),
+            ("b", (0, 10), [("lo", "sigmf", [-2, 3]), ("mid", "gbellmf", [2, 2, 5]), ("hi", "sigmf", [2, 7])]),
+        ],
+        [
+            (
+                "y",
+                (0, 1),
+                [("n", "trapmf", [0, 0, 0.2, 0.4]), ("z", "gauss2mf", [0.08, 0.45, 0.08, 0.55]), ("p", "trapmf", [0.6, 0.8, 1, 1])],
+            )
+        ],
+        [([i + 1, j + 1], [(i + j) // 2 + 1], 1.0, True) for i in range(3) for j in range(3)],
+    )
+    lin = lambda k: [0.1 * k, -0.05 * k, 0.3]  # noqa: E731
+    out["Sugeno linear 7x7 (49 rules)"] = b(
+        [_partition("e", -1, 1, 7, "gaussmf"), _partition("de", -1, 1, 7, "gaussmf")],
+        [("u", (-1, 1), [(f"L{k}", "linear", lin(k)) for k in range(7)])],
+        grid49,
+        kind="sugeno",
+    )
+    out["Sugeno constant (5 rules)"] = b(
+        [_partition("x", 0, 1, 5, "trimf")],
+        [("y", (0, 1), [(f"C{k}", "constant", [k / 4]) for k in range(5)])],
+        [([k + 1], [k + 1], 1.0, True) for k in range(5)],
+        kind="sugeno",
+    )
+    return out
+
+
+def _per_eval(fn: Callable[[], object], rows: int, repeat: int = 3) -> float:
+    fn()
+    return min(_time(lambda _x: fn(), np.zeros(1)) for _ in range(repeat)) / rows
+
+
+def systems_against_fuzzylite(rows: int) -> None:
+    import re
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    if shutil.which("fuzzylite") is None:
+        print("fuzzylite (Debian's fuzzylite / libfuzzylite-dev) is not installed")
+        return
+    rng = np.random.default_rng(7)
+    print(f"{rows} rows, one thread each; times per evaluation; ratio = fuzzylite time / prp3 time")
+    head = f"{'system':50s} {'fl@200':>9s} {'fl@1000':>9s} {'exact':>9s} {'err/range':>9s} {'x fl@200':>8s} {'x fl@1000':>9s} {'mid200':>9s} {'x':>6s} {'mid1000':>9s} {'x':>6s}"
+    print(head)
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        for name, fis in benchmark_systems().items():
+            x = np.column_stack([rng.uniform(*v.range, rows) for v in fis.inputs])
+            (d / "in.fld").write_text(
+                " ".join(v.name for v in fis.inputs) + "\n" + "\n".join(" ".join(repr(float(a)) for a in r) for r in x)
+            )
+            fl: dict[int, float] = {}
+            for res in (200, 1000):
+                f = d / f"s{res}.fll"
+                fis.with_options(resolution=res, sampling="midpoint").save(f)
+                subprocess.run(
+                    ["fuzzylite", "-i", str(f), "-of", "fld", "-d", str(d / "in.fld"), "-o", str(d / "full.fld")],
+                    check=True,
+                    capture_output=True,
+                )
+                p = subprocess.run(
+                    ["fuzzylite", "benchmark", str(f), str(d / "full.fld"), "3", str(d / "r.tsv")],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                ns = float(re.search(r"Mean\(t\)=([0-9.e+]+) nanoseconds", p.stdout + p.stderr).group(1))
+                fl[res] = ns * 1e-9 / rows
+            t_exact = _per_eval(lambda: fis.evaluate(x, threads=1), rows)
+            t200 = _per_eval(lambda: fis.with_options(resolution=200, sampling="midpoint").evaluate(x, threads=1), rows)
+            m1000 = fis.with_options(resolution=1000, sampling="midpoint")
+            t1000 = _per_eval(lambda: m1000.evaluate(x, threads=1), rows)
+            err = 0.0
+            if fis.kind == "mamdani":
+                ref = fis.with_options(resolution=1_000_000, sampling="midpoint").evaluate(x[:20])
+                span = np.array([v.range[1] - v.range[0] for v in fis.outputs])
+                err = float((np.abs(fis.evaluate(x[:20]) - ref) / span).max())
+            us = lambda t: f"{t * 1e6:8.2f}u"  # noqa: E731
+            print(
+                f"{name:50s} {us(fl[200])} {us(fl[1000])} {us(t_exact)} {err:9.1e} {fl[200] / t_exact:8.2f} "
+                f"{fl[1000] / t_exact:9.2f} {us(t200)} {fl[200] / t200:6.1f} {us(t1000)} {fl[1000] / t1000:6.1f}"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=100_000)
+    ap.add_argument("--systems", action="store_true", help="example systems against fuzzylite's C++ engine")
+    ap.add_argument("--rows", type=int, default=4000)
     args = ap.parse_args()
+    if args.systems:
+        systems_against_fuzzylite(args.rows)
+        return
     x = np.random.default_rng(0).uniform(-6, 6, (args.n, 2))
     fis = prp3.paper.fis()
     surf = fis.surface()

@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         fis = load(args.file, dialect=args.dialect)
     except ParseError as exc:
-        raise UsageError(f"{exc} (line {exc.line})" if exc.line else str(exc)) from None
+        raise UsageError(str(exc)) from None
     except OSError as exc:
         raise UsageError(f"{args.file}: {exc.strerror or exc}") from None
     if args.action == "info":

@@ -525,8 +525,12 @@ fn adaptive(
             }
         }
     }
+    // QUADPACK's estimate of the Kronrod rule's error from its distance to Gauss's
+    // (the raw distance overstates it by orders of magnitude on smooth pieces).
+    let scale = top.max(f64::MIN_POSITIVE);
+    let err = |d: f64| d * (200.0 * d / scale).powf(1.5).min(1.0);
     let tol = REL_TOL * top;
-    let done = (k0 - g0).abs() <= tol && (k1 - g1).abs() <= tol;
+    let done = err((k0 - g0).abs()) <= tol && err((k1 - g1).abs()) <= tol;
     if done || depth >= MAX_DEPTH || budget.get() == 0 {
         return (h * k0, h * (c * k0 + h * k1));
     }

@@ -13,7 +13,7 @@ use std::cell::RefCell;
 use rayon::prelude::*;
 
 use super::exact::{self, Aggregate, Implied};
-use super::methods::SNorm;
+use super::methods::{SNorm, TNorm};
 use super::system::{
     Aggregation, AndMethod, Defuzz, Fis, Kind, NoRuleFired, OutOfRange, Resolution,
 };
@@ -333,13 +333,17 @@ impl Fis {
             hi,
         };
         let value = match spec.resolution {
-            Resolution::Points(n) => sampled(&agg, n, false, spec.defuzz, &mut ws.samples),
-            Resolution::Midpoints(n) => sampled(&agg, n, true, spec.defuzz, &mut ws.samples),
+            Resolution::Points(n) => {
+                sampled(&agg, self.tables[j].as_deref(), n, false, spec.defuzz, &mut ws.samples)
+            }
+            Resolution::Midpoints(n) => {
+                sampled(&agg, self.tables[j].as_deref(), n, true, spec.defuzz, &mut ws.samples)
+            }
             Resolution::Exact => {
                 let maxima = matches!(spec.defuzz, Defuzz::Mom | Defuzz::Som | Defuzz::Lom);
                 if maxima && agg.agg != SNorm::Max {
                     grow(&mut ws.samples, FALLBACK_POINTS);
-                    sampled(&agg, FALLBACK_POINTS, false, spec.defuzz, &mut ws.samples)
+                    sampled(&agg, None, FALLBACK_POINTS, false, spec.defuzz, &mut ws.samples)
                 } else {
                     agg.defuzzify(spec.defuzz, &mut ws.exact)
                 }
@@ -373,23 +377,79 @@ fn middle(r: [f64; 2]) -> f64 {
 /// Sampled defuzzification on `n` points: MATLAB's (ends included, `midpoint` false) or
 /// fuzzylite's (bin midpoints, with its bisector and maximum conventions). `None` when
 /// every sample is 0.
-fn sampled(agg: &Aggregate, n: usize, midpoint: bool, defuzz: Defuzz, buf: &mut [f64]) -> Option<f64> {
-    let (lo, hi) = (agg.lo, agg.hi);
-    let y = |i: usize| -> f64 {
-        if midpoint {
-            lo + (i as f64 + 0.5) * ((hi - lo) / n as f64)
-        } else if i + 1 == n {
-            hi
-        } else {
-            lo + i as f64 * ((hi - lo) / (n - 1) as f64)
+/// Sample `i` of `n` on [lo, hi]: MATLAB's points (ends included) or bin midpoints.
+#[inline]
+pub(crate) fn sample_point(lo: f64, hi: f64, n: usize, midpoint: bool, i: usize) -> f64 {
+    if midpoint {
+        lo + (i as f64 + 0.5) * ((hi - lo) / n as f64)
+    } else if i + 1 == n {
+        hi
+    } else {
+        lo + i as f64 * ((hi - lo) / (n - 1) as f64)
+    }
+}
+
+/// The aggregate at the `n` sample points into `buf`: from the system's membership table
+/// when it has one (set by set, a loop the compiler vectorises), else point by point.
+/// Both fold the sets in the same order with the same operations: the same bits.
+fn aggregate_samples(agg: &Aggregate, table: Option<&[f64]>, n: usize, midpoint: bool, buf: &mut [f64]) {
+    let buf = &mut buf[..n];
+    let Some(tab) = table else {
+        for (i, b) in buf.iter_mut().enumerate() {
+            *b = agg.value_all(sample_point(agg.lo, agg.hi, n, midpoint, i));
         }
+        return;
     };
+    buf.fill(0.0);
+    for set in agg.sets {
+        let row = &tab[set.term as usize * n..(set.term as usize + 1) * n];
+        let l = set.level;
+        match (agg.imp, agg.agg) {
+            (TNorm::Min, SNorm::Max) => {
+                for (b, &m) in buf.iter_mut().zip(row) {
+                    *b = b.max(l.min(m));
+                }
+            }
+            (TNorm::Prod, SNorm::Max) => {
+                for (b, &m) in buf.iter_mut().zip(row) {
+                    *b = b.max(l * m);
+                }
+            }
+            (TNorm::Min, SNorm::Sum) => {
+                for (b, &m) in buf.iter_mut().zip(row) {
+                    *b += l.min(m);
+                }
+            }
+            (TNorm::Prod, SNorm::Sum) => {
+                for (b, &m) in buf.iter_mut().zip(row) {
+                    *b += l * m;
+                }
+            }
+            (imp, s) => {
+                for (b, &m) in buf.iter_mut().zip(row) {
+                    *b = s.apply(*b, imp.apply(l, m));
+                }
+            }
+        }
+    }
+}
+
+fn sampled(
+    agg: &Aggregate,
+    table: Option<&[f64]>,
+    n: usize,
+    midpoint: bool,
+    defuzz: Defuzz,
+    buf: &mut [f64],
+) -> Option<f64> {
+    let (lo, hi) = (agg.lo, agg.hi);
+    let y = |i: usize| sample_point(lo, hi, n, midpoint, i);
+    aggregate_samples(agg, table, n, midpoint, buf);
     let mut total = 0.0;
     let mut peak = 0.0f64;
-    for (i, b) in buf[..n].iter_mut().enumerate() {
-        *b = agg.value_all(y(i));
-        total += *b;
-        peak = peak.max(*b);
+    for &b in buf[..n].iter() {
+        total += b;
+        peak = peak.max(b);
     }
     if !(total > 0.0) {
         return None;

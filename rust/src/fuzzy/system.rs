@@ -240,7 +240,14 @@ pub struct Fis {
     pub(crate) kernel: Option<Box<Kernel>>,
     /// Per output, per set: its kinks inside the universe, sorted (see `exact`).
     pub(crate) kinks: Vec<Vec<Vec<f64>>>,
+    /// Sampled resolutions: per output, every set's membership at every sample point
+    /// (set-major), when they fit [`MAX_TABLE`] in all; the sets do not move, only their
+    /// levels do.
+    pub(crate) tables: Vec<Option<Vec<f64>>>,
 }
+
+/// Most entries of the sampled-membership tables of one system (32 MiB).
+pub const MAX_TABLE: usize = 1 << 22;
 
 fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
     if r[0].is_finite() && r[1].is_finite() && r[0] < r[1] {
@@ -252,6 +259,30 @@ fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
             "finite with min < max (a non-empty universe)",
         ))
     }
+}
+
+/// The sampled-membership tables (see [`Fis::tables`]).
+fn sample_tables(spec: &FisSpec) -> Vec<Option<Vec<f64>>> {
+    let (n, midpoint) = match spec.resolution {
+        Resolution::Points(n) => (n, false),
+        Resolution::Midpoints(n) => (n, true),
+        Resolution::Exact => return vec![None; spec.outputs.len()],
+    };
+    let total: usize = spec.outputs.iter().map(|v| v.terms.len().saturating_mul(n)).sum();
+    spec.outputs
+        .iter()
+        .map(|v| {
+            (spec.kind == Kind::Mamdani && total <= MAX_TABLE).then(|| {
+                let [lo, hi] = v.range;
+                v.terms
+                    .iter()
+                    .flat_map(|t| {
+                        (0..n).map(move |i| t.mf.eval(super::infer::sample_point(lo, hi, n, midpoint, i)))
+                    })
+                    .collect()
+            })
+        })
+        .collect()
 }
 
 fn check_sugeno_range(item: &str, r: [f64; 2]) -> Result<()> {
@@ -500,6 +531,7 @@ impl Fis {
             }
         }
         let kernel = Kernel::for_system(&spec, &closed_form).map(Box::new);
+        let tables = sample_tables(&spec);
         Ok(Fis {
             spec,
             input_offset,
@@ -510,6 +542,7 @@ impl Fis {
             consequents,
             kernel,
             kinks,
+            tables,
         })
     }
 
