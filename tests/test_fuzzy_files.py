@@ -193,7 +193,9 @@ def test_a_mixed_system_agrees_with_scikit_fuzzy() -> None:
 FUZZYLITE = shutil.which("fuzzylite")
 # fuzzylite 6 cannot read the oldest .fis rules, a byte-order mark, jFuzzyLogic's terms or
 # a leading (* *) comment: those files go to it as prp3's FLL only.
-NATIVE = {p for p in FILES if p.name not in ("matlab_old_padded.fis", "matlab_bom.fis", "jfl_washer.fcl", "iec_heater.fcl")}
+NATIVE = {
+    p for p in FILES if p.name not in ("matlab_old_padded.fis", "matlab_bom.fis", "jfl_washer.fcl", "iec_heater.fcl")
+}
 
 
 def _fuzzylite_outputs(path: Path, fis: prp3.fuzzy.Fis, x: np.ndarray, tmp: Path) -> tuple[np.ndarray, int | None]:
@@ -244,7 +246,7 @@ def test_agrees_with_pyfuzzylite() -> None:
         for v, a in zip(engine.input_variables, row):
             v.value = a
         engine.process()
-        ref.append(float(engine.output_variables[0].value))
+        ref.append(float(np.asarray(engine.output_variables[0].value, dtype=float).reshape(-1)[0]))
     np.testing.assert_allclose(fis.evaluate(x)[:, 0], ref, atol=2e-5 * 2.0)
 
 
@@ -269,7 +271,9 @@ def test_cli_info_eval_convert_plot(tmp_path: Path) -> None:
     out = tmp_path / "out.csv"
     ev = run_cli("eval", str(src), "--input", str(csv), "--out", str(out))
     assert ev.returncode == 0, ev.stderr
-    np.testing.assert_array_equal(np.loadtxt(out, delimiter=",", skiprows=1)[:, 2], fis.evaluate([[0.2, 5], [0.7, 1]])[:, 0])
+    np.testing.assert_array_equal(
+        np.loadtxt(out, delimiter=",", skiprows=1)[:, 2], fis.evaluate([[0.2, 5], [0.7, 1]])[:, 0]
+    )
     conv = run_cli("convert", str(src), str(tmp_path / "d.fis"))
     assert conv.returncode == 0, conv.stderr
     assert prp3.fuzzy.load(tmp_path / "d.fis") == fis

@@ -175,10 +175,24 @@ def benchmark_systems() -> dict[str, prp3.fuzzy.Fis]:
     out: dict[str, prp3.fuzzy.Fis] = {}
     out["tipper (3 rules, gaussmf/trapmf in, trimf out)"] = b(
         [
-            ("service", (0, 10), [("poor", "gaussmf", [1.5, 0]), ("good", "gaussmf", [1.5, 5]), ("great", "gaussmf", [1.5, 10])]),
+            (
+                "service",
+                (0, 10),
+                [("poor", "gaussmf", [1.5, 0]), ("good", "gaussmf", [1.5, 5]), ("great", "gaussmf", [1.5, 10])],
+            ),
             ("food", (0, 10), [("bad", "trapmf", [0, 0, 1, 3]), ("tasty", "trapmf", [7, 9, 10, 10])]),
         ],
-        [("tip", (0, 30), [("cheap", "trimf", [0, 5, 10]), ("average", "trimf", [10, 15, 20]), ("generous", "trimf", [20, 25, 30])])],
+        [
+            (
+                "tip",
+                (0, 30),
+                [
+                    ("cheap", "trimf", [0, 5, 10]),
+                    ("average", "trimf", [10, 15, 20]),
+                    ("generous", "trimf", [20, 25, 30]),
+                ],
+            )
+        ],
         [([1, 1], [1], 1.0, False), ([2, 0], [2], 1.0, True), ([3, 2], [3], 1.0, False)],
     )
     out["trimf 7x7 (49 rules)"] = b(
@@ -213,7 +227,11 @@ def benchmark_systems() -> dict[str, prp3.fuzzy.Fis]:
             (
                 "y",
                 (0, 1),
-                [("n", "trapmf", [0, 0, 0.2, 0.4]), ("z", "gauss2mf", [0.08, 0.45, 0.08, 0.55]), ("p", "trapmf", [0.6, 0.8, 1, 1])],
+                [
+                    ("n", "trapmf", [0, 0, 0.2, 0.4]),
+                    ("z", "gauss2mf", [0.08, 0.45, 0.08, 0.55]),
+                    ("p", "trapmf", [0.6, 0.8, 1, 1]),
+                ],
             )
         ],
         [([i + 1, j + 1], [(i + j) // 2 + 1], 1.0, True) for i in range(3) for j in range(3)],
@@ -234,9 +252,10 @@ def benchmark_systems() -> dict[str, prp3.fuzzy.Fis]:
     return out
 
 
-def _per_eval(fn: Callable[[], object], rows: int, repeat: int = 3) -> float:
-    fn()
-    return min(_time(lambda _x: fn(), np.zeros(1)) for _ in range(repeat)) / rows
+def _per_eval(fis: prp3.fuzzy.Fis, x: np.ndarray, repeat: int = 3) -> float:
+    """Seconds per evaluation of `fis` on the rows of `x`, one thread, best of `repeat`."""
+    fis.evaluate(x[:10], threads=1)
+    return min(_time(lambda a: fis.evaluate(a, threads=1), x) for _ in range(repeat)) / len(x)
 
 
 def systems_against_fuzzylite(rows: int) -> None:
@@ -251,8 +270,8 @@ def systems_against_fuzzylite(rows: int) -> None:
         return
     rng = np.random.default_rng(7)
     print(f"{rows} rows, one thread each; times per evaluation; ratio = fuzzylite time / prp3 time")
-    head = f"{'system':50s} {'fl@200':>9s} {'fl@1000':>9s} {'exact':>9s} {'err/range':>9s} {'x fl@200':>8s} {'x fl@1000':>9s} {'mid200':>9s} {'x':>6s} {'mid1000':>9s} {'x':>6s}"
-    print(head)
+    cols = ["fl@200", "fl@1000", "exact", "err/range", "x fl@200", "x fl@1000", "mid200", "x", "mid1000", "x"]
+    print(f"{'system':50s} " + " ".join(f"{c:>9s}" for c in cols))
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         for name, fis in benchmark_systems().items():
@@ -277,10 +296,9 @@ def systems_against_fuzzylite(rows: int) -> None:
                 )
                 ns = float(re.search(r"Mean\(t\)=([0-9.e+]+) nanoseconds", p.stdout + p.stderr).group(1))
                 fl[res] = ns * 1e-9 / rows
-            t_exact = _per_eval(lambda: fis.evaluate(x, threads=1), rows)
-            t200 = _per_eval(lambda: fis.with_options(resolution=200, sampling="midpoint").evaluate(x, threads=1), rows)
-            m1000 = fis.with_options(resolution=1000, sampling="midpoint")
-            t1000 = _per_eval(lambda: m1000.evaluate(x, threads=1), rows)
+            t_exact = _per_eval(fis, x)
+            t200 = _per_eval(fis.with_options(resolution=200, sampling="midpoint"), x)
+            t1000 = _per_eval(fis.with_options(resolution=1000, sampling="midpoint"), x)
             err = 0.0
             if fis.kind == "mamdani":
                 ref = fis.with_options(resolution=1_000_000, sampling="midpoint").evaluate(x[:20])
@@ -288,8 +306,8 @@ def systems_against_fuzzylite(rows: int) -> None:
                 err = float((np.abs(fis.evaluate(x[:20]) - ref) / span).max())
             us = lambda t: f"{t * 1e6:8.2f}u"  # noqa: E731
             print(
-                f"{name:50s} {us(fl[200])} {us(fl[1000])} {us(t_exact)} {err:9.1e} {fl[200] / t_exact:8.2f} "
-                f"{fl[1000] / t_exact:9.2f} {us(t200)} {fl[200] / t200:6.1f} {us(t1000)} {fl[1000] / t1000:6.1f}"
+                f"{name:50s} {us(fl[200])} {us(fl[1000])} {us(t_exact)} {err:9.1e} {fl[200] / t_exact:9.2f} "
+                f"{fl[1000] / t_exact:9.2f} {us(t200)} {fl[200] / t200:9.1f} {us(t1000)} {fl[1000] / t1000:9.1f}"
             )
 
 

@@ -3,9 +3,7 @@
 //! caps, and round trips through every format that can hold a system.
 
 use prp3::fuzzy::text::{Dialect, ReadOptions};
-use prp3::fuzzy::{
-    fcl, fisfile, fll, Aggregation, Defuzz, Fis, Kind, Mf, NoRuleFired, OutOfRange,
-};
+use prp3::fuzzy::{fcl, fisfile, fll, Aggregation, Defuzz, Fis, Kind, Mf, NoRuleFired, OutOfRange};
 use prp3::Error;
 
 fn data(name: &str) -> String {
@@ -144,7 +142,10 @@ fn matlab_files_as_matlab_writes_them() {
 #[test]
 fn fcl_dialects_as_each_tool_writes_them() {
     let heater = read("iec_heater.fcl");
-    assert!(matches!(heater.spec().inputs[0].terms[0].mf, Mf::Discrete { .. }));
+    assert!(matches!(
+        heater.spec().inputs[0].terms[0].mf,
+        Mf::Discrete { .. }
+    ));
     assert_eq!(heater.spec().aggregation, Aggregation::BoundedSum);
     assert_eq!(heater.spec().no_rule_fired, vec![NoRuleFired::Value(3.0)]);
     assert_eq!(heater.spec().rules[0].antecedent, vec![1, -3]);
@@ -313,7 +314,10 @@ fn duplicate_names_are_refused_by_every_reader() {
     spec.outputs[0].terms[1].name = "closed".into();
     match Fis::new(spec) {
         Err(Error::InvalidParameter { name, value, .. }) => {
-            assert!(name.contains("set name") && value.contains("closed"), "{name} {value}")
+            assert!(
+                name.contains("set name") && value.contains("closed"),
+                "{name} {value}"
+            )
         }
         r => panic!("{r:?}"),
     }
@@ -358,7 +362,10 @@ fn sizes_from_a_file_hit_their_caps_before_any_allocation() {
             _ => fll::read(&text),
         };
         let (_, m) = parse_error(r);
-        assert!(m.contains(what) && (m.contains("cap") || m.contains("limit")), "{format}: {m}");
+        assert!(
+            m.contains(what) && (m.contains("cap") || m.contains("limit")),
+            "{format}: {m}"
+        );
     }
 }
 
@@ -367,9 +374,15 @@ fn unsupported_terms_name_the_line_the_term_and_what_is_supported() {
     let text = data("fuzzylite_dimmer.fcl").replace("Cosine 0.700 0.800", "Binary 0.5 1");
     let (l, m) = parse_error(fcl::read(&text));
     assert_eq!(l, 30);
-    assert!(m.contains("LOW") && m.contains("Binary") && m.contains("Triangle"), "{m}");
+    assert!(
+        m.contains("LOW") && m.contains("Binary") && m.contains("Triangle"),
+        "{m}"
+    );
     let text = data("jfl_washer.fcl").replace("trian 0 10 25", "freeform 1 2");
     let (l, m) = parse_error(fcl::read(&text));
     assert_eq!(l, 28);
-    assert!(m.contains("short") && m.contains("freeform") && m.contains("trian"), "{m}");
+    assert!(
+        m.contains("short") && m.contains("freeform") && m.contains("trian"),
+        "{m}"
+    );
 }

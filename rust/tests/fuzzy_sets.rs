@@ -18,7 +18,14 @@ fn close(a: f64, b: f64, what: &str) {
 #[test]
 fn matlab_sets_at_known_points() {
     let t = mf("trimf", &[1.0, 3.0, 7.0]);
-    for (x, v) in [(1.0, 0.0), (2.0, 0.5), (3.0, 1.0), (5.0, 0.5), (7.0, 0.0), (8.0, 0.0)] {
+    for (x, v) in [
+        (1.0, 0.0),
+        (2.0, 0.5),
+        (3.0, 1.0),
+        (5.0, 0.5),
+        (7.0, 0.0),
+        (8.0, 0.0),
+    ] {
         close(t.eval(x), v, "trimf");
     }
     let t = mf("trapmf", &[0.0, 2.0, 4.0, 8.0]);
@@ -28,7 +35,11 @@ fn matlab_sets_at_known_points() {
     let g = mf("gaussmf", &[2.0, 5.0]);
     close(g.eval(5.0), 1.0, "gaussmf centre");
     close(g.eval(7.0), (-0.5f64).exp(), "gaussmf at c + σ");
-    close(g.eval(5.0 - 2.0 * (2.0 * 2f64.ln()).sqrt()), 0.5, "gaussmf crossover");
+    close(
+        g.eval(5.0 - 2.0 * (2.0 * 2f64.ln()).sqrt()),
+        0.5,
+        "gaussmf crossover",
+    );
     let g2 = mf("gauss2mf", &[1.0, 2.0, 3.0, 4.0]);
     close(g2.eval(3.0), 1.0, "gauss2mf plateau");
     close(g2.eval(1.0), (-0.5f64).exp(), "gauss2mf left");
@@ -42,18 +53,47 @@ fn matlab_sets_at_known_points() {
     close(s.eval(4.0), 0.5, "sigmf crossover");
     close(s.eval(4.0 + 3f64.ln() / 2.0), 0.75, "sigmf at ln 3 / a");
     let d = mf("dsigmf", &[5.0, 2.0, 5.0, 7.0]);
-    close(d.eval(4.5), (1.0 / (1.0 + (-12.5f64).exp())) - 1.0 / (1.0 + 12.5f64.exp()), "dsigmf middle");
-    close(d.eval(2.0), (0.5 - 1.0 / (1.0 + 25f64.exp())).abs(), "dsigmf left crossover");
+    close(
+        d.eval(4.5),
+        (1.0 / (1.0 + (-12.5f64).exp())) - 1.0 / (1.0 + 12.5f64.exp()),
+        "dsigmf middle",
+    );
+    close(
+        d.eval(2.0),
+        (0.5 - 1.0 / (1.0 + 25f64.exp())).abs(),
+        "dsigmf left crossover",
+    );
     let p = mf("psigmf", &[5.0, 2.0, -5.0, 7.0]);
-    close(p.eval(2.0), 0.5 / (1.0 + (-25f64).exp()), "psigmf left crossover");
-    close(p.eval(7.0), 0.5 / (1.0 + (-25f64).exp()), "psigmf right crossover");
+    close(
+        p.eval(2.0),
+        0.5 / (1.0 + (-25f64).exp()),
+        "psigmf left crossover",
+    );
+    close(
+        p.eval(7.0),
+        0.5 / (1.0 + (-25f64).exp()),
+        "psigmf right crossover",
+    );
     // smf [a b]: 0 at a, ½ at the middle, 1 at b, 2((x−a)/(b−a))² in the first half.
     let sm = mf("smf", &[1.0, 5.0]);
-    for (x, v) in [(1.0, 0.0), (2.0, 0.125), (3.0, 0.5), (4.0, 0.875), (5.0, 1.0), (9.0, 1.0)] {
+    for (x, v) in [
+        (1.0, 0.0),
+        (2.0, 0.125),
+        (3.0, 0.5),
+        (4.0, 0.875),
+        (5.0, 1.0),
+        (9.0, 1.0),
+    ] {
         close(sm.eval(x), v, "smf");
     }
     let z = mf("zmf", &[1.0, 5.0]);
-    for (x, v) in [(0.0, 1.0), (2.0, 0.875), (3.0, 0.5), (4.0, 0.125), (5.0, 0.0)] {
+    for (x, v) in [
+        (0.0, 1.0),
+        (2.0, 0.875),
+        (3.0, 0.5),
+        (4.0, 0.125),
+        (5.0, 0.0),
+    ] {
         close(z.eval(x), v, "zmf");
     }
     // MATLAB's step when a >= b.
@@ -63,8 +103,16 @@ fn matlab_sets_at_known_points() {
     for (x, v) in [(0.0, 0.0), (2.0, 0.5), (5.0, 1.0), (8.0, 0.5), (10.0, 0.0)] {
         close(pi.eval(x), v, "pimf");
     }
-    close(mf("constant", &[4.5]).consequent(&[1.0, 2.0]), 4.5, "constant");
-    close(mf("linear", &[2.0, -1.0, 0.5]).consequent(&[3.0, 4.0]), 2.5, "linear");
+    close(
+        mf("constant", &[4.5]).consequent(&[1.0, 2.0]),
+        4.5,
+        "constant",
+    );
+    close(
+        mf("linear", &[2.0, -1.0, 0.5]).consequent(&[3.0, 4.0]),
+        2.5,
+        "linear",
+    );
 }
 
 #[test]
@@ -81,7 +129,14 @@ fn fuzzylite_sets_at_known_points() {
         close(rect.eval(x), v, "rectangle");
     }
     let c = mf("cosine", &[5.0, 4.0]);
-    for (x, v) in [(5.0, 1.0), (4.0, 0.5), (6.0, 0.5), (3.0, 0.0), (7.0, 0.0), (8.0, 0.0)] {
+    for (x, v) in [
+        (5.0, 1.0),
+        (4.0, 0.5),
+        (6.0, 0.5),
+        (3.0, 0.0),
+        (7.0, 0.0),
+        (8.0, 0.0),
+    ] {
         close(c.eval(x), v, "cosine");
     }
     let sp = mf("spike", &[5.0, 4.0]);
@@ -112,11 +167,20 @@ RULEBLOCK \n ACT : MIN;\n RULE 1 : if x is t then y is a\nEND_RULEBLOCK\nEND_FUN
     close(sets[0].mf.eval(5.0), 1.0, "Bell 5 2 3 at 5");
     close(sets[0].mf.eval(3.0), 0.5, "Bell 5 2 3 crossover");
     close(sets[1].mf.eval(4.0), 0.5, "Sigmoid 4 2 at its inflection");
-    assert!(sets[1].mf.eval(5.0) > 0.85, "Sigmoid 4 2 rises with slope 2");
+    assert!(
+        sets[1].mf.eval(5.0) > 0.85,
+        "Sigmoid 4 2 rises with slope 2"
+    );
     // A negative centre is read, not refused.
-    let neg = text.replace("Bell 5 2 3", "Bell -5 2 3").replace("(0 .. 10)", "(-10 .. 10)");
+    let neg = text
+        .replace("Bell 5 2 3", "Bell -5 2 3")
+        .replace("(0 .. 10)", "(-10 .. 10)");
     let fis = prp3::fuzzy::fcl::read(&neg).unwrap();
-    close(fis.spec().inputs[0].terms[0].mf.eval(-5.0), 1.0, "Bell -5 2 3 at -5");
+    close(
+        fis.spec().inputs[0].terms[0].mf.eval(-5.0),
+        1.0,
+        "Bell -5 2 3 at -5",
+    );
 }
 
 /// Every set type the library has, with parameters that fit [0, 10].
@@ -143,7 +207,10 @@ fn every_set() -> Vec<Mf> {
         mf("spike", &[4.0, 8.0]),
         mf("concave", &[4.0, 9.0]),
         mf("concave", &[7.0, 2.0]),
-        mf("discrete", &[0.0, 0.0, 2.0, 0.7, 3.0, 0.2, 6.0, 1.0, 9.0, 0.0]),
+        mf(
+            "discrete",
+            &[0.0, 0.0, 2.0, 0.7, 3.0, 0.2, 6.0, 1.0, 9.0, 0.0],
+        ),
     ]
 }
 
@@ -256,7 +323,11 @@ fn exact_defuzzification_matches_dense_midpoint_sampling() {
                 let (mut a, mut b) = ([0.0], [0.0]);
                 exact.evaluate_into(&x, &mut a).unwrap();
                 dense.evaluate_into(&x, &mut b).unwrap();
-                let tol = if defuzz == Defuzz::Bisector { 4e-5 } else { 2e-5 } * 10.0;
+                let tol = if defuzz == Defuzz::Bisector {
+                    4e-5
+                } else {
+                    2e-5
+                } * 10.0;
                 assert!(
                     (a[0] - b[0]).abs() <= tol,
                     "{imp:?}/{agg:?}/{defuzz:?} at {x:?}: exact {} vs sampled {}",
@@ -282,9 +353,7 @@ fn exact_maxima_match_dense_sampling() {
                 s.implication = imp;
                 s.defuzz = defuzz;
             });
-            let dense = exact
-                .with_resolution(Resolution::Points(300_001))
-                .unwrap();
+            let dense = exact.with_resolution(Resolution::Points(300_001)).unwrap();
             for i in 0..6 {
                 let x = [0.05 + i as f64 / 5.5];
                 let (mut a, mut b) = ([0.0], [0.0]);
@@ -300,4 +369,3 @@ fn exact_maxima_match_dense_sampling() {
         }
     }
 }
-

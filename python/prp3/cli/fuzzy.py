@@ -83,7 +83,8 @@ def describe(fis: Fis) -> str:
         f"{fis.name}: {fis.kind}, {len(fis.inputs)} inputs, {len(fis.outputs)} outputs, {len(fis.rules)} rules",
         f"methods: and {m['and_method']}, or {m['or_method']}, implication {m['implication']}, "
         f"aggregation {m['aggregation']}, defuzzification {m['defuzz']}",
-        f"resolution {fis.resolution}" + (f" ({fis.sampling})" if fis.resolution != "exact" else "")
+        f"resolution {fis.resolution}"
+        + (f" ({fis.sampling})" if fis.resolution != "exact" else "")
         + f", inputs out of range: {fis.out_of_range}",
     ]
     for what, vs in (("input", fis.inputs), ("output", fis.outputs)):
@@ -95,9 +96,7 @@ def describe(fis: Fis) -> str:
     lines.append("rules:")
     for n, (ant, con, w, conj) in enumerate(fis.rules, 1):
         conds = [
-            f"{v.name} is {'not ' if a < 0 else ''}{v.sets[abs(a) - 1].name}"
-            for v, a in zip(fis.inputs, ant)
-            if a != 0
+            f"{v.name} is {'not ' if a < 0 else ''}{v.sets[abs(a) - 1].name}" for v, a in zip(fis.inputs, ant) if a != 0
         ]
         outs = [f"{v.name} is {v.sets[c - 1].name}" for v, c in zip(fis.outputs, con) if c > 0]
         weight = f" with {w:g}" if w != 1.0 else ""
@@ -152,11 +151,12 @@ def _numeric(row: list[str]) -> bool:
 def _eval(fis: Fis, args: argparse.Namespace, usage: type[Exception]) -> int:
     x = _inputs(fis, args, usage)
     if args.resolution is not None or args.sampling is not None:
-        res: str | int | None = args.resolution
-        if res is not None and res != "exact":
-            if not res.isdigit():
-                raise usage(f'--resolution {res}: allowed "exact" or a number of points')
-            res = int(res)
+        text: str | None = args.resolution
+        res: str | int | None = text
+        if text is not None and text != "exact":
+            if not text.isdigit():
+                raise usage(f'--resolution {text}: allowed "exact" or a number of points')
+            res = int(text)
         try:
             fis = fis.with_options(resolution=res, sampling=args.sampling)
         except InvalidParameterError as exc:

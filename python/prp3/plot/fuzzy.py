@@ -22,9 +22,7 @@ _UNITS = {
 }
 
 
-def membership_figure(
-    fis: Fis, n: int = 601, axes: Any = None, title: str = "Fig. 8: membership functions"
-) -> Figure:
+def membership_figure(fis: Fis, n: int = 601, axes: Any = None, title: str = "Fig. 8: membership functions") -> Figure:
     """Membership functions of every variable, one panel each (paper Fig. 8). Axes show
     each variable's universe in its own units (dimensionless for the paper's system); a
     Takagi–Sugeno system's outputs (functions, not sets) are left out."""

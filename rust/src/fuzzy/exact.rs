@@ -107,7 +107,7 @@ impl Aggregate<'_> {
     /// The defuzzified value (`None` when the aggregate is empty: no area, or no maximum).
     pub(crate) fn defuzzify(&self, defuzz: Defuzz, s: &mut Scratch) -> Option<f64> {
         let top = self.sets.iter().map(|i| i.level).fold(0.0, f64::max);
-        if !(top > 0.0) {
+        if top.is_nan() || top <= 0.0 {
             return None;
         }
         for pass in 0..2 {
@@ -126,7 +126,7 @@ impl Aggregate<'_> {
             if pass == 0 && dropped * (self.hi - self.lo) > 1e-11 * m0 {
                 continue;
             }
-            if !(m0 > 0.0) {
+            if m0.is_nan() || m0 <= 0.0 {
                 return None;
             }
             return match defuzz {
@@ -348,7 +348,7 @@ impl Aggregate<'_> {
     fn maxima(&self, defuzz: Defuzz, s: &Scratch) -> Option<f64> {
         let nb = s.bp.len();
         let h = s.vals.iter().copied().fold(0.0, f64::max);
-        if !(h > 0.0) || self.agg != SNorm::Max {
+        if h.is_nan() || h <= 0.0 || self.agg != SNorm::Max {
             return None;
         }
         let cut = h * (1.0 - 4.0 * f64::EPSILON);
@@ -556,6 +556,9 @@ mod tests {
         let g = |y: f64| 0.7 * (-0.5 * ((y - 1.0) / 0.3f64).powi(2)).exp();
         let (e0, e1) = gauss_moments(0.7, 0.3, 1.0, 0.2, 2.5);
         let (k0, k1) = adaptive(&g, 0.2, 2.5, 0, &budget);
-        assert!((e0 - k0).abs() < 1e-14 && (e1 - k1).abs() < 1e-14, "{e0} {k0} {e1} {k1}");
+        assert!(
+            (e0 - k0).abs() < 1e-14 && (e1 - k1).abs() < 1e-14,
+            "{e0} {k0} {e1} {k1}"
+        );
     }
 }

@@ -31,8 +31,13 @@ enum Tok {
 /// Most tokens of one file (a cap on the lexer's list).
 const MAX_TOKENS: usize = 4_000_000;
 
+/// Tokens with their lines.
+type Tokens = Vec<(Tok, usize)>;
+/// `prp3:` comments with their lines.
+type Options = Vec<(usize, String)>;
+
 /// Tokens with their lines, and the `prp3:` comments.
-fn lex(text: &str) -> Result<(Vec<(Tok, usize)>, Vec<(usize, String)>)> {
+fn lex(text: &str) -> Result<(Tokens, Options)> {
     let b: Vec<char> = text.chars().collect();
     let mut toks = Vec::new();
     let mut options = Vec::new();
@@ -131,7 +136,10 @@ fn lex(text: &str) -> Result<(Vec<(Tok, usize)>, Vec<(usize, String)>)> {
             i += 1;
         }
         if toks.len() > MAX_TOKENS {
-            return Err(perr(line, format!("more than {MAX_TOKENS} tokens (the cap)")));
+            return Err(perr(
+                line,
+                format!("more than {MAX_TOKENS} tokens (the cap)"),
+            ));
         }
     }
     Ok((toks, options))
@@ -365,10 +373,12 @@ fn block(p: &mut P, list: &mut [VarDraft], kw: &str, m: &mut Methods) -> Result<
     let vline = p.line();
     let n = p.word("a variable name")?;
     let side = if kw == "FUZZIFY" { "INPUT" } else { "OUTPUT" };
-    let v = list
-        .iter_mut()
-        .find(|v| v.name == n)
-        .ok_or_else(|| perr(vline, format!("{kw} {n}: the variable is not declared in VAR_{side}")))?;
+    let v = list.iter_mut().find(|v| v.name == n).ok_or_else(|| {
+        perr(
+            vline,
+            format!("{kw} {n}: the variable is not declared in VAR_{side}"),
+        )
+    })?;
     let end = format!("END_{kw}");
     let out = kw == "DEFUZZIFY";
     loop {
@@ -397,7 +407,12 @@ fn block(p: &mut P, list: &mut [VarDraft], kw: &str, m: &mut Methods) -> Result<
                 if v.terms.iter().any(|u| u.name == t) {
                     return Err(perr(tline, format!("{n} has two terms named {t:?}")));
                 }
-                capped(tline, &format!("terms of {n}"), v.terms.len() + 1, MAX_TERMS)?;
+                capped(
+                    tline,
+                    &format!("terms of {n}"),
+                    v.terms.len() + 1,
+                    MAX_TERMS,
+                )?;
                 v.terms.push(TermSrc {
                     line: tline,
                     name: t,
@@ -409,7 +424,13 @@ fn block(p: &mut P, list: &mut [VarDraft], kw: &str, m: &mut Methods) -> Result<
                 let mline = p.line();
                 let code = p.word("a method")?;
                 let d = Defuzz::from_fcl(&code).ok_or_else(|| {
-                    perr(mline, format!("METHOD {code} is not supported: one of {}", Defuzz::fcl_names()))
+                    perr(
+                        mline,
+                        format!(
+                            "METHOD {code} is not supported: one of {}",
+                            Defuzz::fcl_names()
+                        ),
+                    )
                 })?;
                 v.method = Some((mline, d));
                 p.semi();
@@ -451,7 +472,10 @@ fn default_value(p: &mut P) -> Result<NoRuleFired> {
         t => {
             return Err(perr(
                 line,
-                format!("expected a default value (a number, nan or NC), found {}", show(&t)),
+                format!(
+                    "expected a default value (a number, nan or NC), found {}",
+                    show(&t)
+                ),
             ))
         }
     };
@@ -470,7 +494,10 @@ fn accu(p: &mut P) -> Result<Aggregation> {
     Aggregation::from_fcl(&code).ok_or_else(|| {
         perr(
             line,
-            format!("ACCU {code} is not supported: one of {}", Aggregation::fcl_names()),
+            format!(
+                "ACCU {code} is not supported: one of {}",
+                Aggregation::fcl_names()
+            ),
         )
     })
 }
@@ -500,7 +527,12 @@ fn term(p: &mut P) -> Result<Shape> {
             p.pos += 1;
             let mut nums = Vec::new();
             while let Some(Tok::Num(v)) = p.peek() {
-                capped(line, "parameters of a term", nums.len() + 1, 2 * MAX_SET_POINTS)?;
+                capped(
+                    line,
+                    "parameters of a term",
+                    nums.len() + 1,
+                    2 * MAX_SET_POINTS,
+                )?;
                 nums.push(*v);
                 p.pos += 1;
             }
@@ -513,7 +545,10 @@ fn term(p: &mut P) -> Result<Shape> {
 fn ruleblock(p: &mut P, rules: &mut Vec<RuleSrc>, m: &mut Methods) -> Result<()> {
     if let Some(Tok::Word(w)) = p.peek() {
         let up = w.to_ascii_uppercase();
-        if !matches!(up.as_str(), "AND" | "OR" | "ACT" | "ACCU" | "RULE" | "END_RULEBLOCK") {
+        if !matches!(
+            up.as_str(),
+            "AND" | "OR" | "ACT" | "ACCU" | "RULE" | "END_RULEBLOCK"
+        ) {
             p.pos += 1;
         }
     }
@@ -532,7 +567,12 @@ fn ruleblock(p: &mut P, rules: &mut Vec<RuleSrc>, m: &mut Methods) -> Result<()>
                 capped(line, "rules", rules.len() + 1, MAX_RULES)?;
                 match p.next("a rule number")? {
                     Tok::Num(_) | Tok::Word(_) => {}
-                    t => return Err(perr(line, format!("expected a rule number, found {}", show(&t)))),
+                    t => {
+                        return Err(perr(
+                            line,
+                            format!("expected a rule number, found {}", show(&t)),
+                        ))
+                    }
                 }
                 p.sym(":")?;
                 let r = rule(p, line)?;
@@ -558,7 +598,13 @@ fn op<T: MethodNames>(p: &mut P, kw: &str) -> Result<Option<T>> {
         return Ok(None);
     }
     T::from_fcl(&code).map(Some).ok_or_else(|| {
-        perr(l, format!("{kw} {code} is not supported: one of NONE, {}", T::fcl_names()))
+        perr(
+            l,
+            format!(
+                "{kw} {code} is not supported: one of NONE, {}",
+                T::fcl_names()
+            ),
+        )
     })
 }
 
@@ -584,9 +630,17 @@ fn rule(p: &mut P, line: usize) -> Result<RuleSrc> {
         }
         let set = p.word("a term name")?;
         let set = match set.to_ascii_lowercase().as_str() {
-            "any" if !matches!(p.peek(), Some(Tok::Word(_))) || matches!(p.peek_word().as_deref(), Some("AND" | "OR" | "THEN")) => None,
+            "any"
+                if !matches!(p.peek(), Some(Tok::Word(_)))
+                    || matches!(p.peek_word().as_deref(), Some("AND" | "OR" | "THEN")) =>
+            {
+                None
+            }
             "very" | "somewhat" | "extremely" | "seldom" => {
-                return Err(perr(line, format!("hedge {set}: prp3 reads NOT and any only")))
+                return Err(perr(
+                    line,
+                    format!("hedge {set}: prp3 reads NOT and any only"),
+                ))
             }
             _ => Some(set),
         };
@@ -599,7 +653,10 @@ fn rule(p: &mut P, line: usize) -> Result<RuleSrc> {
             Some(c @ ("AND" | "OR")) => {
                 let is_and = c == "AND";
                 if conn.is_some_and(|c| c != is_and) {
-                    return Err(perr(p.line(), "prp3 reads rules joined by AND or by OR, not both"));
+                    return Err(perr(
+                        p.line(),
+                        "prp3 reads rules joined by AND or by OR, not both",
+                    ));
                 }
                 conn = Some(is_and);
                 p.pos += 1;
@@ -631,7 +688,10 @@ fn rule(p: &mut P, line: usize) -> Result<RuleSrc> {
     }
     let and = conn.unwrap_or(true);
     if !and && ants.iter().any(|a| a.2.is_none()) {
-        return Err(perr(line, "'any' in an OR rule (it would always fire fully)"));
+        return Err(perr(
+            line,
+            "'any' in an OR rule (it would always fire fully)",
+        ));
     }
     Ok(RuleSrc {
         line,
@@ -650,7 +710,10 @@ pub(crate) fn rule_text(ln: usize, text: &str) -> Result<RuleSrc> {
     let r = rule(&mut p, ln)?;
     p.semi();
     if !p.at_end() {
-        return Err(perr(ln, format!("unexpected {} after the rule", show(&p.toks[p.pos].0))));
+        return Err(perr(
+            ln,
+            format!("unexpected {} after the rule", show(&p.toks[p.pos].0)),
+        ));
     }
     Ok(r)
 }
@@ -709,7 +772,9 @@ fn detect(inputs: &[VarDraft], outputs: &[VarDraft], m: &Methods) -> Result<Dial
 const ORDER_DIFFERS: &[&str] = &["bell", "sigmoid", "sigmoiddifference", "sigmoidproduct"];
 
 /// jFuzzyLogic's function words.
-const JFL_WORDS: &[&str] = &["trian", "trape", "gauss", "gauss2", "gbell", "sigm", "dsigm"];
+const JFL_WORDS: &[&str] = &[
+    "trian", "trape", "gauss", "gauss2", "gbell", "sigm", "dsigm",
+];
 /// fuzzylite's class names, as it writes them.
 const FL_WORDS: &[&str] = &[
     "Triangle",
@@ -788,7 +853,9 @@ fn one_of<T: Copy + PartialEq + std::fmt::Debug>(
             Some(s) if s != v => {
                 return Err(perr(
                     l,
-                    format!("outputs with different {what} ({s:?}, {v:?}): prp3 has one per system"),
+                    format!(
+                        "outputs with different {what} ({s:?}, {v:?}): prp3 has one per system"
+                    ),
                 ))
             }
             _ => seen = Some(v),
@@ -851,7 +918,10 @@ fn finish(
         let range = match v.range {
             Some(r) => r,
             None => estimated_range(&terms).ok_or_else(|| {
-                perr(v.line, format!("{} has no RANGE and no set to estimate one from", v.name))
+                perr(
+                    v.line,
+                    format!("{} has no RANGE and no set to estimate one from", v.name),
+                )
             })?,
         };
         Ok(Variable {
@@ -912,7 +982,10 @@ pub(crate) fn prp3_options(spec: &mut FisSpec, options: &[(usize, String)]) -> R
             let (k, v) = (k.trim(), v.trim());
             let count = |n: &str| -> Result<usize> {
                 let n: usize = n.trim().parse().map_err(|_| {
-                    perr(*l, format!("prp3 resolution must be exact, N or midpoint N, found {v:?}"))
+                    perr(
+                        *l,
+                        format!("prp3 resolution must be exact, N or midpoint N, found {v:?}"),
+                    )
                 })?;
                 capped(*l, "prp3 resolution", n, max)?;
                 Ok(n)
@@ -1067,7 +1140,13 @@ pub(crate) fn identifier(n: &str) -> Result<String> {
 
 /// Rule `n` as a sentence, keywords in upper case (FCL) or lower case (FLL).
 pub(crate) fn rule_sentence(s: &FisSpec, n: usize, r: &Rule, upper: bool) -> Result<String> {
-    let kw = |w: &str| if upper { w.to_ascii_uppercase() } else { w.to_string() };
+    let kw = |w: &str| {
+        if upper {
+            w.to_ascii_uppercase()
+        } else {
+            w.to_string()
+        }
+    };
     let (kw_if, kw_is, kw_then, kw_with) = (kw("if"), kw("is"), kw("then"), kw("with"));
     let (kw_not, kw_and, kw_or, kw_any) = (kw("not "), kw(" and "), kw(" or "), kw("any"));
     let conds: Vec<String> = r
@@ -1078,7 +1157,11 @@ pub(crate) fn rule_sentence(s: &FisSpec, n: usize, r: &Rule, upper: bool) -> Res
         .map(|(i, &k)| {
             let v = &s.inputs[i];
             let t = &v.terms[k.unsigned_abs() as usize - 1].name;
-            format!("{} {kw_is} {}{t}", v.name, if k < 0 { kw_not.as_str() } else { "" })
+            format!(
+                "{} {kw_is} {}{t}",
+                v.name,
+                if k < 0 { kw_not.as_str() } else { "" }
+            )
         })
         .collect();
     let outs: Vec<String> = r
@@ -1110,13 +1193,20 @@ pub(crate) fn rule_sentence(s: &FisSpec, n: usize, r: &Rule, upper: bool) -> Res
             "at least one conclusion for FCL and FLL",
         ));
     }
-    let joined = conds.join(if r.and { kw_and.as_str() } else { kw_or.as_str() });
+    let joined = conds.join(if r.and {
+        kw_and.as_str()
+    } else {
+        kw_or.as_str()
+    });
     let w = if r.weight != 1.0 {
         format!(" {kw_with} {}", num(r.weight))
     } else {
         String::new()
     };
-    Ok(format!("{kw_if} {joined} {kw_then} {}{w}", outs.join(&kw_and)))
+    Ok(format!(
+        "{kw_if} {joined} {kw_then} {}{w}",
+        outs.join(&kw_and)
+    ))
 }
 
 /// Write `fis` as FCL in fuzzylite's dialect (the one that can hold every prp3 set), laid

@@ -205,7 +205,8 @@ pub fn parse(text: &str) -> Result<FisSpec> {
     };
     for (key, val, l) in &sys {
         let v = unquote(val).to_ascii_lowercase();
-        let bad = |allowed: String| perr(*l, format!("{key} must be one of {allowed}, found {v:?}"));
+        let bad =
+            |allowed: String| perr(*l, format!("{key} must be one of {allowed}, found {v:?}"));
         match key.as_str() {
             "AndMethod" => {
                 spec.and_method = AndMethod::from_name(&v).ok_or_else(|| bad(AndMethod::names()))?

@@ -111,9 +111,7 @@ pub(crate) fn fuzzylite_term_text(mf: &Mf) -> (&'static str, Vec<f64>) {
         } => ("GaussianProduct", vec![*mean1, *sigma1, *mean2, *sigma2]),
         Mf::Bell { a, b, c } => ("Bell", vec![*c, *a, *b]),
         Mf::Sigmoid { a, c } => ("Sigmoid", vec![*c, *a]),
-        Mf::SigmoidDifference { a1, c1, a2, c2 } => {
-            ("SigmoidDifference", vec![*c1, *a1, *a2, *c2])
-        }
+        Mf::SigmoidDifference { a1, c1, a2, c2 } => ("SigmoidDifference", vec![*c1, *a1, *a2, *c2]),
         Mf::SigmoidProduct { a1, c1, a2, c2 } => ("SigmoidProduct", vec![*c1, *a1, *a2, *c2]),
         Mf::SShape { .. } => ("SShape", p),
         Mf::ZShape { .. } => ("ZShape", p),
@@ -186,7 +184,10 @@ fn method<T: MethodNames>(line: usize, key: &str, v: &str) -> Result<Option<T>> 
     T::from_fll(v).map(Some).ok_or_else(|| {
         perr(
             line,
-            format!("{key} {v} is not supported: one of none, {}", T::fll_names()),
+            format!(
+                "{key} {v} is not supported: one of none, {}",
+                T::fll_names()
+            ),
         )
     })
 }
@@ -270,7 +271,10 @@ fn variable_key(d: &mut Draft, output: bool, key: &str, v: &str, ln: usize) -> R
         "description" => {}
         "enabled" => {
             if !boolean(ln, key, v)? {
-                return Err(perr(ln, format!("{}: prp3 reads enabled variables only", d.name)));
+                return Err(perr(
+                    ln,
+                    format!("{}: prp3 reads enabled variables only", d.name),
+                ));
             }
         }
         "range" => {
@@ -285,13 +289,24 @@ fn variable_key(d: &mut Draft, output: bool, key: &str, v: &str, ln: usize) -> R
             boolean(ln, key, v)?;
         }
         "term" => {
-            capped(ln, &format!("terms of {}", d.name), d.terms.len() + 1, MAX_TERMS)?;
+            capped(
+                ln,
+                &format!("terms of {}", d.name),
+                d.terms.len() + 1,
+                MAX_TERMS,
+            )?;
             let mut words = v.split_whitespace();
             let (Some(t), Some(class)) = (words.next(), words.next()) else {
-                return Err(perr(ln, format!("expected 'term: NAME Class parameters', found {v:?}")));
+                return Err(perr(
+                    ln,
+                    format!("expected 'term: NAME Class parameters', found {v:?}"),
+                ));
             };
             if class == "Function" {
-                return Err(perr(ln, format!("term {t}: Function terms are not supported")));
+                return Err(perr(
+                    ln,
+                    format!("term {t}: Function terms are not supported"),
+                ));
             }
             let p = words
                 .take(2 * MAX_SET_POINTS + 1)
@@ -373,7 +388,12 @@ fn finish(
             if let Some(v) = v {
                 match &seen {
                     Some((_, s)) if *s != v => {
-                        return Err(perr(l, format!("outputs with different {what} ({s}, {v}): prp3 has one per system")))
+                        return Err(perr(
+                            l,
+                            format!(
+                                "outputs with different {what} ({s}, {v}): prp3 has one per system"
+                            ),
+                        ))
                     }
                     _ => seen = Some((l, v)),
                 }
@@ -425,7 +445,10 @@ fn finish(
         if sugeno && d.lock_range == Some(true) {
             return Err(perr(
                 d.line,
-                format!("{}: lock-range on a Takagi–Sugeno output (prp3 does not bound them)", d.name),
+                format!(
+                    "{}: lock-range on a Takagi–Sugeno output (prp3 does not bound them)",
+                    d.name
+                ),
             ));
         }
     }
@@ -480,7 +503,11 @@ pub fn write(fis: &Fis) -> Result<String> {
     };
     for v in &s.inputs {
         o += &format!("InputVariable: {}\n  enabled: true\n", ident(&v.name)?);
-        o += &format!("  range: {} {}\n  lock-range: {lock}\n", num(v.range[0]), num(v.range[1]));
+        o += &format!(
+            "  range: {} {}\n  lock-range: {lock}\n",
+            num(v.range[0]),
+            num(v.range[1])
+        );
         terms(&mut o, v)?;
     }
     let resolution = match s.resolution {
@@ -489,14 +516,24 @@ pub fn write(fis: &Fis) -> Result<String> {
     };
     for (j, v) in s.outputs.iter().enumerate() {
         o += &format!("OutputVariable: {}\n  enabled: true\n", ident(&v.name)?);
-        o += &format!("  range: {} {}\n  lock-range: false\n", num(v.range[0]), num(v.range[1]));
+        o += &format!(
+            "  range: {} {}\n  lock-range: false\n",
+            num(v.range[0]),
+            num(v.range[1])
+        );
         if s.kind == Kind::Sugeno {
-            o += &format!("  aggregation: none\n  defuzzifier: {} TakagiSugeno\n", s.defuzz.fll());
+            o += &format!(
+                "  aggregation: none\n  defuzzifier: {} TakagiSugeno\n",
+                s.defuzz.fll()
+            );
         } else {
             o += &format!("  aggregation: {}\n", s.aggregation.fll());
             o += &format!("  defuzzifier: {} {resolution}\n", s.defuzz.fll());
         }
-        o += &format!("  default: {}\n  lock-previous: false\n", num(fis.no_rule_value(j)));
+        o += &format!(
+            "  default: {}\n  lock-previous: false\n",
+            num(fis.no_rule_value(j))
+        );
         terms(&mut o, v)?;
     }
     o += "RuleBlock: rules\n  enabled: true\n";

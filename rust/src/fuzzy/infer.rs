@@ -326,24 +326,41 @@ impl Fis {
         let agg = Aggregate {
             sets: &sets,
             terms: &var.terms,
-            kinks: &self.kinks[j],
+            kinks: &self.prep.kinks[j],
             imp: spec.implication.norm(),
             agg: spec.aggregation.norm(),
             lo,
             hi,
         };
         let value = match spec.resolution {
-            Resolution::Points(n) => {
-                sampled(&agg, self.tables[j].as_deref(), n, false, spec.defuzz, &mut ws.samples)
-            }
-            Resolution::Midpoints(n) => {
-                sampled(&agg, self.tables[j].as_deref(), n, true, spec.defuzz, &mut ws.samples)
-            }
+            Resolution::Points(n) => sampled(
+                &agg,
+                self.prep.tables[j].as_deref(),
+                n,
+                false,
+                spec.defuzz,
+                &mut ws.samples,
+            ),
+            Resolution::Midpoints(n) => sampled(
+                &agg,
+                self.prep.tables[j].as_deref(),
+                n,
+                true,
+                spec.defuzz,
+                &mut ws.samples,
+            ),
             Resolution::Exact => {
                 let maxima = matches!(spec.defuzz, Defuzz::Mom | Defuzz::Som | Defuzz::Lom);
                 if maxima && agg.agg != SNorm::Max {
                     grow(&mut ws.samples, FALLBACK_POINTS);
-                    sampled(&agg, None, FALLBACK_POINTS, false, spec.defuzz, &mut ws.samples)
+                    sampled(
+                        &agg,
+                        None,
+                        FALLBACK_POINTS,
+                        false,
+                        spec.defuzz,
+                        &mut ws.samples,
+                    )
                 } else {
                     agg.defuzzify(spec.defuzz, &mut ws.exact)
                 }
@@ -392,7 +409,13 @@ pub(crate) fn sample_point(lo: f64, hi: f64, n: usize, midpoint: bool, i: usize)
 /// The aggregate at the `n` sample points into `buf`: from the system's membership table
 /// when it has one (set by set, a loop the compiler vectorises), else point by point.
 /// Both fold the sets in the same order with the same operations: the same bits.
-fn aggregate_samples(agg: &Aggregate, table: Option<&[f64]>, n: usize, midpoint: bool, buf: &mut [f64]) {
+fn aggregate_samples(
+    agg: &Aggregate,
+    table: Option<&[f64]>,
+    n: usize,
+    midpoint: bool,
+    buf: &mut [f64],
+) {
     let buf = &mut buf[..n];
     let Some(tab) = table else {
         for (i, b) in buf.iter_mut().enumerate() {
@@ -451,7 +474,7 @@ fn sampled(
         total += b;
         peak = peak.max(b);
     }
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return None;
     }
     let mu = &buf[..n];

@@ -79,44 +79,134 @@ macro_rules! table {
     };
 }
 
-table!(AndMethod, AND, [
-    (AndMethod::Min, "min", ["MIN"], "Minimum"),
-    (AndMethod::Prod, "prod", ["PROD"], "AlgebraicProduct"),
-    (AndMethod::BoundedDifference, "bounded_difference", ["BDIF"], "BoundedDifference"),
-    (AndMethod::EinsteinProduct, "einstein_product", ["EPROD"], "EinsteinProduct"),
-    (AndMethod::HamacherProduct, "hamacher_product", ["HPROD"], "HamacherProduct"),
-]);
-table!(Implication, IMP, [
-    (Implication::Min, "min", ["MIN"], "Minimum"),
-    (Implication::Prod, "prod", ["PROD"], "AlgebraicProduct"),
-    (Implication::BoundedDifference, "bounded_difference", ["BDIF"], "BoundedDifference"),
-    (Implication::EinsteinProduct, "einstein_product", ["EPROD"], "EinsteinProduct"),
-    (Implication::HamacherProduct, "hamacher_product", ["HPROD"], "HamacherProduct"),
-]);
-table!(OrMethod, OR, [
-    (OrMethod::Max, "max", ["MAX"], "Maximum"),
-    (OrMethod::ProbOr, "probor", ["ASUM", "PROBOR"], "AlgebraicSum"),
-    (OrMethod::BoundedSum, "bounded_sum", ["BSUM"], "BoundedSum"),
-    (OrMethod::EinsteinSum, "einstein_sum", ["ESUM"], "EinsteinSum"),
-    (OrMethod::HamacherSum, "hamacher_sum", ["HSUM"], "HamacherSum"),
-]);
-table!(Aggregation, AGG, [
-    (Aggregation::Max, "max", ["MAX"], "Maximum"),
-    (Aggregation::Sum, "sum", ["SUM", "UNBOUNDEDSUM"], "UnboundedSum"),
-    (Aggregation::ProbOr, "probor", ["ASUM", "PROBOR"], "AlgebraicSum"),
-    (Aggregation::BoundedSum, "bounded_sum", ["BSUM"], "BoundedSum"),
-    (Aggregation::EinsteinSum, "einstein_sum", ["ESUM"], "EinsteinSum"),
-    (Aggregation::HamacherSum, "hamacher_sum", ["HSUM"], "HamacherSum"),
-]);
-table!(Defuzz, DEFUZZ, [
-    (Defuzz::Centroid, "centroid", ["COG"], "Centroid"),
-    (Defuzz::Bisector, "bisector", ["COA"], "Bisector"),
-    (Defuzz::Mom, "mom", ["MM", "MOM"], "MeanOfMaximum"),
-    (Defuzz::Som, "som", ["LM"], "SmallestOfMaximum"),
-    (Defuzz::Lom, "lom", ["RM"], "LargestOfMaximum"),
-    (Defuzz::WtAver, "wtaver", ["COGS"], "WeightedAverage"),
-    (Defuzz::WtSum, "wtsum", ["COGSS"], "WeightedSum"),
-]);
+table!(
+    AndMethod,
+    AND,
+    [
+        (AndMethod::Min, "min", ["MIN"], "Minimum"),
+        (AndMethod::Prod, "prod", ["PROD"], "AlgebraicProduct"),
+        (
+            AndMethod::BoundedDifference,
+            "bounded_difference",
+            ["BDIF"],
+            "BoundedDifference"
+        ),
+        (
+            AndMethod::EinsteinProduct,
+            "einstein_product",
+            ["EPROD"],
+            "EinsteinProduct"
+        ),
+        (
+            AndMethod::HamacherProduct,
+            "hamacher_product",
+            ["HPROD"],
+            "HamacherProduct"
+        ),
+    ]
+);
+table!(
+    Implication,
+    IMP,
+    [
+        (Implication::Min, "min", ["MIN"], "Minimum"),
+        (Implication::Prod, "prod", ["PROD"], "AlgebraicProduct"),
+        (
+            Implication::BoundedDifference,
+            "bounded_difference",
+            ["BDIF"],
+            "BoundedDifference"
+        ),
+        (
+            Implication::EinsteinProduct,
+            "einstein_product",
+            ["EPROD"],
+            "EinsteinProduct"
+        ),
+        (
+            Implication::HamacherProduct,
+            "hamacher_product",
+            ["HPROD"],
+            "HamacherProduct"
+        ),
+    ]
+);
+table!(
+    OrMethod,
+    OR,
+    [
+        (OrMethod::Max, "max", ["MAX"], "Maximum"),
+        (
+            OrMethod::ProbOr,
+            "probor",
+            ["ASUM", "PROBOR"],
+            "AlgebraicSum"
+        ),
+        (OrMethod::BoundedSum, "bounded_sum", ["BSUM"], "BoundedSum"),
+        (
+            OrMethod::EinsteinSum,
+            "einstein_sum",
+            ["ESUM"],
+            "EinsteinSum"
+        ),
+        (
+            OrMethod::HamacherSum,
+            "hamacher_sum",
+            ["HSUM"],
+            "HamacherSum"
+        ),
+    ]
+);
+table!(
+    Aggregation,
+    AGG,
+    [
+        (Aggregation::Max, "max", ["MAX"], "Maximum"),
+        (
+            Aggregation::Sum,
+            "sum",
+            ["SUM", "UNBOUNDEDSUM"],
+            "UnboundedSum"
+        ),
+        (
+            Aggregation::ProbOr,
+            "probor",
+            ["ASUM", "PROBOR"],
+            "AlgebraicSum"
+        ),
+        (
+            Aggregation::BoundedSum,
+            "bounded_sum",
+            ["BSUM"],
+            "BoundedSum"
+        ),
+        (
+            Aggregation::EinsteinSum,
+            "einstein_sum",
+            ["ESUM"],
+            "EinsteinSum"
+        ),
+        (
+            Aggregation::HamacherSum,
+            "hamacher_sum",
+            ["HSUM"],
+            "HamacherSum"
+        ),
+    ]
+);
+table!(
+    Defuzz,
+    DEFUZZ,
+    [
+        (Defuzz::Centroid, "centroid", ["COG"], "Centroid"),
+        (Defuzz::Bisector, "bisector", ["COA"], "Bisector"),
+        (Defuzz::Mom, "mom", ["MM", "MOM"], "MeanOfMaximum"),
+        (Defuzz::Som, "som", ["LM"], "SmallestOfMaximum"),
+        (Defuzz::Lom, "lom", ["RM"], "LargestOfMaximum"),
+        (Defuzz::WtAver, "wtaver", ["COGS"], "WeightedAverage"),
+        (Defuzz::WtSum, "wtsum", ["COGSS"], "WeightedSum"),
+    ]
+);
 
 /// The three spellings of one kind of method, looked up either way.
 pub trait MethodNames: Sized + Copy + PartialEq + 'static {
@@ -167,7 +257,10 @@ pub trait MethodNames: Sized + Copy + PartialEq + 'static {
     #[doc(hidden)]
     fn find(p: impl Fn(&Names<Self>) -> bool) -> &'static Names<Self> {
         // Every variant is in its table (the tables' unit test).
-        Self::table().iter().find(|n| p(n)).unwrap_or(&Self::table()[0])
+        Self::table()
+            .iter()
+            .find(|n| p(n))
+            .unwrap_or(&Self::table()[0])
     }
     #[doc(hidden)]
     fn list(f: impl Fn(&Names<Self>) -> &'static str) -> String {

@@ -601,10 +601,7 @@ impl Mf {
     fn is_piecewise_linear_on_pieces(&self) -> bool {
         matches!(
             self,
-            Mf::Triangle { .. }
-                | Mf::Trapezoid { .. }
-                | Mf::Ramp { .. }
-                | Mf::Discrete { .. }
+            Mf::Triangle { .. } | Mf::Trapezoid { .. } | Mf::Ramp { .. } | Mf::Discrete { .. }
         )
     }
 }

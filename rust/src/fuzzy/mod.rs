@@ -17,9 +17,9 @@ mod kernel;
 pub mod layer;
 pub mod methods;
 pub mod mf;
-pub mod text;
 pub mod surface;
 pub mod system;
+pub mod text;
 
 pub use infer::Workspace;
 pub use methods::MethodNames;

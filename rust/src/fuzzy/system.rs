@@ -238,6 +238,13 @@ pub struct Fis {
     /// The specialised exact evaluation, when the system is of its class (boxed: a `Fis`
     /// is embedded by value elsewhere).
     pub(crate) kernel: Option<Box<Kernel>>,
+    /// What the general path reads besides (boxed: a `Fis` is embedded by value).
+    pub(crate) prep: Box<Prepared>,
+}
+
+/// Per-output data of the general evaluation, computed once.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Prepared {
     /// Per output, per set: its kinks inside the universe, sorted (see `exact`).
     pub(crate) kinks: Vec<Vec<Vec<f64>>>,
     /// Sampled resolutions: per output, every set's membership at every sample point
@@ -268,7 +275,11 @@ fn sample_tables(spec: &FisSpec) -> Vec<Option<Vec<f64>>> {
         Resolution::Midpoints(n) => (n, true),
         Resolution::Exact => return vec![None; spec.outputs.len()],
     };
-    let total: usize = spec.outputs.iter().map(|v| v.terms.len().saturating_mul(n)).sum();
+    let total: usize = spec
+        .outputs
+        .iter()
+        .map(|v| v.terms.len().saturating_mul(n))
+        .sum();
     spec.outputs
         .iter()
         .map(|v| {
@@ -277,7 +288,9 @@ fn sample_tables(spec: &FisSpec) -> Vec<Option<Vec<f64>>> {
                 v.terms
                     .iter()
                     .flat_map(|t| {
-                        (0..n).map(move |i| t.mf.eval(super::infer::sample_point(lo, hi, n, midpoint, i)))
+                        (0..n).map(move |i| {
+                            t.mf.eval(super::infer::sample_point(lo, hi, n, midpoint, i))
+                        })
                     })
                     .collect()
             })
@@ -374,7 +387,11 @@ impl Fis {
             if let NoRuleFired::Value(v) = d {
                 if !v.is_finite() {
                     return Err(Error::invalid(
-                        format!("output {} ({}) no-rule-fired value", j + 1, spec.outputs[j].name),
+                        format!(
+                            "output {} ({}) no-rule-fired value",
+                            j + 1,
+                            spec.outputs[j].name
+                        ),
                         v,
                         "a finite number (or NaN as its own policy)",
                     ));
@@ -541,8 +558,7 @@ impl Fis {
             literal_start,
             consequents,
             kernel,
-            kinks,
-            tables,
+            prep: Box::new(Prepared { kinks, tables }),
         })
     }
 

@@ -60,7 +60,11 @@ fn parse_resolution(v: &str, sampling: &str) -> crate::Result<Resolution> {
     match sampling {
         "points" => Ok(Resolution::Points(n)),
         "midpoint" => Ok(Resolution::Midpoints(n)),
-        s => Err(bad("sampling", s, "\"points\" (MATLAB) or \"midpoint\" (fuzzylite)")),
+        s => Err(bad(
+            "sampling",
+            s,
+            "\"points\" (MATLAB) or \"midpoint\" (fuzzylite)",
+        )),
     }
 }
 
