@@ -1095,16 +1095,14 @@ pub(crate) fn resolve_rules(spec: &FisSpec, rules: Vec<RuleSrc>) -> Result<Vec<R
     Ok(out)
 }
 
-/// Read FCL text into a validated system.
+/// Read FCL text into a validated system, its dialect told from the file.
 pub fn read(text: &str) -> Result<Fis> {
     read_with(text, &ReadOptions::default())
 }
 
 /// [`read`] with options (dialect, no-rule-fired override).
 pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Fis> {
-    let mut spec = parse_with(text, opts.dialect)?;
-    super::text::apply(&mut spec, opts);
-    Fis::new(spec)
+    super::text::read(text, super::text::Format::Fcl, opts)
 }
 
 /// A system's name as FCL and FLL hold it (identifiers with inner hyphens), else `fis`.

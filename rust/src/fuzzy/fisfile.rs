@@ -18,7 +18,7 @@ use super::system::{
     OutOfRange, Resolution, Rule, Term, Variable, MAX_RULES, MAX_TERMS, MAX_VARIABLES,
 };
 pub use super::text::MAX_FILE_BYTES;
-use super::text::{num, perr, ReadOptions};
+use super::text::{num, perr};
 use crate::Result;
 
 fn unquote(v: &str) -> &str {
@@ -542,16 +542,10 @@ fn connective(ln: usize, c: &str) -> Result<bool> {
     }
 }
 
-/// Read a `.fis` text into a validated system (validation errors keep their item names).
+/// Read a `.fis` text into a validated system (validation errors keep their item names;
+/// options: [`super::text::read`]).
 pub fn read(text: &str) -> Result<Fis> {
-    read_with(text, &ReadOptions::default())
-}
-
-/// [`read`] with options (the no-rule-fired override; `.fis` has no dialects).
-pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Fis> {
-    let mut spec = parse(text)?;
-    super::text::apply(&mut spec, opts);
-    Fis::new(spec)
+    super::text::read(text, super::text::Format::Fis, &Default::default())
 }
 
 /// Write `fis` as `.fis` text (MATLAB's layout; numbers round-trip exactly).

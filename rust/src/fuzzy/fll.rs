@@ -16,7 +16,7 @@ use super::system::{
     Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, NoRuleFired, OrMethod,
     OutOfRange, Resolution, Term, Variable, MAX_RULES, MAX_TERMS, MAX_VARIABLES,
 };
-use super::text::{capped, num, perr, ReadOptions};
+use super::text::{capped, num, perr};
 use crate::Result;
 
 /// A term in fuzzylite's class name and parameter order (its optional trailing height
@@ -473,16 +473,9 @@ fn finish(
     Ok(spec)
 }
 
-/// Read FLL text into a validated system.
+/// Read FLL text into a validated system (options: [`super::text::read`]).
 pub fn read(text: &str) -> Result<Fis> {
-    read_with(text, &ReadOptions::default())
-}
-
-/// [`read`] with options (the no-rule-fired override).
-pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Fis> {
-    let mut spec = parse(text)?;
-    super::text::apply(&mut spec, opts);
-    Fis::new(spec)
+    super::text::read(text, super::text::Format::Fll, &Default::default())
 }
 
 /// Write `fis` as FLL. Refused: names fuzzylite cannot read (spaces, `#`, `:`), and rules

@@ -2,7 +2,7 @@
 //! mark, the reading options (dialect, no-rule-fired override), number formatting, and
 //! the format chosen by extension or content.
 
-use super::system::{FisSpec, NoRuleFired};
+use super::system::{Fis, NoRuleFired};
 use crate::{Error, Result};
 
 /// Largest file the readers accept.
@@ -135,11 +135,18 @@ pub(crate) fn checked(text: &str) -> Result<&str> {
     Ok(strip_bom(text))
 }
 
-/// Apply the no-rule-fired override of `opts`.
-pub(crate) fn apply(spec: &mut FisSpec, opts: &ReadOptions) {
+/// Read `text` in `format` into a validated system, with `opts` (the FCL dialect, the
+/// no-rule-fired override).
+pub fn read(text: &str, format: Format, opts: &ReadOptions) -> Result<Fis> {
+    let mut spec = match format {
+        Format::Fis => super::fisfile::parse(text)?,
+        Format::Fcl => super::fcl::parse_with(text, opts.dialect)?,
+        Format::Fll => super::fll::parse(text)?,
+    };
     if let Some(d) = opts.no_rule_fired {
         spec.no_rule_fired = vec![d; spec.outputs.len()];
     }
+    Fis::new(spec)
 }
 
 /// The shortest text that reads back to the same f64.

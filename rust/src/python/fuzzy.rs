@@ -241,11 +241,7 @@ impl PyFis {
                     v => Some(parse_no_rule_fired(v)?),
                 },
             };
-            match format_of(format)? {
-                Format::Fis => fisfile::read_with(&text, &opts),
-                Format::Fcl => crate::fuzzy::fcl::read_with(&text, &opts),
-                Format::Fll => crate::fuzzy::fll::read_with(&text, &opts),
-            }
+            crate::fuzzy::text::read(&text, format_of(format)?, &opts)
         })
         .map(|inner| PyFis { inner })
     }
