@@ -468,18 +468,17 @@ fn sampled(
     let (lo, hi) = (agg.lo, agg.hi);
     let y = |i: usize| sample_point(lo, hi, n, midpoint, i);
     aggregate_samples(agg, table, n, midpoint, buf);
-    let mut total = 0.0;
-    let mut peak = 0.0f64;
-    for &b in buf[..n].iter() {
+    // One pass for the area, the height and the first moment: three independent chains
+    // (each summed in sample order, as MATLAB and fuzzylite sum).
+    let (mut total, mut peak, mut moment) = (0.0, 0.0f64, 0.0);
+    for (i, &b) in buf[..n].iter().enumerate() {
         total += b;
         peak = peak.max(b);
-    }
-    if total.is_nan() || total <= 0.0 {
-        return None;
+        moment += y(i) * b;
     }
     let mu = &buf[..n];
     Some(match defuzz {
-        Defuzz::Centroid => mu.iter().enumerate().map(|(i, m)| y(i) * m).sum::<f64>() / total,
+        Defuzz::Centroid => moment / total,
         Defuzz::Bisector if midpoint => {
             // fuzzylite: fill the two ends' areas towards each other, then weigh.
             let (mut left, mut right, mut la, mut ra) = (0usize, 0usize, 0.0, 0.0);
