@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -171,7 +172,12 @@ def _eval(fis: Fis, args: argparse.Namespace, usage: type[Exception]) -> int:
             raise usage(f"--out {args.out}: {exc.strerror or exc}") from None
         print(f"wrote {len(table)} rows to {args.out}", file=sys.stderr)
     else:
-        np.savetxt(sys.stdout, table, delimiter=",", header=header, comments="", fmt="%.17g")
+        try:
+            np.savetxt(sys.stdout, table, delimiter=",", header=header, comments="", fmt="%.17g")
+            sys.stdout.flush()
+        except BrokenPipeError:
+            # The reader stopped early (`| head`): not an error; keep Python's exit quiet.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 
