@@ -15,10 +15,7 @@
 
 use prp3::interrupt::Never;
 use prp3::paper::servo as preset;
-use prp3::servo::{
-    simulate_batch_responses, AntiWindup, LoadStep, Method, Record, Reference, Saturation, Servo,
-    ServoConfig,
-};
+use prp3::servo::{run_batch, Method, Record, Reference, Servo, ServoConfig};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -39,23 +36,12 @@ fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (t_best, last.expect("reps > 0"))
 }
 
-/// `c` with an option set that changes nothing (an infinite saturation limit, a load
-/// after the run), so the run takes the loop compiled with every option (same bits).
+/// `c` with options set that change nothing (an infinite saturation limit, a load
+/// after the run), so the run takes their branches (same bits).
 fn general(mut c: ServoConfig) -> ServoConfig {
-    match c.method {
-        Method::Sampled => {
-            c.saturation = Some(Saturation {
-                limit: f64::INFINITY,
-                anti_windup: AntiWindup::None,
-            })
-        }
-        _ => {
-            c.load = Some(LoadStep {
-                time_s: 2.0 * c.duration_s,
-                value: 0.0,
-            })
-        }
-    }
+    c.saturation = Some(f64::INFINITY);
+    c.load = Some(0.0);
+    c.load_time_s = 2.0 * c.duration_s;
     c
 }
 
@@ -72,7 +58,7 @@ fn run_prp3(steps: u64) -> Vec<Row> {
     let single = |method: Method| -> Row {
         let c = config(method, 0, steps);
         let r = quintic(c.duration_s);
-        let sch = c.surface.schedule();
+        let sch = c.surface.schedule().expect("the paper's surface");
         let (lean, full) = (
             Servo::new(&c).expect("config"),
             Servo::new(&general(c.clone())).expect("config"),
@@ -92,14 +78,15 @@ fn run_prp3(steps: u64) -> Vec<Row> {
     };
     rows.push(single(Method::Trapezoidal));
     let ct = config(Method::Trapezoidal, 0, steps);
-    let sch = ct.surface.schedule();
+    let sch = ct.surface.schedule().expect("the paper's surface");
     let r = quintic(ct.duration_s);
-    let cs: Vec<ServoConfig> = (0..LANES)
-        .map(|l| config(Method::Trapezoidal, l, steps))
+    let servos: Vec<Servo> = (0..LANES)
+        .map(|l| Servo::new(&config(Method::Trapezoidal, l, steps)).expect("config"))
         .collect();
+    let ss: Vec<&Servo> = servos.iter().collect();
     let refs: Vec<&dyn Reference> = vec![&r; LANES];
     let (t, resp) = best(3, || {
-        simulate_batch_responses(&cs, &refs, sch, rec, &Never).expect("batch")
+        run_batch(&ss, &refs, sch, rec, &Never).expect("batch")
     });
     rows.push((
         "trapezoidal_lanes8".into(),

@@ -14,7 +14,7 @@ import numpy as np
 
 import prp3
 
-fuzzy = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-6)
+fuzzy = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step_s=1e-6)
 sw = fuzzy.gain_swings()
 print(f"joint 3: K_P swings {sw['swings']} times between < {sw['low']:.2f} and > {sw['high']:.2f}")
 print(f"         the first at t = {sw['first_swing_s']:.4f} s (K_P in [{fuzzy.kp.min():.2f}, {fuzzy.kp.max():.2f}])")
@@ -29,7 +29,7 @@ print(f"         {crossings} crossings of mid-range in 1 ms from {t0:.3f} s: ≈
 
 # Recorded every 10⁻⁵ s, the cycle aliases into a slow wobble and looks like far fewer
 # swings. The run's own count, made at every gain update, does not depend on the recording.
-coarse = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-5)
+coarse = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step_s=1e-5)
 print(f"recorded every 1e-5 s instead: {coarse.gain_swings()['swings']} swings (aliased)")
 m = coarse.metrics()
 print(f"the run's count, any recording: {m['kp_swings']:.0f} swings from t = {m['kp_first_swing_s']:.4f} s")

@@ -17,7 +17,7 @@ print(f"{'PI, no limit':<38} peak |u| {pi['peak_effort']:5.2f}, rms error {pi['r
 for limit, anti_windup in [(None, "none"), (3.0, "clamping"), (1.0, "clamping"), (1.0, "back-calculation")]:
     options = {} if limit is None else dict(saturation=limit, anti_windup=anti_windup, back_calculation_gain=2000.0)
     run = prp3.paper.cascade("fuzzy-pi", **options).simulate_leg(3)
-    half = prp3.paper.cascade("fuzzy-pi", step=1e-7, **options).simulate_leg(3)
+    half = prp3.paper.cascade("fuzzy-pi", step_s=1e-7, **options).simulate_leg(3)
     m = run.metrics()
     label = "fuzzy PI, " + ("no limit" if limit is None else f"|u| <= {limit:g}, {anti_windup}")
     first = f" from {m['kp_first_swing_s']:.4f} s" if m["kp_swings"] else ""

@@ -123,8 +123,8 @@ def test_halving_the_step_changes_no_metric_by_more_than_0_1_percent() -> None:
     t = np.linspace(0.0, 0.3, 3001)
     r = quintic(t)
     for controller, step in (("pi", 1e-5), ("fuzzy-pi", 2e-7)):
-        a = prp3.paper.cascade(controller, step=step).simulate(t, r).metrics()
-        b = prp3.paper.cascade(controller, step=step / 2).simulate(t, r).metrics()
+        a = prp3.paper.cascade(controller, step_s=step).simulate(t, r).metrics()
+        b = prp3.paper.cascade(controller, step_s=step / 2).simulate(t, r).metrics()
         for k in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg", "lag_s"):
             assert abs(a[k] - b[k]) <= 1e-3 * abs(b[k]), (controller, k, a[k], b[k])
 
@@ -206,15 +206,15 @@ def test_gain_swings_count_a_square_wave_and_nothing_on_a_smooth_gain() -> None:
 
 def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None:
     # Recorded every 10⁻⁶ s: ten samples per inner period (≈ 1.03·10⁻⁵ s).
-    res = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-6)
+    res = prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step_s=1e-6)
     sw = res.gain_swings()
     assert 0.05 < sw["first_swing_s"] < 0.2
     # Two swings per inner period for at least 0.05 s in all.
     assert sw["swings"] > 2 * 0.05 / 1.03e-5
-    assert prp3.paper.cascade("pi").simulate_leg(3, record_step=1e-6).gain_swings()["swings"] == 0
+    assert prp3.paper.cascade("pi").simulate_leg(3, record_step_s=1e-6).gain_swings()["swings"] == 0
     # The run's own count (every gain update, the schedule's range) does not depend on the
     # recording; the recorded range is a little narrower, so it counts about as many.
-    m, coarse = res.metrics(), prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step=1e-4).metrics()
+    m, coarse = res.metrics(), prp3.paper.cascade("fuzzy-pi").simulate_leg(3, record_step_s=1e-4).metrics()
     assert (m["kp_swings"], m["kp_first_swing_s"]) == (coarse["kp_swings"], coarse["kp_first_swing_s"])
     assert m["kp_swings"] == pytest.approx(sw["swings"], rel=0.02)
     assert abs(m["kp_first_swing_s"] - sw["first_swing_s"]) < 1e-3
@@ -225,7 +225,7 @@ def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None
 def test_digital_drive_retunes_the_fuzzy_pi_and_runs() -> None:
     kp, ki = 1.25e-3, 0.25
     drive = prp3.paper.digital_drive("fuzzy-pi")
-    assert drive.stability()["stable"]
+    assert drive.stability().stable
     m = drive.simulate_leg(3).metrics()
     # The gains move by the paper's fractions of the base PI (its K_P spans 20.7…60.4 on 40).
     assert 0.5 < m["kp_min"] / kp < 0.8 and 1.3 < m["kp_max"] / kp < 1.52
@@ -239,16 +239,16 @@ def test_ec_filter_calms_the_drives_fuzzy_gains() -> None:
     # K_P swings on leg 3, with or without the encoder's quantisation. A 1 ms low-pass on
     # ec cuts them to about a fifth and leaves the tracking within 0.1 %.
     base = prp3.paper.digital_drive("fuzzy-pi").simulate_leg(3).metrics()
-    calm = prp3.paper.digital_drive("fuzzy-pi", ec_filter=1e-3).simulate_leg(3).metrics()
+    calm = prp3.paper.digital_drive("fuzzy-pi", ec_filter_s=1e-3).simulate_leg(3).metrics()
     assert base["kp_swings"] > 300 and calm["kp_swings"] < 0.3 * base["kp_swings"]
     assert abs(calm["rms_error_deg"] / base["rms_error_deg"] - 1.0) < 1e-3
     # Off (0) is no filter, bit for bit; the model's exact rate has nothing to filter.
-    off = prp3.paper.digital_drive("fuzzy-pi", ec_filter=0.0).simulate_leg(3)
+    off = prp3.paper.digital_drive("fuzzy-pi", ec_filter_s=0.0).simulate_leg(3)
     assert np.array_equal(off.kp, prp3.paper.digital_drive("fuzzy-pi").simulate_leg(3).kp)
-    for kw in ({"ec_filter": -1e-3}, {"ec_filter": np.nan}, {"ec_filter": 1e-3, "ec": "analytic"}):
+    for kw in ({"ec_filter_s": -1e-3}, {"ec_filter_s": np.nan}, {"ec_filter_s": 1e-3, "ec": "analytic"}):
         with pytest.raises(InvalidParameterError) as info:
             prp3.paper.digital_drive("fuzzy-pi", **kw)
-        assert info.value.parameter == "ec_filter"
+        assert info.value.parameter == "ec_filter_s"
 
 
 def test_literal_reading_diverges_with_the_time() -> None:
@@ -261,11 +261,11 @@ def test_literal_reading_diverges_with_the_time() -> None:
 def test_sampled_loop_is_checked_before_it_runs() -> None:
     t = np.linspace(0.0, 0.01, 101)
     with pytest.raises(UnstableLoopError) as info:
-        prp3.paper.cascade("pi", method="sampled", step=1e-6).simulate(t, quintic(t))
+        prp3.paper.cascade("pi", method="sampled", step_s=1e-6).simulate(t, quintic(t))
     assert info.value.max_stable_step == pytest.approx(3.1e-8, rel=0.03)
     assert prp3.paper.cascade("pi").max_stable_step() == pytest.approx(3.1e-8, rel=0.03)
     with pytest.raises(DivergenceError) as div:
-        prp3.paper.cascade("pi", method="sampled", step=5e-8, allow_unstable=True).simulate(
+        prp3.paper.cascade("pi", method="sampled", step_s=5e-8, allow_unstable=True).simulate(
             np.linspace(0.0, 0.3, 301), quintic(np.linspace(0.0, 0.3, 301))
         )
     assert 0.0 < div.value.time < 0.3
@@ -285,7 +285,7 @@ def test_paper_legs_run_with_the_reference_inside_rust() -> None:
 def test_options_beyond_the_paper() -> None:
     t = np.linspace(0.0, 0.01, 101)
     r = quintic(t, t0=0.0, dur=0.01, s=1.0)
-    kw = dict(method="sampled", angle_noise=1e-3, seed=3)
+    kw = dict(method="sampled", angle_noise_deg=1e-3, seed=3)
     a = prp3.paper.cascade("pi", **kw).simulate(t, r)
     b = prp3.paper.cascade("pi", **kw).simulate(t, r)
     assert np.array_equal(a.output, b.output)
@@ -417,7 +417,7 @@ def test_trapezoidal_saturation_matches_scipy_on_a_well_damped_motor(
     kw = dict(
         DAMPED_MOTOR,
         method="trapezoidal",
-        step=2.5e-6,
+        step_s=2.5e-6,
         saturation=limit,
         anti_windup=anti_windup,
         back_calculation_gain=kb,
@@ -447,7 +447,7 @@ def test_sampled_references_with_rates_interpolate_by_cubics() -> None:
     cubic = np.max(np.abs(vff.simulate(t, q, qd).output - ref))
     linear = np.max(np.abs(vff.simulate(t, q).output - ref))
     assert cubic < 1e-5 < 1e-3 < linear
-    # Acceleration feedforward reads q̈ linear between the qdd_ref samples, or without them
+    # Acceleration feedforward reads q̈ linear between the q_ddot_ref samples, or without them
     # the cubics' second derivative: both converge to the quintic's (here every 10 µs).
     aff = prp3.paper.cascade("pi", velocity_feedforward=1.0, acceleration_feedforward=1e-3, **DAMPED_MOTOR)
     t = np.linspace(0.0, 0.1, 10001)
@@ -465,11 +465,11 @@ def test_sampled_references_with_rates_interpolate_by_cubics() -> None:
 @pytest.mark.parametrize(
     ("kw", "name"),
     [
-        ({"qd_ref": np.zeros(5)}, "qd_ref"),
-        ({"qd_ref": np.r_[np.zeros(10), np.nan]}, r"qd_ref\[10\]"),
-        ({"qd_ref": np.zeros(11), "qdd_ref": np.r_[np.inf, np.zeros(10)]}, r"qdd_ref\[0\]"),
-        ({"qdd_ref": np.zeros(11)}, "qdd_ref"),
-        ({"qd_ref": np.zeros((2, 11))}, "qd_ref"),
+        ({"q_dot_ref": np.zeros(5)}, "q_dot_ref"),
+        ({"q_dot_ref": np.r_[np.zeros(10), np.nan]}, r"q_dot_ref\[10\]"),
+        ({"q_dot_ref": np.zeros(11), "q_ddot_ref": np.r_[np.inf, np.zeros(10)]}, r"q_ddot_ref\[0\]"),
+        ({"q_ddot_ref": np.zeros(11)}, "q_ddot_ref"),
+        ({"q_dot_ref": np.zeros((2, 11))}, "q_dot_ref"),
     ],
 )
 def test_bad_reference_rates_are_named(kw: dict[str, Any], name: str) -> None:
@@ -486,17 +486,20 @@ def test_results_and_cascades_pickle() -> None:
     res = prp3.paper.cascade("pi").simulate(t, quintic(t))
     res2 = pickle.loads(pickle.dumps(res))
     assert np.array_equal(res2.output, res.output)
-    assert set(res.to_dict()) >= {"t", "reference", "output", "error", "meta"}
+    d = res.to_dict()
+    assert set(d) >= {"t", "reference", "output", "error"}
+    # Columns only, one length: what pd.DataFrame and np.rec.fromarrays accept.
+    assert {np.asarray(v).shape for v in d.values()} == {t.shape}
 
 
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [
-        ({"plant_num": [1.0, 0.0, 0.0], "plant_den": [1.0, 1.0]}, "num"),
-        ({"plant_num": [1.0], "plant_den": [0.0, 1.0, 1.0]}, "den[0]"),
-        ({"plant_num": [float("nan")], "plant_den": [1.0, 1.0, 1.0]}, "num[0]"),
-        ({"step": 0.0}, "step"),
-        ({"step": -1e-5}, "step"),
+        ({"plant_num": [1.0, 0.0, 0.0], "plant_den": [1.0, 1.0]}, "plant_num"),
+        ({"plant_num": [1.0], "plant_den": [0.0, 1.0, 1.0]}, "plant_den[0]"),
+        ({"plant_num": [float("nan")], "plant_den": [1.0, 1.0, 1.0]}, "plant_num[0]"),
+        ({"step_s": 0.0}, "step_s"),
+        ({"step_s": -1e-5}, "step_s"),
         ({"fuzzy_every": 0}, "fuzzy_every"),
         ({"speed_kp": float("inf")}, "speed_kp"),
         ({"anti_windup": "sometimes"}, "anti_windup"),
@@ -526,7 +529,7 @@ def test_bad_references_name_the_parameter() -> None:
     with pytest.raises(InvalidParameterError):
         prp3.paper.cascade("servo")
     with pytest.raises(InvalidParameterError) as info:
-        c.simulate_leg(3, record_step=1e-9)
+        c.simulate_leg(3, record_step_s=1e-9)
     assert info.value.parameter == "recording"
     for leg in (4, 0, -1):
         with pytest.raises(InvalidParameterError) as info:
@@ -538,7 +541,7 @@ def test_bad_references_name_the_parameter() -> None:
         c.simulate([0.0, 0.1], [2e6, 2e6])
     assert info.value.parameter == "q_ref"
     assert "2e6" in str(info.value) or "2000000" in str(info.value)
-    held = prp3.paper.cascade("pi", divergence_bound=1e7).simulate([0.0, 0.1], [2e6, 2e6])
+    held = prp3.paper.cascade("pi", divergence_bound_deg=1e7).simulate([0.0, 0.1], [2e6, 2e6])
     assert held.output[-1] == pytest.approx(2e6, rel=1e-9)
 
 
@@ -548,7 +551,7 @@ def test_simulate_many_gives_each_cascade_its_single_run_bits() -> None:
     # Six batchable fuzzy-PI cascades (one group), one with a load step, one saturating
     # and a PI (one by one), each on its own reference.
     cascades = [prp3.paper.cascade("fuzzy-pi", speed_kp=35.0 + i) for i in range(6)]
-    cascades.append(prp3.paper.cascade("fuzzy-pi", load=10.0, load_time=0.02))
+    cascades.append(prp3.paper.cascade("fuzzy-pi", load=10.0, load_time_s=0.02))
     cascades.append(prp3.paper.cascade("fuzzy-pi", saturation=0.03, anti_windup="clamping"))
     cascades.append(prp3.paper.cascade("pi"))
     refs = np.array([q * (1.0 + 0.1 * i) for i in range(len(cascades))])
@@ -584,18 +587,18 @@ def test_simulate_many_passes_each_row_its_rates() -> None:
     qdd = np.array([np.gradient(r, t) for r in rates])
     cascades = [prp3.paper.cascade("fuzzy-pi", velocity_feedforward=1.0) for _ in range(3)]
     cascades.append(prp3.paper.cascade("pi", acceleration_feedforward=1e-4))
-    many = prp3.servo.simulate_many(cascades, t, q, qd_ref=rates, qdd_ref=qdd)
+    many = prp3.servo.simulate_many(cascades, t, q, q_dot_ref=rates, q_ddot_ref=qdd)
     for c, r, a, res in zip(cascades, rates, qdd, many, strict=True):
         alone = c.simulate(t, q, r, a)
         assert np.array_equal(res.output, alone.output) and np.array_equal(res.kp, alone.kp)
     assert not np.array_equal(many[0].output, many[1].output)
     assert np.array_equal(many[0].output, many[2].output)
     # Rates shared by every row broadcast; a bad shape is named.
-    shared = prp3.servo.simulate_many(cascades[:2], t, q, qd_ref=qd)
+    shared = prp3.servo.simulate_many(cascades[:2], t, q, q_dot_ref=qd)
     assert np.array_equal(shared[1].output, cascades[1].simulate(t, q, qd).output)
     with pytest.raises(prp3.InvalidParameterError) as e:
-        prp3.servo.simulate_many(cascades, t, q, qd_ref=np.zeros((2, t.size)))
-    assert e.value.parameter == "qd_ref"
+        prp3.servo.simulate_many(cascades, t, q, q_dot_ref=np.zeros((2, t.size)))
+    assert e.value.parameter == "q_dot_ref"
     with pytest.raises(prp3.InvalidParameterError) as e:
         prp3.servo.simulate_many(cascades[3:], t, q)
     assert e.value.parameter == "acceleration_feedforward"
@@ -627,7 +630,7 @@ def test_sigint_stops_simulate_many_on_its_threads() -> None:
     script = (
         "import numpy as np, prp3\n"
         "t = np.linspace(0.0, 0.3, 3001)\n"
-        "cs = [prp3.paper.cascade('fuzzy-pi', step=2e-8, speed_kp=35.0 + i) for i in range(24)]\n"
+        "cs = [prp3.paper.cascade('fuzzy-pi', step_s=2e-8, speed_kp=35.0 + i) for i in range(24)]\n"
         "print('start', flush=True)\n"
         "prp3.servo.simulate_many(cs, t, np.zeros_like(t), threads=2)\n"
         "print('finished', flush=True)\n"

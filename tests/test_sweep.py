@@ -442,7 +442,7 @@ def test_servo_feedforward_is_the_cascades_on_the_planners_rates() -> None:
     ff = res.drawn[:, list(res.parameters).index("feedforward.velocity")]
     assert set(ff) == {0.0, 1.0}
     for k in (0.0, 1.0):
-        m = prp3.paper.cascade("pi", velocity_feedforward=k).simulate_leg(3, record_step=1e-5).metrics()
+        m = prp3.paper.cascade("pi", velocity_feedforward=k).simulate_leg(3, record_step_s=1e-5).metrics()
         rows = res.metrics[ff == k, 0]
         for name in ("mean_error_deg", "rms_error_deg", "lag_s"):
             np.testing.assert_allclose(rows[:, names.index(f"j3.{name}")], m[name], rtol=1e-12, err_msg=name)

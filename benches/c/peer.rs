@@ -7,7 +7,7 @@
 
 use prp3::paper::servo as preset;
 use prp3::servo::lti::discretise;
-use prp3::servo::trapezoid::setup;
+use prp3::servo::trapezoidal::setup;
 use prp3::servo::{
     Controller, Discretisation, Method, QuinticMove, Servo, ServoConfig, SurfaceSpec,
 };
@@ -41,19 +41,11 @@ pub fn config(method: Method, lane: usize, steps: u64) -> ServoConfig {
 pub fn lane_constants(lane: usize, steps: u64) -> Vec<f64> {
     let ct = config(Method::Trapezoidal, lane, steps);
     let servo = Servo::new(&ct).expect("trapezoidal preset");
-    let sch = ct.surface.schedule();
-    let st = setup::<4, 6>(&servo, sch, &quintic(ct.duration_s)).expect("setup");
+    let sch = ct.surface.schedule().expect("the paper's surface");
+    let st = setup::<6>(&servo, sch, &quintic(ct.duration_s)).expect("setup");
     let g = servo.gains();
     let f = ct.fuzzy;
-    let mut v = vec![
-        st.hh,
-        st.d[st.iz],
-        st.cwb,
-        st.cewzp,
-        st.cewb,
-        st.cewz,
-        st.u0,
-    ];
+    let mut v = vec![st.hh, st.d[5], st.cwb, st.cewzp, st.cewb, st.cewz, st.u0];
     for x in [
         &st.ce, &st.cth, &st.cw, &st.cwa, &st.cen, &st.wb, &st.wz, &st.wzp, &st.xs,
     ] {
@@ -102,8 +94,8 @@ pub fn write_constants(path: &Path, steps: u64) {
         let m = quintic(h);
         v.extend([m.from, m.to, m.duration]);
     }
-    let c = preset::config(Controller::FuzzyPi);
-    let SurfaceSpec::Surface(s) = &c.surface else {
+    let spec = preset::paper_surface(false, false).expect("the paper's surface");
+    let SurfaceSpec::Surface { table: s, .. } = spec else {
         panic!("the preset's schedule is a lookup surface");
     };
     let (nx, ny, n_out) = s.shape();

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "DivergenceError",
+    "InternalError",
     "InvalidParameterError",
     "ParseError",
     "Prp3Error",
@@ -64,3 +65,7 @@ class ParseError(Prp3Error, ValueError):
     """A malformed input file; ``line`` is the 1-based line number."""
 
     line: int
+
+
+class InternalError(Prp3Error, RuntimeError):
+    """A fault inside prp3 (a bug: please report it), such as a panic caught at the boundary."""

@@ -3,98 +3,27 @@ position PI (28s + 1.8)/s, a speed PI (K_P0 = 40, K_I0 = 3) or fuzzy PI, and the
 G(s) of Table 3.
 
 :class:`Cascade` holds one configuration; :meth:`Cascade.simulate` runs a user
-reference sampled on times ``t`` and returns a :class:`ServoResponse` on those same
-times. Build the paper's cascade with :func:`prp3.paper.cascade`. A reference given by
-its angles alone is interpolated linearly (its rate the segments' slopes, its
-acceleration zero); given its rates too (``qd_ref``, and ``qdd_ref``, e.g. a
-:class:`~prp3.kinematics.JointTrajectory`'s), by cubic Hermite segments, which is what
-feedforward should read. :meth:`Cascade.simulate_leg` takes the paper's path from the
-planner and the kinematics in closed form inside Rust.
+reference sampled on times ``t`` and returns a :class:`ServoResponse` on those times;
+:meth:`Cascade.simulate_leg` runs the paper's path from the planner and the kinematics
+inside Rust. :func:`simulate_many` runs many cascades at once (batched, on all cores).
+Build the paper's cascade with :func:`prp3.paper.cascade`.
 
-Units: the motor angle θ in degrees (the paper's 1:1 transmission maps 1 mm of carriage
-to 1°), speeds in deg/s, times in s; the controller output u in the plant's input units.
-
-Methods (``method=``)
----------------------
-``"exact"``
-    The fixed-gain PI loop is linear: its *closed* loop is discretised exactly (matrix
-    exponential, first-order hold on the reference, so exact for a reference linear
-    between its samples) on any grid. The PI preset, at 10⁻⁵ s.
-``"trapezoidal"``
-    The continuous loop by the trapezoidal rule with the gains held over each step
-    (fuzzy gains read at the step's midpoint, e + (h/2)·ec, when ec is the model's rate;
-    at the step's start for ``ec="difference"``). A-stable, it adds no artificial damping
-    to the lightly damped inner speed loop (≈ 6·10⁵ rad/s, ζ ≈ 0.005). The fuzzy preset,
-    at 2·10⁻⁷ s (≈ 10⁻⁶ deg from a converged run). Saturation with anti-windup (the
-    gain outside or inside the integral) is read at each step's start and held over it,
-    like the gains: first order where it switches (≈ 5·10⁻⁸ deg from scipy's Radau on a
-    saturating 0.5 deg PI move, 6·10⁻⁷ deg with back-calculation, either form; on a
-    well-damped motor that stays at the limit for 0.17 s, 2·10⁻⁸ deg at 2.5·10⁻⁶ s,
-    5·10⁻⁷ deg with clamping).
-``"sampled"``
-    A sampled-data drive: ZOH plant, forward-Euler integrators, position and fuzzy
-    updates every ``position_every`` / ``fuzzy_every`` steps, optional computation delay,
-    saturation with anti-windup, encoder quantisation and seeded noise. The paper's loop
-    is stable this way only below ≈ 3.1·10⁻⁸ s (K_P = 40): every run first checks the
-    linearised loop and raises :class:`~prp3.errors.UnstableLoopError` naming the
-    largest stable step (``allow_unstable=True`` runs anyway; a run whose state leaves
-    ``divergence_bound`` raises :class:`~prp3.errors.DivergenceError` with the time).
-
-Metrics (:meth:`ServoResponse.metrics`)
----------------------------------------
-With the recorded times t₀ … t_N (T = t_N − t₀) and the tracking error
-e = output − reference (actual minus desired, deg):
-
-``mean_error_deg``
-    (1/T) ∫ e dt (trapezoidal rule on the samples).
-``rms_error_deg``
-    √((1/T) ∫ e² dt).
-``max_abs_error_deg``
-    max |e| over the samples.
-``lag_s``
-    The τ ∈ [0, ``lag_max``] minimising the mean of (output(t) − reference(t − τ))² over
-    the samples with t − τ ≥ t₀, resolved to ``lag_resolution`` (0.01 ms).
-``velocity_peak_delay_s``
-    Time of the peak |speed| minus time of the peak |reference rate|.
-``adjustment_time_s``
-    Reading 1 of the paper's "adjustment time": the first time (from t₀) after which
-    |e| stays within ``band`` × stroke (2 %) to the end of the run; NaN if never.
-``settling_time_s``
-    Reading 2: the same, searched after and measured from the end of the reference's
-    motion (``motion_end_s``); NaN if not settled within the run. The paper's PI value
-    0.06 s is close to this reading (≈ 0.055 s on a 0 → 100 quintic).
-``onset_delay_s``
-    How much later the output than the reference first leaves the band around its start.
-``peak_effort``, ``peak_speed_deg_s``, ``kp_min`` … ``ki_max``
-    max |u|, max |speed|, and the ranges of the speed PI's gains.
-``kp_swings``, ``kp_first_swing_s``
-    Passages of K_P from the bottom quarter of the range its schedule allows
-    (K_P0 + K_up·[min, max] of the surface, under the output reading) to the top quarter
-    or back, counted by the run at *every* gain update, so no recording aliases them; and
-    the time of the first (NaN: none). 0 for the PI. The fuzzy PI's limit cycle (below)
-    shows as thousands.
-
-The fuzzy PI's gain limit cycle
--------------------------------
-Under the preset's readings the paper's fuzzy-PI loop leaves its smooth trajectory in
-mid-move: the speed error's oscillation at the inner loop's ≈ 97 kHz grows, EC = K_ec·ec
-saturates (ec ≈ ω·e with ω ≈ 6·10⁵ rad/s) and K_P swings over its whole range twice per
-inner period (from ≈ 0.078 s on joint 3's path, ≈ 0.124 s on a 0 → 100 quintic over
-[0.05, 0.25] s). Every frozen gain in that range is stable; the cycle comes from the
-gains' dependence on ec, and it appears with exact inference, the corrected table,
-``ec="difference"``, ``integral_form="inside"`` and the sampled loop alike. It barely
-reaches the joint angle (≈ 10⁻⁵ deg), but it is why a stiff solver with steps much
-longer than the inner period (Radau) lands 1.5·10⁻⁵ deg off: it damps the growing
-oscillation and follows the unstable smooth trajectory. Record every 10⁻⁶ s to see it
-(coarser records alias it) and count it with :meth:`ServoResponse.gain_swings`.
+Units: the motor angle in degrees (the paper's 1:1 transmission maps 1 mm of carriage
+to 1 deg), speeds in deg/s, times in s; the controller output u in the plant's input
+units. The methods, their accuracy and the metrics' definitions are in
+``docs/servo-methods.md``; what the simulations found, the fuzzy PI's gain limit cycle
+among it, in ``docs/findings.md``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import os
+import sys
+import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -104,24 +33,75 @@ from ._arrays import FloatArray, _invalid, integer, number, real, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+    from typing_extensions import Unpack
 
-__all__ = ["Cascade", "ServoResponse", "discretise", "realise", "simulate_many"]
+    from ._cascade_options import CascadeOptions
 
-_FIELDS = (
-    "t",
-    "reference",
-    "output",
-    "error",
-    "speed",
-    "speed_reference",
-    "speed_error",
-    "u",
-    "kp",
-    "ki",
-)
+__all__ = ["Cascade", "ServoResponse", "Stability", "discretise", "realise", "simulate_many"]
+
+Controller = Literal["pi", "fuzzy-pi"]
+
+#: The metric keys of :meth:`ServoResponse.metrics` and the recorded signals, in order,
+#: as the core declares them.
+METRIC_KEYS, SIGNALS = (tuple(x) for x in _core.servo_names())
+_FIELDS = (*SIGNALS, "error")
+
+#: The core's options table: one dict per option (name, kind, choices, allowed, unit,
+#: group, doc, defaults per preset and controller).
+OPTIONS: tuple[dict[str, Any], ...] = tuple(_core.cascade_options())
+#: Keywords :class:`Cascade` takes besides the table's options.
+EXTRAS = {
+    "preset": (
+        "{'paper', 'digital-drive'}",
+        "the starting point: the paper's loop (default) or a 20 kHz digital drive",
+    ),
+    "plant": (
+        "control.TransferFunction or control.StateSpace",
+        "the motor u -> angle as a python-control system (SISO, continuous); sets plant_num/plant_den or plant_a/b/c",
+    ),
+}
+
+
+#: Deprecated option names and the option each now is, from the table.
+_ALIASES = {alias: o["name"] for o in OPTIONS for alias in o.get("aliases", ())}
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _deprecated(old: str, new: str) -> None:
+    # Point at the user's line: the first frame outside the prp3 package.
+    frame, level = sys._getframe(1), 2
+    while frame.f_back is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(f"{old!r} is deprecated: use {new!r}", DeprecationWarning, stacklevel=level)
 
 
 @dataclass(frozen=True)
+class Stability:
+    """The stability check every run makes first (:meth:`Cascade.stability`).
+
+    Attributes
+    ----------
+    continuous_abscissa : float
+        Largest real part of the continuous closed loop's poles over the checked gain
+        sets, rad/s.
+    sampled_radius : float or None
+        Largest spectral radius of the sampled loop (sampled method only).
+    stable : bool
+        Whether the run is stable by this check.
+    """
+
+    continuous_abscissa: float
+    sampled_radius: float | None
+    stable: bool
+
+    def __getitem__(self, key: str) -> Any:
+        # The dict this used to be ("abscissa", "radius", "stable"), for one release.
+        name = {"abscissa": "continuous_abscissa", "radius": "sampled_radius"}.get(key, key)
+        _deprecated(f"stability()[{key!r}]", f"stability().{name}")
+        return getattr(self, name)
+
+
+@dataclass(frozen=True, repr=False)
 class ServoResponse:
     """One simulated joint, sampled on ``t``.
 
@@ -132,16 +112,15 @@ class ServoResponse:
     reference, output, error : ndarray
         Reference r, motor angle θ and tracking error θ − r, deg.
     speed, speed_reference, speed_error : ndarray
-        Motor speed w, speed reference w_r (position controller output) and speed error
-        e = w_r − w (the fuzzy PI's input), deg/s.
+        Motor speed w, speed reference w_r and speed error e = w_r − w (the fuzzy PI's
+        input), deg/s.
     u : ndarray
         Controller output (plant input units).
     kp, ki : ndarray
         Speed PI gains in use (constant for the PI).
     meta : dict
-        ``controller``, ``method``, ``step`` (s), ``steps``, the metric options, and
-        ``kp_swings``, ``kp_first_swing_s``: K_P's swings as the run counted them at every
-        gain update (see :meth:`gain_swings`; the metrics report them too).
+        ``controller``, ``method``, ``step_s``, ``steps``, the effective options, and
+        ``kp_swings``, ``kp_first_swing_s`` as the run counted them at every gain update.
     """
 
     t: FloatArray
@@ -159,25 +138,55 @@ class ServoResponse:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
+    def __repr__(self) -> str:
+        span = f"[{self.t[0]:.6g}, {self.t[-1]:.6g}] s" if len(self) else "no samples"
+        worst = float(np.max(np.abs(self.error))) if len(self) else math.nan
+        return (
+            f"ServoResponse({len(self)} samples over {span}, controller={self.meta.get('controller')!r}, "
+            f"method={self.meta.get('method')!r}, max |error| = {worst:.4g} deg)"
+        )
+
     def metrics(
         self,
         band: float | None = None,
-        lag_max: float | None = None,
-        lag_resolution: float | None = None,
+        lag_max_s: float | None = None,
+        lag_resolution_s: float | None = None,
+        **deprecated: float,
     ) -> dict[str, float]:
-        """The paper's tracking metrics (defined in :mod:`prp3.servo`), computed in Rust.
+        """The paper's tracking metrics, computed in Rust (defined in ``docs/servo-methods.md``).
 
         Parameters
         ----------
         band : float, optional
-            Band of the adjustment and settling times as a fraction of the stroke
-            (default the cascade's, 0.02).
-        lag_max : float, optional
+            Band of the adjustment and settling times, a fraction of the stroke (default
+            the cascade's, 0.02).
+        lag_max_s : float, optional
             Largest lag searched, s (default 0.1).
-        lag_resolution : float, optional
+        lag_resolution_s : float, optional
             Resolution of the lag, s (default 1e-5).
+
+        Returns
+        -------
+        dict
+            The metrics by name (``METRIC_KEYS``), each in the unit its name carries.
+
+        Raises
+        ------
+        InvalidParameterError
+            An option out of range.
         """
-        o = self.meta.get("metric_options", {})
+        for old, new in (("lag_max", "lag_max_s"), ("lag_resolution", "lag_resolution_s")):
+            if old in deprecated:
+                _deprecated(old, new)
+                lag_max_s = deprecated.pop(old) if new == "lag_max_s" else lag_max_s
+                lag_resolution_s = deprecated.pop(old) if new == "lag_resolution_s" else lag_resolution_s
+        if deprecated:
+            raise TypeError(f"metrics() got unexpected keyword arguments {sorted(deprecated)}")
+        o = self.meta.get("options", {})
+
+        def pick(name: str, value: float | None) -> float:
+            return number(name, o.get(name, 0.0) if value is None else value)
+
         return dict(
             _core.servo_metrics(
                 self.t,
@@ -187,28 +196,22 @@ class ServoResponse:
                 self.u,
                 self.kp,
                 self.ki,
-                number("band", o.get("band", 0.02) if band is None else band),
-                number("lag_max", o.get("lag_max", 0.1) if lag_max is None else lag_max),
-                number("lag_resolution", o.get("lag_resolution", 1e-5) if lag_resolution is None else lag_resolution),
+                pick("band", band),
+                pick("lag_max_s", lag_max_s),
+                pick("lag_resolution_s", lag_resolution_s),
                 int(self.meta.get("kp_swings", 0)),
                 float(self.meta.get("kp_first_swing_s", math.nan)),
             )
         )
 
     def gain_swings(self, gain: str = "kp", fraction: float = 0.25) -> dict[str, float]:
-        """Count the swings of a fuzzy gain across its recorded range: how a chattering
-        gain shows.
+        """Count the swings of a fuzzy gain across its recorded range.
 
         A swing is a passage of the gain from the bottom ``fraction`` of its recorded range
-        [min, max] to the top ``fraction``, or back (a Schmitt trigger, so a gain that
-        wanders near one threshold is not counted). A smooth schedule swings a few times
-        at most; the paper's fuzzy PI, whose speed error oscillates at the inner loop's
-        ≈ 97 kHz from mid-move, swings twice per inner period (see
-        ``rust/tests/servo_limit_cycle.rs``). The count is only as good as the recording:
-        sample at least ≈ 4 times per oscillation period (10⁻⁶ s for the paper's loop), or
-        the oscillation aliases into a slow one. The run itself also counts K_P's swings,
-        at every gain update and against the range its schedule allows, so no recording
-        aliases them: ``metrics()["kp_swings"]``.
+        [min, max] to the top ``fraction``, or back (a Schmitt trigger). The count is only
+        as good as the recording: sample at least ≈ 4 times per oscillation period (10⁻⁶ s
+        for the paper's loop), or it aliases. ``metrics()["kp_swings"]`` counts K_P's swings
+        in the run itself, at every gain update.
 
         Parameters
         ----------
@@ -220,16 +223,22 @@ class ServoResponse:
         Returns
         -------
         dict
-            ``swings`` (count), ``first_swing_s`` (time of the first, NaN if none),
-            ``low``, ``high`` (the thresholds).
+            ``swings`` (count), ``first_swing_s`` (time of the first, NaN if none), ``low``
+            and ``high`` (the thresholds).
+
+        Raises
+        ------
+        InvalidParameterError
+            A gain other than "kp" or "ki", or a fraction outside (0, 0.5).
         """
         if gain not in ("kp", "ki"):
             raise _invalid("gain", repr(gain), "'kp' or 'ki'")
+        fraction = number("fraction", fraction)
         if not 0.0 < fraction < 0.5:
             raise _invalid("fraction", fraction, "a fraction in (0, 0.5)")
         k = np.asarray(self.kp if gain == "kp" else self.ki, dtype=np.float64)
         if k.shape != np.shape(self.t):
-            raise _invalid(gain, f"{k.size} samples", f"one per time ({np.size(self.t)})")
+            raise _invalid(gain, f"shape {k.shape}", f"one gain per time, shape {np.shape(self.t)}")
         if not np.all(np.isfinite(k)):
             raise _invalid(gain, "non-finite values", "finite gains")
         lo, hi = (float(k.min()), float(k.max())) if k.size else (0.0, 0.0)
@@ -243,16 +252,42 @@ class ServoResponse:
         first = float(self.t[changes[0]]) if changes.size else math.nan
         return {"swings": int(changes.size), "first_swing_s": first, "low": low, "high": high}
 
-    def to_dict(self) -> dict[str, Any]:
-        """The arrays and ``meta`` as a dict."""
-        d: dict[str, Any] = {k: getattr(self, k) for k in _FIELDS}
-        d["meta"] = dict(self.meta)
-        return d
+    def to_dict(self) -> dict[str, FloatArray]:
+        """The recorded arrays by name (equal lengths, so ``pandas.DataFrame`` takes it);
+        ``meta`` stays on the object."""
+        return {k: getattr(self, k) for k in _FIELDS}
+
+    def to_pandas(self) -> Any:
+        """The recorded arrays as a ``pandas.DataFrame`` indexed by ``t`` (s); ``meta`` in
+        its ``attrs``. Needs pandas."""
+        try:
+            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
+        except ImportError as exc:
+            raise ImportError("ServoResponse.to_pandas needs pandas: pip install pandas") from exc
+        d = self.to_dict()
+        frame = pd.DataFrame({k: v for k, v in d.items() if k != "t"}, index=pd.Index(d["t"], name="t"))
+        frame.attrs.update(self.meta)
+        return frame
+
+    def to_control(self) -> Any:
+        """The response as a python-control ``TimeResponseData``: the motor angle as output
+        and the reference as input, on ``t``. Needs python-control."""
+        try:
+            import control
+        except ImportError as exc:
+            raise ImportError("ServoResponse.to_control needs python-control: pip install control") from exc
+        return control.TimeResponseData(
+            self.t,
+            self.output,
+            inputs=self.reference,
+            output_labels=["output"],
+            input_labels=["reference"],
+            title=f"prp3 {self.meta.get('controller', '')} cascade",
+        )
 
     def plot(self, kind: str = "tracking", ax: Any = None) -> Figure:
-        """Plot: ``"tracking"`` (reference and output against t, paper Figs. 12–13),
-        ``"error"`` (tracking error, Fig. 14), ``"speed"`` or ``"gains"`` (K_P, K_I).
-        Needs matplotlib."""
+        """Plot ``"tracking"`` (reference and output against t, paper Figs. 12–13),
+        ``"error"`` (Fig. 14), ``"speed"`` or ``"gains"`` (K_P, K_I). Needs matplotlib."""
         from .plot import servo as _plot
 
         return _plot.response_figure(self, kind=kind, ax=ax)
@@ -265,19 +300,71 @@ def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
     return ServoResponse(**arrays, meta=meta)
 
 
+def _plant_options(plant: Any) -> dict[str, Any]:
+    """A python-control SISO continuous system as the table's plant options."""
+    try:
+        import control
+    except ImportError as exc:
+        raise ImportError("plant= takes a python-control system: pip install control") from exc
+    if not isinstance(plant, (control.TransferFunction, control.StateSpace)):
+        raise _invalid("plant", f"a {type(plant).__name__}", "a control.TransferFunction or control.StateSpace")
+    if plant.ninputs != 1 or plant.noutputs != 1 or not plant.isctime(strict=True):
+        raise _invalid("plant", str(plant).splitlines()[0], "a continuous-time SISO system")
+    if isinstance(plant, control.TransferFunction):
+        return {"plant_num": [float(x) for x in plant.num[0][0]], "plant_den": [float(x) for x in plant.den[0][0]]}
+    if np.any(np.asarray(plant.D) != 0):
+        raise _invalid("plant", "a direct feedthrough D != 0", "D = 0 (the angle must not jump with u)")
+    return {
+        "plant_a": np.asarray(plant.A, dtype=float).tolist(),
+        "plant_b": np.asarray(plant.B, dtype=float).reshape(-1).tolist(),
+        "plant_c": np.asarray(plant.C, dtype=float).reshape(-1).tolist(),
+    }
+
+
 class Cascade:
     """A configured cascade for one joint: position PI → speed (fuzzy) PI → motor.
 
-    Build it with :func:`prp3.paper.cascade`, which starts from the paper's preset and
-    takes every option as a keyword (names, units and defaults in its docstring).
+    Parameters
+    ----------
+    controller : {"pi", "fuzzy-pi"}
+        The speed controller: the paper's PI or its fuzzy PI.
+    **options
+        ``preset``, ``plant`` and any option of the core's table (below), each keyword
+        only; the rest stay the preset's.
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown option (the message suggests the closest), a value of the wrong type
+        or out of its range, or an inconsistent configuration.
+
+    Notes
+    -----
+    :func:`prp3.paper.cascade` and :func:`prp3.paper.digital_drive` build the presets.
+    Every option is declared once, in the Rust core's table; the list below is generated
+    from it.
     """
 
     _core_cascade: _core.Cascade
     _options: dict[str, Any]
 
-    def __init__(self, controller: str = "pi", **options: Any) -> None:
-        self._options = dict(options)
-        self._core_cascade = _core.Cascade(str(controller), **options)
+    def __init__(self, controller: Controller = "pi", **options: Unpack[CascadeOptions]) -> None:
+        opts: dict[str, Any] = dict(options)
+        self._options = dict(opts)
+        preset = opts.pop("preset", "paper")
+        if not isinstance(preset, str):
+            raise _invalid("preset", repr(preset), "'paper' or 'digital-drive'")
+        if opts.get("plant") is not None:
+            opts.update(_plant_options(opts.pop("plant")))
+        opts.pop("plant", None)
+        for key in [k for k in opts if k in _ALIASES]:
+            if _ALIASES[key] in opts:
+                raise _invalid(key, "given with its new name", f"one of {key!r} and {_ALIASES[key]!r}")
+            _deprecated(key, _ALIASES[key])
+            opts[_ALIASES[key]] = opts.pop(key)
+        if not isinstance(controller, str):
+            raise _invalid("controller", repr(controller), "'pi' or 'fuzzy-pi'")
+        self._core_cascade = _core.Cascade(controller, preset, opts)
 
     @property
     def controller(self) -> str:
@@ -285,14 +372,30 @@ class Cascade:
         return self._core_cascade.controller
 
     @property
+    def settings(self) -> dict[str, Any]:
+        """Every option's value in effect (the preset's where not given), by name."""
+        return dict(self._core_cascade.options())
+
+    @property
     def method(self) -> str:
         """``"exact"``, ``"trapezoidal"`` or ``"sampled"``."""
-        return self._core_cascade.method
+        return str(self.settings["method"])
+
+    @property
+    def step_s(self) -> float:
+        """Integration step, s."""
+        return float(self.settings["step_s"])
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated time of :meth:`simulate_leg` and :meth:`metrics_only`, s."""
+        return float(self.settings["duration_s"])
 
     @property
     def step(self) -> float:
-        """Integration step, s."""
-        return self._core_cascade.step
+        """Deprecated: :attr:`step_s`."""
+        _deprecated("step", "step_s")
+        return self.step_s
 
     @property
     def options(self) -> dict[str, Any]:
@@ -300,68 +403,104 @@ class Cascade:
         return dict(self._options)
 
     def _meta(self) -> dict[str, Any]:
-        o = self._options
-        return {
-            "controller": self.controller,
-            "method": self.method,
-            "step": self.step,
-            "options": dict(o),
-            "metric_options": {
-                "band": o.get("band", 0.02),
-                "lag_max": o.get("lag_max", 0.1),
-                "lag_resolution": o.get("lag_resolution", 1e-5),
-            },
-        }
+        s = self.settings
+        return {"controller": self.controller, "method": s["method"], "step_s": s["step_s"], "options": s}
 
     def simulate(
-        self, t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None
+        self,
+        t: ArrayLike,
+        q_ref: ArrayLike,
+        q_dot_ref: ArrayLike | None = None,
+        q_ddot_ref: ArrayLike | None = None,
+        **deprecated: ArrayLike,
     ) -> ServoResponse:
-        """Simulate the joint reference ``q_ref`` (joint units: mm under the paper's 1:1
-        transmission ↔ deg) sampled at the strictly increasing times ``t`` (s). The loop
-        starts at rest at ``q_ref[0]`` and runs from ``t[0]`` to ``t[-1]``; the result is
-        sampled on ``t``.
+        """Simulate the joint reference ``q_ref`` sampled at the times ``t``.
 
-        Between the samples the reference is interpolated linearly, so its rate is the
-        segment's slope and its acceleration zero. Give the rates ``qd_ref`` (joint
-        units/s) at the same times, and the accelerations ``qdd_ref`` (joint units/s²)
-        if known, to interpolate it by cubic Hermite segments instead: the velocity
-        feedforward and the fuzzy PI's analytic ec then read the true rate, and the
-        acceleration feedforward its acceleration (linear between the ``qdd_ref``
-        samples, or the cubic's). ``acceleration_feedforward`` needs them: on the linear
-        interpolant it would read zero, and the run is refused.
+        Parameters
+        ----------
+        t : array_like
+            Strictly increasing times, s. The loop starts at rest at ``q_ref[0]`` and runs
+            from ``t[0]`` to ``t[-1]``.
+        q_ref : array_like
+            Joint angles (joint units: mm under the paper's 1:1 transmission ↔ deg).
+        q_dot_ref, q_ddot_ref : array_like, optional
+            The rates (joint units/s) and accelerations (joint units/s²) at ``t``. Without
+            them the reference is linear between samples (zero acceleration); with them,
+            cubic Hermite segments, which is what feedforward should read
+            (``acceleration_feedforward`` needs them).
+
+        Returns
+        -------
+        ServoResponse
+            The signals on ``t``.
 
         Raises
         ------
         InvalidParameterError
-            Bad times or values (names the entry), or an option out of range.
+            Bad times or values (the entry is named), or an option out of range.
         UnstableLoopError
-            The linearised loop is unstable at this step (``max_stable_step`` attribute).
+            The linearised loop is unstable at this step (``max_stable_step``, s).
         DivergenceError
-            The state left ``divergence_bound`` (``time`` attribute, s).
+            The state left ``divergence_bound_deg`` (``time``, s).
         """
-        return _response(self._core_cascade.simulate(*_reference(t, q_ref, qd_ref, qdd_ref)), self._meta())
+        q_dot_ref, q_ddot_ref = _rates(q_dot_ref, q_ddot_ref, deprecated)
+        arrays = _reference(t, q_ref, q_dot_ref, q_ddot_ref)
+        return _response(self._core_cascade.simulate(*arrays), self._meta())
 
-    def simulate_leg(self, leg: int = 3, record_step: float = 1e-4) -> ServoResponse:
-        """Simulate leg ``leg`` (1, 2 or 3) of the paper's robot along the paper's gate
-        path for the cascade's duration (0.3 s); the reference comes from the planner and
-        the kinematics in closed form inside Rust. Recorded every ``record_step`` s."""
+    def simulate_leg(self, leg: int = 3, record_step_s: float = 1e-4, **deprecated: float) -> ServoResponse:
+        """Simulate leg ``leg`` of the paper's robot along the paper's gate path.
+
+        Parameters
+        ----------
+        leg : {1, 2, 3}
+            The leg (legs 1 and 2 move alike on the paper's path).
+        record_step_s : float
+            Recording step, s.
+
+        Returns
+        -------
+        ServoResponse
+            The signals every ``record_step_s`` over the cascade's ``duration_s``.
+
+        Raises
+        ------
+        InvalidParameterError, UnstableLoopError, DivergenceError
+            As :meth:`simulate`.
+        """
+        if "record_step" in deprecated:
+            _deprecated("record_step", "record_step_s")
+            record_step_s = deprecated.pop("record_step")
+        if deprecated:
+            raise TypeError(f"simulate_leg() got unexpected keyword arguments {sorted(deprecated)}")
         leg = integer("leg", leg, 1, 3)
-        d = self._core_cascade.simulate_leg(leg, number("record_step", record_step))
+        d = self._core_cascade.simulate_leg(leg, number("record_step_s", record_step_s))
         return _response(d, dict(self._meta(), leg=leg))
 
     def metrics_only(
-        self, t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None
+        self,
+        t: ArrayLike,
+        q_ref: ArrayLike,
+        q_dot_ref: ArrayLike | None = None,
+        q_ddot_ref: ArrayLike | None = None,
+        **deprecated: ArrayLike,
     ) -> dict[str, float]:
-        """The metrics of :meth:`simulate` (same arguments) without returning the arrays
-        (records every ``record_step``, default 10⁻⁵ s)."""
-        return dict(self._core_cascade.simulate_metrics(*_reference(t, q_ref, qd_ref, qdd_ref)))
+        """The metrics of :meth:`simulate` on the same arguments without the arrays,
+        recorded every ``record_step_s`` (default 10⁻⁵ s).
 
-    def stability(self) -> dict[str, Any]:
-        """The check every run makes first, at the gains at rest: ``abscissa`` (largest
-        real part of the continuous closed loop's poles, rad/s), ``radius`` (spectral
-        radius of the sampled loop, or None), ``stable``."""
-        a, r, s = self._core_cascade.stability()
-        return {"abscissa": a, "radius": r, "stable": s}
+        Returns
+        -------
+        dict
+            As :meth:`ServoResponse.metrics`.
+        """
+        q_dot_ref, q_ddot_ref = _rates(q_dot_ref, q_ddot_ref, deprecated)
+        return dict(self._core_cascade.simulate_metrics(*_reference(t, q_ref, q_dot_ref, q_ddot_ref)))
+
+    def stability(self, over_range: bool = False) -> Stability:
+        """The check every run makes first: the loop linearised at its gains at rest, or
+        with ``over_range`` also at the corners of the fuzzy gains' range (a conservative
+        check). Continuous poles for the exact and trapezoidal methods, the sampled
+        loop's spectral radius for the sampled one."""
+        return Stability(*self._core_cascade.stability(bool(over_range)))
 
     def max_stable_step(self) -> float | None:
         """The largest step (s) at which this cascade as a *sampled* loop is stable at
@@ -376,18 +515,33 @@ class Cascade:
         return (_rebuild, (self.controller, self._options))
 
     def __repr__(self) -> str:
-        opts = "".join(f", {k}={v!r}" for k, v in self._options.items())
+        opts = "".join(f", {k}={v!r}" for k, v in self._options.items() if k != "plant")
         return f"Cascade({self.controller!r}{opts})"
 
 
+def _rates(
+    q_dot_ref: ArrayLike | None, q_ddot_ref: ArrayLike | None, deprecated: dict[str, ArrayLike]
+) -> tuple[ArrayLike | None, ArrayLike | None]:
+    """The rates, from their deprecated names ``qd_ref``/``qdd_ref`` too."""
+    if "qd_ref" in deprecated:
+        _deprecated("qd_ref", "q_dot_ref")
+        q_dot_ref = deprecated.pop("qd_ref")
+    if "qdd_ref" in deprecated:
+        _deprecated("qdd_ref", "q_ddot_ref")
+        q_ddot_ref = deprecated.pop("qdd_ref")
+    if deprecated:
+        raise TypeError(f"unexpected keyword arguments {sorted(deprecated)}")
+    return q_dot_ref, q_ddot_ref
+
+
 def _reference(
-    t: ArrayLike, q_ref: ArrayLike, qd_ref: ArrayLike | None, qdd_ref: ArrayLike | None
+    t: ArrayLike, q_ref: ArrayLike, q_dot_ref: ArrayLike | None, q_ddot_ref: ArrayLike | None
 ) -> tuple[FloatArray, FloatArray, FloatArray | None, FloatArray | None]:
     """A user reference's arrays as C-contiguous float64 vectors (the rates when given)."""
     ts, _ = vector("t", t)
     qs, _ = vector("q_ref", q_ref)
-    qd = None if qd_ref is None else vector("qd_ref", qd_ref)[0]
-    qdd = None if qdd_ref is None else vector("qdd_ref", qdd_ref)[0]
+    qd = None if q_dot_ref is None else vector("q_dot_ref", q_dot_ref)[0]
+    qdd = None if q_ddot_ref is None else vector("q_ddot_ref", q_ddot_ref)[0]
     return ts, qs, qd, qdd
 
 
@@ -406,24 +560,30 @@ def simulate_many(
     t: ArrayLike,
     q_ref: ArrayLike,
     threads: int | None = None,
-    qd_ref: ArrayLike | None = None,
-    qdd_ref: ArrayLike | None = None,
+    q_dot_ref: ArrayLike | None = None,
+    q_ddot_ref: ArrayLike | None = None,
+    **deprecated: ArrayLike,
 ) -> list[ServoResponse]:
-    """Simulate several cascades in one call: ``q_ref`` is one reference for all (shape
-    ``(N,)``) or one row per cascade (``(len(cascades), N)``), on the shared times ``t``
-    (s); ``qd_ref`` and ``qdd_ref``, when given, its rates and accelerations of the same
-    shape (see :meth:`Cascade.simulate`). Each result is what
-    ``cascades[i].simulate(t, q_ref[i], ...)`` gives, bit for bit.
+    """Simulate several cascades in one call, each as :meth:`Cascade.simulate` would.
 
-    Cascades that share a structure (trapezoidal fuzzy PI, the same step, readings and
-    surface, no noise, quantisation, load or feedforward — for instance a gain study)
-    advance together, up to eight at a time, in the servo's vectorised batch (a 4-lane
-    batch for groups of two to four; cascades on the same reference share it): 1.3× a
-    loop of :meth:`Cascade.simulate` for two, 1.9× for three, 2.3× for four, 3.6× for
-    eight, on one thread (``benches/python/many.py``). Every other cascade runs alone. The
-    batches and single runs spread over ``threads`` threads (default: one per core; ``1``
-    runs in the calling thread); the results do not depend on the count. The call
-    releases the GIL, and Ctrl-C stops it.
+    Parameters
+    ----------
+    cascades : sequence of Cascade
+        The cascades.
+    t : array_like
+        Shared times, s.
+    q_ref : array_like
+        One reference for all (shape ``(N,)``) or one row per cascade (``(len(cascades), N)``).
+    threads : int, optional
+        Threads (default: one per core; 1 runs in the calling thread). The results do not
+        depend on it.
+    q_dot_ref, q_ddot_ref : array_like, optional
+        Rates and accelerations, shaped as ``q_ref``.
+
+    Returns
+    -------
+    list of ServoResponse
+        Each ``cascades[i].simulate(t, q_ref[i], ...)``'s result, bit for bit.
 
     Raises
     ------
@@ -431,15 +591,23 @@ def simulate_many(
         Mismatched shapes, or what :meth:`Cascade.simulate` raises for a cascade.
     UnstableLoopError, DivergenceError
         The first cascade (in order) whose run fails, as :meth:`Cascade.simulate` would.
+
+    Notes
+    -----
+    Cascades of one structure (method, plant order, step, the options set or not; their
+    values may differ, as in a gain study) advance together, up to eight at a time, in
+    the servo's batch; the rest run alone. The call releases the GIL, and Ctrl-C stops
+    it. Speed figures: ``BENCHMARKS.md``, servo.
     """
+    q_dot_ref, q_ddot_ref = _rates(q_dot_ref, q_ddot_ref, deprecated)
     cs = list(cascades)
     bad = [type(c).__name__ for c in cs if not isinstance(c, Cascade)]
     if bad:
         raise _invalid("cascades", f"a {bad[0]} among them", "prp3.Cascade objects")
     ts, _ = vector("t", t)
     qs = _per_cascade("q_ref", q_ref, len(cs), ts.size)
-    qd = None if qd_ref is None else _per_cascade("qd_ref", qd_ref, len(cs), ts.size)
-    qdd = None if qdd_ref is None else _per_cascade("qdd_ref", qdd_ref, len(cs), ts.size)
+    qd = None if q_dot_ref is None else _per_cascade("q_dot_ref", q_dot_ref, len(cs), ts.size)
+    qdd = None if q_ddot_ref is None else _per_cascade("q_ddot_ref", q_ddot_ref, len(cs), ts.size)
     if not cs:
         return []
     n_threads = 0 if threads is None else integer("threads", threads, 1, 1024)
@@ -447,25 +615,146 @@ def simulate_many(
     return [_response(d, c._meta()) for d, c in zip(dicts, cs, strict=True)]
 
 
-def _rebuild(controller: str, options: dict[str, Any]) -> Cascade:
+def _rebuild(controller: Controller, options: dict[str, Any]) -> Cascade:
     return Cascade(controller, **options)
 
 
 def discretise(a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh") -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Discretise x' = A x + B u over ``dt`` s: returns (Φ, Γ₀, Γ₁) with
-    x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}. ``method`` is ``"zoh"`` (Γ₁ = 0), ``"foh"``
-    (input linear over the step) or ``"tustin"``. Exponentials are taken of the balanced
-    matrix."""
-    am = np.atleast_2d(real("a", a, "a square matrix of reals"))
+    """Discretise x' = A x + B u over ``dt`` s.
+
+    Parameters
+    ----------
+    a : array_like
+        A, n × n (1 ≤ n ≤ 64).
+    b : array_like
+        B, n × m (a vector is one column).
+    dt : float
+        Step, s (> 0).
+    method : {"zoh", "foh", "tustin"}
+        Zero-order hold (Γ₁ = 0), first-order hold (input linear over the step) or Tustin.
+
+    Returns
+    -------
+    (Φ, Γ₀, Γ₁) : tuple of ndarray
+        x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}; exponentials are taken of the balanced matrix.
+
+    Raises
+    ------
+    InvalidParameterError
+        Names ``a``, ``b``, ``dt`` or ``method``.
+    """
+    am = np.ascontiguousarray(np.atleast_2d(real("a", a, "a square matrix of reals")))
     bm = real("b", b, "a matrix of reals with as many rows as a")
     if bm.ndim == 1:
         bm = bm.reshape(-1, 1)
-    return _core.discretise(am.tolist(), bm.tolist(), number("dt", dt), str(method))
+    if am.ndim != 2 or bm.ndim != 2:
+        raise _invalid("a", f"an array of shape {am.shape}", "a square matrix of reals")
+    if not isinstance(method, str):
+        raise _invalid("method", repr(method), "'zoh', 'foh' or 'tustin'")
+    return _core.discretise(am, np.ascontiguousarray(bm), number("dt", dt), method)
 
 
 def realise(num: ArrayLike, den: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, float]:
-    """The balanced controllable-canonical realisation (A, B, C, D) of num/den
-    (coefficients in descending powers of s)."""
+    """The balanced controllable-canonical realisation of num/den.
+
+    Parameters
+    ----------
+    num, den : array_like
+        Coefficients in descending powers of s.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple
+        The realisation, balanced by powers of two.
+
+    Raises
+    ------
+    InvalidParameterError
+        An empty, non-finite or improper polynomial (names ``num`` or ``den``).
+    """
     n = [float(x) for x in real("num", num, "coefficients (reals)").reshape(-1)]
     d = [float(x) for x in real("den", den, "coefficients (reals)").reshape(-1)]
     return _core.realise(n, d)
+
+
+def _default_text(defaults: Mapping[str, Any]) -> str:
+    """An option's defaults across the presets, compactly."""
+    values = {k: repr(v) for k, v in defaults.items()}
+    if len(set(values.values())) == 1:
+        return next(iter(values.values()))
+    return "; ".join(f"{k}: {v}" for k, v in values.items())
+
+
+_PY_TYPES = {
+    "real": "float",
+    "optional-real": "float or None",
+    "count": "int",
+    "seed": "int",
+    "flag": "bool",
+    "reals": "sequence of float",
+    "matrix": "sequence of sequence of float",
+}
+
+
+def options_doc() -> str:
+    """The options of :class:`Cascade` in numpydoc form, generated from the core's table."""
+    lines = []
+    for name, (kind, doc) in EXTRAS.items():
+        lines += [f"{name} : {kind}", f"    {doc[0].upper()}{doc[1:]}."]
+    for o in OPTIONS:
+        if o["kind"] == "choice":
+            kind = "{" + ", ".join(repr(c) for c in o["choices"]) + "}"
+        else:
+            kind = _PY_TYPES[o["kind"]]
+        unit = f", {o['unit']}" if o["unit"] else ""
+        doc = o["doc"][0].upper() + o["doc"][1:]
+        lines += [
+            f"{o['name']} : {kind}",
+            f"    {doc}{unit}. Allowed: {o['allowed']}. Default: {_default_text(o['defaults'])}.",
+        ]
+        if o["aliases"]:
+            lines.append(f"    (Deprecated names: {', '.join(o['aliases'])}.)")
+    return "\n".join(lines)
+
+
+_PY_ANNOTATIONS = {
+    "real": "float",
+    "optional-real": "float | None",
+    "count": "int",
+    "seed": "int",
+    "flag": "bool",
+    "reals": "Sequence[float]",
+    "matrix": "Sequence[Sequence[float]]",
+}
+
+
+def typed_dict_source() -> str:
+    """The source of ``prp3._cascade_options``: the typed options, from the core's table
+    (``scripts/gen-cascade-options`` writes it; a test checks it is current)."""
+    lines = [
+        '"""The typed keyword options of :class:`prp3.Cascade`, generated from the core\'s',
+        'options table by ``scripts/gen-cascade-options``: do not edit by hand."""',
+        "",
+        "from __future__ import annotations",
+        "",
+        "from collections.abc import Sequence",
+        "from typing import Any, Literal, TypedDict",
+        "",
+        "",
+        "class CascadeOptions(TypedDict, total=False):",
+        '    """Every keyword option of :class:`prp3.Cascade`."""',
+        "",
+        '    preset: Literal["paper", "digital-drive"]',
+        "    plant: Any",
+    ]
+    for o in OPTIONS:
+        if o["kind"] == "choice":
+            ann = "Literal[" + ", ".join(f'"{c}"' for c in o["choices"]) + "]"
+        else:
+            ann = _PY_ANNOTATIONS[o["kind"]]
+        lines.append(f"    {o['name']}: {ann}")
+        lines.extend(f"    {a}: {ann}" for a in o["aliases"])
+    return "\n".join(lines) + "\n"
+
+
+Cascade.__doc__ = (Cascade.__doc__ or "") + "\n    Options\n    -------\n    " + options_doc().replace("\n", "\n    ")

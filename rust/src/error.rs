@@ -53,6 +53,8 @@ pub enum Error {
     Interrupted,
     /// A file could not be read or written.
     Io(String),
+    /// A fault inside prp3 (a bug to report), such as a panic caught at the boundary.
+    Internal(String),
 }
 
 /// Result with the core's error type.
@@ -69,6 +71,25 @@ impl Error {
             name: name.into(),
             value: compact(value.to_string()),
             allowed: allowed.into(),
+        }
+    }
+}
+
+impl Error {
+    /// This error with its parameter `from` (or an entry of it, `from[k]`) named `to`:
+    /// the name the caller's user typed for what the core calls `from`.
+    pub fn renamed(self, from: &str, to: &str) -> Self {
+        match self {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } if name == from || name.starts_with(&format!("{from}[")) => Error::InvalidParameter {
+                name: format!("{to}{}", &name[from.len()..]),
+                value,
+                allowed,
+            },
+            other => other,
         }
     }
 }
@@ -139,6 +160,7 @@ impl fmt::Display for Error {
             Error::Parse { line, message } => write!(f, "line {line}: {message}"),
             Error::Interrupted => write!(f, "interrupted"),
             Error::Io(msg) => write!(f, "{msg}"),
+            Error::Internal(msg) => write!(f, "internal error in prp3 (please report): {msg}"),
         }
     }
 }

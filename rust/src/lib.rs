@@ -10,7 +10,6 @@
 pub mod error;
 pub mod fuzzy;
 pub mod interrupt;
-pub(crate) mod isa;
 pub mod kinematics;
 pub mod paper;
 pub mod planner;

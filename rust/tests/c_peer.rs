@@ -19,7 +19,7 @@ fn prp3_angle(method: Method, lane: usize) -> f64 {
         .unwrap()
         .run(
             &r,
-            c.surface.schedule(),
+            c.surface.schedule().unwrap(),
             Record::Every(STEPS as usize),
             &Never,
         )

@@ -786,7 +786,7 @@ fn eval_batch_gives_the_bits_of_eval() {
             for (xc, yc) in xs.chunks_exact(8).zip(ys.chunks_exact(8)) {
                 let (x8, y8): ([f64; 8], [f64; 8]) =
                     (xc.try_into().unwrap(), yc.try_into().unwrap());
-                let [a, b] = s.pairs_lanes(&x8, &y8);
+                let [a, b] = s.eval_lanes(&x8, &y8);
                 for l in 0..8 {
                     let e = s.eval(x8[l], y8[l]);
                     assert_eq!(
@@ -804,10 +804,10 @@ fn eval_batch_gives_the_bits_of_eval() {
 }
 
 #[test]
-fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
-    // `PairLookup::eval` branches on "strictly inside" and falls back to `eval` elsewhere:
-    // every kind of point must give `eval`'s bits, the edges, the nodes, zeros of either
-    // sign, NaN and infinities included. An asymmetric grid (nx ≠ ny, ranges not centred)
+fn the_lane_lookup_is_eval_bit_for_bit_at_every_kind_of_point() {
+    // The scalar lookup branches on "strictly inside" and clips elsewhere; the lane form
+    // clips every lane. Both must give the same bits at the edges, the nodes, zeros of
+    // either sign, NaN and infinities included. An asymmetric grid (nx ≠ ny, ranges not centred)
     // catches a swapped axis.
     let (nx, ny) = (7, 5);
     let (xr, yr) = ([-3.0, 5.0], [-1.0, 2.5]);
@@ -825,7 +825,6 @@ fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
         vec![0.0, 0.0],
     )
     .unwrap();
-    let look = s.pair_lookup().expect("a two-output bilinear surface");
     let axis = |r: [f64; 2], n: usize| -> Vec<f64> {
         let step = (r[1] - r[0]) / (n - 1) as f64;
         let mut v = vec![
@@ -850,7 +849,8 @@ fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
     let mut inside = 0;
     for &x in &axis(xr, nx) {
         for &y in &axis(yr, ny) {
-            let (a, b) = (look.eval(x, y), s.eval(x, y));
+            let [a0, a1] = s.eval_lanes(&[x, x], &[y, y]);
+            let (a, b) = ([a0[1], a1[1]], s.eval(x, y));
             assert_eq!(
                 [a[0].to_bits(), a[1].to_bits()],
                 [b[0].to_bits(), b[1].to_bits()],
@@ -863,19 +863,7 @@ fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
         inside > 1000,
         "most points take the inside branch ({inside})"
     );
-    // Only two-output bilinear surfaces have the one-point form.
-    let one = Surface::from_parts(
-        xr,
-        yr,
-        nx,
-        ny,
-        1,
-        Interpolation::Bilinear,
-        values[..nx * ny].to_vec(),
-        vec![0.0],
-    )
-    .unwrap();
-    assert!(one.pair_lookup().is_none());
+    // Other surfaces take the general lookup lane by lane, with the same bits.
     let cubic = Surface::from_parts(
         xr,
         yr,
@@ -887,5 +875,6 @@ fn the_one_point_pair_lookup_is_eval_bit_for_bit() {
         vec![0.0, 0.0],
     )
     .unwrap();
-    assert!(cubic.pair_lookup().is_none());
+    let [a, b] = cubic.eval_lanes(&[0.3, -2.0], &[1.1, 0.2]);
+    assert_eq!([a[1], b[1]], cubic.eval(-2.0, 0.2));
 }

@@ -8,8 +8,7 @@ use prp3::paper::servo as preset;
 use prp3::servo::lti::{discretise, StateSpace, TransferFunction};
 use prp3::servo::{
     simulate_joint, AntiWindup, Controller, Discretisation, InputScaling, IntegralForm, Method,
-    OutputScaling, PlantSpec, QuinticMove, Record, Reference, Sampled, Saturation, Servo,
-    ServoConfig, Zero,
+    OutputScaling, PlantSpec, QuinticMove, Record, Reference, Sampled, Servo, ServoConfig, Zero,
 };
 use prp3::Error;
 
@@ -241,22 +240,18 @@ fn the_lean_loops_are_the_general_loops_bit_for_bit() {
         let mut general = lean.clone();
         match method {
             Method::Sampled => {
-                general.saturation = Some(Saturation {
-                    limit: f64::INFINITY,
-                    anti_windup: AntiWindup::None,
-                })
+                general.saturation = Some(f64::INFINITY);
+                general.anti_windup = AntiWindup::None;
             }
             _ => {
-                general.load = Some(prp3::servo::LoadStep {
-                    time_s: 1.0,
-                    value: 0.0,
-                })
+                general.load = Some(0.0);
+                general.load_time_s = 1.0;
             }
         }
         let run = |c: &ServoConfig| {
             Servo::new(c)
                 .unwrap()
-                .run(&r, c.surface.schedule(), Record::Every(10), &Never)
+                .run(&r, c.surface.schedule().unwrap(), Record::Every(10), &Never)
                 .unwrap()
         };
         let (a, b) = (run(&lean), run(&general));
@@ -283,7 +278,7 @@ fn the_inlined_lookup_is_the_surfaces_own_bit_for_bit() {
     for method in [Method::Sampled, Method::Trapezoidal] {
         let (c, r) = moving_fuzzy(method);
         let servo = Servo::new(&c).unwrap();
-        let sch = c.surface.schedule();
+        let sch = c.surface.schedule().unwrap();
         assert!(
             sch.as_pair_surface().is_some(),
             "the paper's surface is inlined"
@@ -308,10 +303,9 @@ fn saturating(method: Method, step: f64, anti_windup: AntiWindup) -> prp3::servo
     c.step_s = step;
     c.discretisation = Discretisation::Zoh;
     c.duration_s = 0.012;
-    c.saturation = Some(Saturation {
-        limit: 0.004,
-        anti_windup,
-    });
+    c.saturation = Some(0.004);
+    c.anti_windup = anti_windup;
+    c.back_calculation_gain = 2000.0;
     let r = QuinticMove {
         t0: 0.0,
         duration: 0.002,
@@ -338,7 +332,7 @@ fn trapezoidal_saturation_agrees_with_the_fine_sampled_loop() {
     let schemes = [
         (AntiWindup::None, 2e-7),
         (AntiWindup::Clamping, 2e-7),
-        (AntiWindup::BackCalculation { gain: 2000.0 }, 5e-6),
+        (AntiWindup::BackCalculation, 5e-6),
     ];
     let mut outputs = vec![];
     for (aw, tol) in schemes {
@@ -387,10 +381,9 @@ fn saturating_inside(method: Method, step: f64, aw: AntiWindup, form: IntegralFo
     c.discretisation = Discretisation::Zoh;
     c.integral_form = form;
     c.duration_s = 0.012;
-    c.saturation = Some(Saturation {
-        limit: 0.02,
-        anti_windup: aw,
-    });
+    c.saturation = Some(0.02);
+    c.anti_windup = aw;
+    c.back_calculation_gain = 2000.0;
     let r = QuinticMove {
         t0: 0.0,
         duration: 0.004,
@@ -398,7 +391,7 @@ fn saturating_inside(method: Method, step: f64, aw: AntiWindup, form: IntegralFo
         to: 2.0,
         horizon: 0.012,
     };
-    let sch = c.surface.schedule();
+    let sch = c.surface.schedule().unwrap();
     let every = Record::Every((1e-5 / step).round() as usize);
     let resp = Servo::new(&c).unwrap().run(&r, sch, every, &Never).unwrap();
     assert!(resp.u.iter().filter(|u| u.abs() == 0.02).count() > 100);
@@ -417,7 +410,7 @@ fn trapezoidal_saturation_with_the_gain_inside_agrees_with_the_fine_sampled_loop
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max)
     };
-    let back = AntiWindup::BackCalculation { gain: 2000.0 };
+    let back = AntiWindup::BackCalculation;
     for (aw, tol) in [
         (AntiWindup::None, 5e-6),
         (AntiWindup::Clamping, 5e-5),
@@ -438,10 +431,8 @@ fn a_limit_the_loop_never_reaches_changes_no_bit() {
     let lim = |limit: f64| {
         let mut c = preset::config(Controller::FuzzyPi);
         c.duration_s = 0.01;
-        c.saturation = (limit > 0.0).then_some(Saturation {
-            limit,
-            anti_windup: AntiWindup::Clamping,
-        });
+        c.saturation = (limit > 0.0).then_some(limit);
+        c.anti_windup = AntiWindup::Clamping;
         let r = QuinticMove {
             t0: 0.0,
             duration: 0.01,
@@ -451,7 +442,7 @@ fn a_limit_the_loop_never_reaches_changes_no_bit() {
         };
         Servo::new(&c)
             .unwrap()
-            .run(&r, c.surface.schedule(), Record::Every(10), &Never)
+            .run(&r, c.surface.schedule().unwrap(), Record::Every(10), &Never)
             .unwrap()
     };
     let free = lim(0.0);
@@ -554,10 +545,8 @@ fn noise_is_seeded_and_saturation_holds() {
     other.seed = 8;
     assert_ne!(a.output, run(&other).output);
     let mut sat = cfg.clone();
-    sat.saturation = Some(Saturation {
-        limit: 0.05,
-        anti_windup: AntiWindup::Clamping,
-    });
+    sat.saturation = Some(0.05);
+    sat.anti_windup = AntiWindup::Clamping;
     let s = run(&sat);
     assert!(s.u.iter().all(|u| u.abs() <= 0.05));
 }
@@ -596,33 +585,34 @@ fn bad_input_names_the_parameter() {
             }
         }
     };
-    assert_eq!(bad(&tf(vec![1.0, 0.0, 0.0], vec![1.0, 1.0])), "num");
-    assert_eq!(bad(&tf(vec![1.0], vec![0.0, 1.0, 1.0])), "den[0]");
-    assert_eq!(bad(&tf(vec![f64::NAN], vec![1.0, 1.0, 1.0])), "num[0]");
+    assert_eq!(bad(&tf(vec![1.0, 0.0, 0.0], vec![1.0, 1.0])), "plant_num");
+    assert_eq!(bad(&tf(vec![1.0], vec![0.0, 1.0, 1.0])), "plant_den[0]");
+    assert_eq!(
+        bad(&tf(vec![f64::NAN], vec![1.0, 1.0, 1.0])),
+        "plant_num[0]"
+    );
     assert_eq!(bad(&tf(vec![1.0, 1.0], vec![1.0, 1.0])), "plant");
-    assert_eq!(bad(&|c| c.step_s = 0.0), "step");
-    assert_eq!(bad(&|c| c.step_s = -1e-5), "step");
-    assert_eq!(bad(&|c| c.duration_s = f64::INFINITY), "duration");
-    assert_eq!(bad(&|c| c.record_step_s = 0.0), "record_step");
+    assert_eq!(bad(&|c| c.step_s = 0.0), "step_s");
+    assert_eq!(bad(&|c| c.step_s = -1e-5), "step_s");
+    assert_eq!(bad(&|c| c.duration_s = f64::INFINITY), "duration_s");
+    assert_eq!(bad(&|c| c.record_step_s = 0.0), "record_step_s");
     assert_eq!(bad(&|c| c.fuzzy_every = 0), "fuzzy_every");
     assert_eq!(bad(&|c| c.speed_kp = f64::NAN), "speed_kp");
-    assert_eq!(bad(&|c| c.step_s = 1e-12), "step");
+    assert_eq!(bad(&|c| c.step_s = 1e-12), "step_s");
     assert_eq!(bad(&|c| c.controller = Controller::FuzzyPi), "method");
     assert_eq!(
-        bad(&|c| c.saturation = Some(Saturation {
-            limit: 1.0,
-            anti_windup: AntiWindup::None
-        })),
+        bad(&|c| {
+            c.saturation = Some(1.0);
+            c.anti_windup = AntiWindup::None;
+        }),
         "method"
     );
     // The trapezoidal method saturates with the gain on either side of the integral; the
     // exact (linear) one with neither.
     let mut inside = base.clone();
     inside.integral_form = IntegralForm::GainInside;
-    inside.saturation = Some(Saturation {
-        limit: 1.0,
-        anti_windup: AntiWindup::Clamping,
-    });
+    inside.saturation = Some(1.0);
+    inside.anti_windup = AntiWindup::Clamping;
     assert_eq!(invalid_name(Servo::new(&inside).unwrap_err()), "method");
     inside.method = Method::Trapezoidal;
     assert!(Servo::new(&inside).is_ok());
@@ -683,12 +673,12 @@ fn a_sampled_reference_with_rates_reproduces_a_cubic() {
     let bad = |qd: Option<Vec<f64>>, qdd: Option<Vec<f64>>| {
         invalid_name(Sampled::with_rates(t.clone(), vec![0.0; 3], qd, qdd).unwrap_err())
     };
-    assert_eq!(bad(Some(vec![0.0; 2]), None), "qd_ref");
-    assert_eq!(bad(Some(vec![0.0, f64::NAN, 0.0]), None), "qd_ref[1]");
-    assert_eq!(bad(None, Some(vec![0.0; 3])), "qdd_ref");
+    assert_eq!(bad(Some(vec![0.0; 2]), None), "q_dot_ref");
+    assert_eq!(bad(Some(vec![0.0, f64::NAN, 0.0]), None), "q_dot_ref[1]");
+    assert_eq!(bad(None, Some(vec![0.0; 3])), "q_ddot_ref");
     assert_eq!(
         bad(Some(vec![0.0; 3]), Some(vec![0.0, 0.0, f64::INFINITY])),
-        "qdd_ref[2]"
+        "q_ddot_ref[2]"
     );
     // Acceleration feedforward on a linear interpolant is refused, naming the option.
     let mut c = preset::config(Controller::Pi);
@@ -744,35 +734,37 @@ fn a_batch_gives_each_lane_the_single_run_metrics_bit_for_bit() {
         configs.push(c);
     }
     let r = quintic(0.1);
-    let sch = base.surface.schedule();
-    let batch = prp3::servo::simulate_batch(&configs, &r, sch, &Never).unwrap();
+    let sch = base.surface.schedule().unwrap();
+    let servos: Vec<Servo> = configs.iter().map(|c| Servo::new(c).unwrap()).collect();
+    let one: Vec<&Servo> = servos.iter().collect();
+    let refs: Vec<&dyn Reference> = configs.iter().map(|_| &r as &dyn Reference).collect();
+    let batch = prp3::servo::run_batch(&one, &refs, sch, Record::Config, &Never).unwrap();
     assert_eq!(batch.len(), 10);
-    for (c, b) in configs.iter().zip(&batch) {
+    for ((c, resp), s) in configs.iter().zip(&batch).zip(&one) {
+        let b = resp.metrics(&r, c.transmission, &c.metrics).unwrap();
         let single = simulate_joint(c, &r, &Never).unwrap();
         // The same operations in the same order: the same bits, whatever SIMD the CPU
         // gives the batch. (Debug prints every f64 exactly, and NaN as NaN.)
         assert_eq!(format!("{single:?}"), format!("{b:?}"));
+        assert_eq!(
+            resp.steps,
+            s.run(&r, sch, Record::Config, &Never).unwrap().steps
+        );
     }
-    // What the batch does not model is refused by name, not silently dropped.
-    for (name, set) in [
-        (
-            "angle_noise_deg",
-            (|c: &mut ServoConfig| c.angle_noise_deg = 1e-3) as fn(&mut ServoConfig),
-        ),
-        ("angle_noise_deg", |c: &mut ServoConfig| {
-            c.speed_noise_deg_s = 1e-3
-        }),
-        ("angle_noise_deg", |c: &mut ServoConfig| {
-            c.encoder_resolution_deg = 1e-3
-        }),
-        ("velocity_feedforward", |c: &mut ServoConfig| {
-            c.velocity_feedforward = 1.0
-        }),
+    // Runs that branch differently do not share a batch: refused, not silently mixed.
+    for set in [
+        (|c: &mut ServoConfig| c.angle_noise_deg = 1e-3) as fn(&mut ServoConfig),
+        |c: &mut ServoConfig| c.encoder_resolution_deg = 1e-3,
+        |c: &mut ServoConfig| c.velocity_feedforward = 1.0,
+        |c: &mut ServoConfig| c.step_s = 5e-7,
     ] {
         let mut cs = configs[..2].to_vec();
         set(&mut cs[1]);
-        let err = prp3::servo::simulate_batch(&cs, &r, sch, &Never).unwrap_err();
-        assert!(err.to_string().contains(name), "{err}");
+        let servos: Vec<Servo> = cs.iter().map(|c| Servo::new(c).unwrap()).collect();
+        let two: Vec<&Servo> = servos.iter().collect();
+        let err =
+            prp3::servo::run_batch(&two, &refs[..2], sch, Record::Config, &Never).unwrap_err();
+        assert!(err.to_string().contains("configurations"), "{err}");
     }
 }
 
@@ -791,10 +783,9 @@ fn batch_of(n: usize) {
         })
         .collect();
     let refs: Vec<&dyn Reference> = configs.iter().map(|_| &q as &dyn Reference).collect();
-    let sch = configs[0].surface.schedule();
-    let batch =
-        prp3::servo::simulate_batch_responses(&configs, &refs, sch, Record::Every(40), &Never)
-            .unwrap();
+    let sch = configs[0].surface.schedule().unwrap();
+    let batch = prp3::servo::run_many(&configs, &refs, Record::Every(40), 1, &Never).unwrap();
+    let batch: Vec<_> = batch.into_iter().map(Result::unwrap).collect();
     for (c, b) in configs.iter().zip(&batch) {
         let single = Servo::new(c)
             .unwrap()
@@ -862,17 +853,13 @@ fn batch_responses_on_their_own_references_are_the_single_runs() {
             horizon: 0.03,
         });
     }
-    let sch = base.surface.schedule();
+    let sch = base.surface.schedule().unwrap();
     let every = 37; // the end falls between recorded steps
     let dyn_refs: Vec<&dyn Reference> = refs.iter().map(|r| r as &dyn Reference).collect();
-    let batch = prp3::servo::simulate_batch_responses(
-        &configs,
-        &dyn_refs,
-        sch,
-        Record::Every(every),
-        &Never,
-    )
-    .unwrap();
+    let servos: Vec<Servo> = configs.iter().map(|c| Servo::new(c).unwrap()).collect();
+    let lanes: Vec<&Servo> = servos.iter().collect();
+    let batch =
+        prp3::servo::run_batch(&lanes, &dyn_refs, sch, Record::Every(every), &Never).unwrap();
     for ((c, r), b) in configs.iter().zip(&refs).zip(&batch) {
         let single = Servo::new(c)
             .unwrap()
@@ -883,14 +870,8 @@ fn batch_responses_on_their_own_references_are_the_single_runs() {
     // A reference shorter than the run is refused as in a single run.
     let mut short = refs[0];
     short.horizon = 0.01;
-    let err = prp3::servo::simulate_batch_responses(
-        &configs[..1],
-        &[&short],
-        sch,
-        Record::Every(every),
-        &Never,
-    )
-    .unwrap_err();
+    let err = prp3::servo::run_batch(&lanes[..1], &[&short], sch, Record::Every(every), &Never)
+        .unwrap_err();
     assert!(err.to_string().contains("q_ref"), "{err}");
 }
 
@@ -1007,8 +988,13 @@ fn trapezoidal_fuzzy_run_converges_at_the_preset_step() {
         let mut c = base.clone();
         c.step_s = h;
         let s = Servo::new(&c).unwrap();
-        s.run(&leg, c.surface.schedule(), Record::Times(&times), &Never)
-            .unwrap()
+        s.run(
+            &leg,
+            c.surface.schedule().unwrap(),
+            Record::Times(&times),
+            &Never,
+        )
+        .unwrap()
     };
     let (a, b) = (run(base.step_s), run(base.step_s / 4.0));
     let (lo, hi) = b
@@ -1037,7 +1023,7 @@ fn sampled_check_accepts_very_small_steps() {
     for h in [4e-9, 2e-9, 1e-9] {
         c.step_s = h;
         let s = Servo::new(&c).unwrap();
-        let st = s.stability(c.surface.schedule()).unwrap();
+        let st = s.stability(c.surface.schedule().unwrap()).unwrap();
         assert!(st.stable, "step {h}: {st:?}");
         assert!(st.sampled_radius.unwrap() < 1.0, "step {h}: {st:?}");
     }

@@ -34,7 +34,7 @@ fn rk4_angles(h: f64, every: usize) -> Vec<(f64, f64)> {
     assert_eq!(cw.dot(b), 0.0, "ec needs u only through C_w B");
     let g = servo.gains();
     let f = &c.fuzzy;
-    let schedule = c.surface.schedule();
+    let schedule = c.surface.schedule().unwrap();
     let rhs = |t: f64, x: &[f64; 6]| -> [f64; 6] {
         let [r, rd, _] = MOVE.eval(t);
         let dot = |v: &nalgebra::DVector<f64>| (0..4).map(|j| v[j] * x[j]).sum::<f64>();
@@ -82,7 +82,12 @@ fn trapezoidal(times: &[f64]) -> prp3::servo::Response {
     let c = preset::config(Controller::FuzzyPi);
     let servo = Servo::new(&c).unwrap();
     servo
-        .run(&MOVE, c.surface.schedule(), Record::Times(times), &Never)
+        .run(
+            &MOVE,
+            c.surface.schedule().unwrap(),
+            Record::Times(times),
+            &Never,
+        )
         .unwrap()
 }
 
@@ -111,11 +116,16 @@ fn an_independent_rk4_agrees_with_the_trapezoidal_run_through_the_limit_cycle() 
 fn the_fuzzy_loop_falls_into_a_gain_limit_cycle_in_mid_move() {
     let c = preset::config(Controller::FuzzyPi);
     let servo = Servo::new(&c).unwrap();
-    assert!(servo.stability(c.surface.schedule()).unwrap().stable);
+    assert!(
+        servo
+            .stability(c.surface.schedule().unwrap())
+            .unwrap()
+            .stable
+    );
     // 10 samples per inner period (≈ 1.03·10⁻⁵ s), on the 2·10⁻⁷ s step grid.
     let times: Vec<f64> = (0..=250_000).map(|i| 0.05 + i as f64 * 1e-6).collect();
     let r = trapezoidal(&times);
-    let [bp, _] = c.surface.schedule().output_bounds();
+    let [bp, _] = c.surface.schedule().unwrap().output_bounds();
     let scale = c.fuzzy.k_up / c.fuzzy.output_range;
     let (lo, hi) = (c.speed_kp + scale * bp[0], c.speed_kp + scale * bp[1]);
     // Swings of K_P between its bottom and top quarters (a Schmitt trigger, so a gain
@@ -170,7 +180,7 @@ fn the_fuzzy_loop_falls_into_a_gain_limit_cycle_in_mid_move() {
             });
     // The cycle saturates EC while E stays near 0: K_P reaches its values at (0, ±6).
     let range = c.fuzzy.input_range;
-    let at = |ec: f64| c.speed_kp + scale * c.surface.schedule().outputs(0.0, ec).0;
+    let at = |ec: f64| c.speed_kp + scale * c.surface.schedule().unwrap().outputs(0.0, ec).0;
     let (a, b) = (at(-range), at(range));
     let (edge_lo, edge_hi) = (a.min(b), a.max(b));
     let tol = 0.01 * (hi - lo);

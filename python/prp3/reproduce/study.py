@@ -21,10 +21,10 @@ from .._arrays import FloatArray
 from ..errors import DivergenceError, Prp3Error
 from ..kinematics import JointTrajectory, SpatialPRP3
 from ..planner import GatePath, Trajectory
-from ..servo import Cascade, ServoResponse
+from ..servo import Cascade, Controller, ServoResponse
 from .preset import Preset, PresetError
 
-CONTROLLERS = {"pi": "pi", "fuzzy_pi": "fuzzy-pi"}
+CONTROLLERS: dict[str, Controller] = {"pi": "pi", "fuzzy_pi": "fuzzy-pi"}
 Progress = Callable[[str], None]
 
 

@@ -24,7 +24,8 @@ pub mod text;
 pub use infer::Workspace;
 pub use methods::MethodNames;
 pub use mf::Mf;
-pub use surface::{Interpolation, PairLookup, Surface, DEFAULT_SURFACE_SIDE};
+pub(crate) use surface::Bilinear;
+pub use surface::{Interpolation, Surface, DEFAULT_SURFACE_SIDE};
 pub use system::{
     table_rules, Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, NoRuleFired,
     OrMethod, OutOfRange, Resolution, Rule, Term, Variable,

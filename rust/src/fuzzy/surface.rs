@@ -11,7 +11,6 @@ use rayon::prelude::*;
 
 use super::system::Fis;
 use crate::interrupt::Cancel;
-use crate::isa::Isa;
 use crate::{Error, Result};
 
 /// Interpolation between grid nodes.
@@ -120,25 +119,20 @@ pub struct Surface {
     inv_dy: f64,
 }
 
-/// Output `k` of the bilinear cell whose lower row starts at index `b` and upper row at
-/// `r` (`n` outputs a node), at fractions (fx, fy) within it: the arithmetic every
-/// bilinear form here shares, in one order, so that they all give the same bits.
-///
-/// # Safety
-/// `r + n + k` (the largest index read) must be below the table's length.
+/// `v`'s position in nodes on an axis starting at `lo` with `inv` nodes per unit, whose
+/// last node is at `umax` (= n − 1), clipped to [0, umax] (NaN goes to 0 instead of
+/// indexing out: the comparisons are false for NaN); and the cell below it, at most
+/// `last` (= n − 2: the last node belongs to the last cell, at fraction 1). In 32 bits,
+/// because their conversions have vector forms.
 #[inline(always)]
-unsafe fn cell_lerp(
-    v: *const f64,
-    b: usize,
-    r: usize,
-    n: usize,
-    k: usize,
-    fx: f64,
-    fy: f64,
-) -> f64 {
-    let t = *v.add(b + k) + fx * (*v.add(b + n + k) - *v.add(b + k));
-    let u = *v.add(r + k) + fx * (*v.add(r + n + k) - *v.add(r + k));
-    t + fy * (u - t)
+fn clip_locate(v: f64, lo: f64, inv: f64, umax: f64, last: i32) -> (i32, f64) {
+    let u = (v - lo) * inv;
+    let u = if u > 0.0 { u } else { 0.0 };
+    let u = if u < umax { u } else { umax };
+    // SAFETY: u is in [0, umax] (NaN became 0 above) and umax < MAX_SURFACE_SIDE < 2³¹,
+    // so u truncates to an i32 exactly.
+    let i = unsafe { u.to_int_unchecked::<i32>() }.min(last);
+    (i, u - f64::from(i))
 }
 
 /// Per output k, [min, max] of `values[i·n_out + k]`.
@@ -421,50 +415,37 @@ impl Surface {
         &self.max_error
     }
 
-    /// `v`'s position in nodes on an `n`-node axis starting at `lo` with `inv` nodes per
-    /// unit, clipped to [0, n − 1] by comparisons (NaN goes to 0): the shared first half of
-    /// [`Surface::locate`] and `locate32`.
+    /// `v`'s cell and fraction on an `n`-node axis starting at `lo` with `inv` nodes per
+    /// unit, clipped to the grid (see [`clip_locate`]).
     #[inline(always)]
-    fn on_axis(v: f64, lo: f64, inv: f64, n: usize) -> f64 {
-        let umax = (n - 1) as f64;
-        let u = (v - lo) * inv;
-        let u = if u > 0.0 { u } else { 0.0 };
-        if u < umax {
-            u
-        } else {
-            umax
+    fn locate(v: f64, lo: f64, inv: f64, n: usize) -> (usize, f64) {
+        let (i, f) = clip_locate(v, lo, inv, (n - 1) as f64, n as i32 - 2);
+        (i as usize, f)
+    }
+
+    /// The bilinear lookup of this surface, its grid's constants read once: what a loop
+    /// that looks up many points holds (the compiler does not hoist them out of one).
+    #[inline(always)]
+    pub(crate) fn bilinear(&self) -> Bilinear<'_> {
+        Bilinear {
+            x0: self.x_range[0],
+            y0: self.y_range[0],
+            inv_dx: self.inv_dx,
+            inv_dy: self.inv_dy,
+            umax_x: (self.nx - 1) as f64,
+            umax_y: (self.ny - 1) as f64,
+            last_x: self.nx as i32 - 2,
+            last_y: self.ny as i32 - 2,
+            nx: self.nx,
+            n_out: self.n_out,
+            values: &self.values,
         }
     }
 
-    /// Cell and fraction of `v` on an `n`-node axis starting at `lo` with `inv` nodes per
-    /// unit. Clipped to the grid; NaN goes to the lower edge instead of
-    /// indexing out (the comparisons are false for NaN). The same values as
-    /// `clamp(0, n − 1)` followed by NaN → 0, written so that the compiler can vectorise it.
-    #[inline(always)]
-    fn locate(v: f64, lo: f64, inv: f64, n: usize) -> (usize, f64) {
-        let u = Self::on_axis(v, lo, inv, n);
-        // SAFETY: u is finite and in [0, umax] with umax = n − 1 ≤ MAX_SURFACE_SIDE − 1, so
-        // it truncates to a u32 without overflow.
-        let i = unsafe { u.to_int_unchecked::<u32>() } as usize;
-        // The last node belongs to the last cell (fraction 1).
-        let i = i.min(n - 2);
-        (i, u - i as f64)
-    }
-
-    /// Bilinear value of outputs `k0` and `k1` (< n_out) at (x, y).
+    /// Outputs `k0` and `k1` (< n_out) at (x, y), bilinear.
     #[inline(always)]
     fn bilinear2(&self, k0: usize, k1: usize, x: f64, y: f64) -> [f64; 2] {
-        let (ix, fx) = Self::locate(x, self.x_range[0], self.inv_dx, self.nx);
-        let (iy, fy) = Self::locate(y, self.y_range[0], self.inv_dy, self.ny);
-        let n = self.n_out;
-        let b = (iy * self.nx + ix) * n;
-        let r = b + self.nx * n;
-        let v = self.values.as_ptr();
-        // SAFETY: ix ≤ nx − 2, iy ≤ ny − 2 and k < n (locate, callers), so the largest
-        // index r + n + k < ((ny − 2)·nx + nx − 2)·n + nx·n + 2n = nx·ny·n, which is
-        // `values.len()` (checked by `tabulate` and `from_parts`).
-        let lerp = |k: usize| unsafe { cell_lerp(v, b, r, n, k, fx, fy) };
-        [lerp(k0), lerp(k1)]
+        self.bilinear().at(k0, k1, x, y)
     }
 
     /// Outputs 0 and 1 at (x, y) — for the paper's system (ΔK_P, ΔK_I) at (E, EC). Inputs
@@ -495,10 +476,24 @@ impl Surface {
         }
     }
 
+    /// Outputs 0 and 1 (bilinear; a one-output surface's output twice) at `L` points,
+    /// with the one-point lookup's bits lane by lane.
+    #[inline(always)]
+    pub fn eval_lanes<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
+        if self.n_out == 2 && self.method == Interpolation::Bilinear {
+            return self.bilinear().pairs(x, y);
+        }
+        let (mut a, mut b) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            [a[l], b[l]] = self.eval(x[l], y[l]);
+        }
+        [a, b]
+    }
+
     /// Every output at the points (`xs[i]`, `ys[i]`) into `out`, row-major
     /// (N × n_outputs): the same bits as [`Surface::eval_into`] point by point. The
-    /// bilinear method runs a loop the compiler vectorises, compiled for AVX-512 or AVX2
-    /// and chosen at run time when the CPU has them (wheels target baseline x86-64).
+    /// bilinear lookup runs in lanes of eight points, compiled for AVX2 and chosen at run
+    /// time when the CPU has it (wheels target baseline x86-64).
     pub fn eval_batch(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) -> Result<()> {
         let (n, no) = (xs.len(), self.n_out);
         if ys.len() != n || out.len() != n * no {
@@ -514,279 +509,49 @@ impl Surface {
             }
             return Ok(());
         }
-        let isa = Isa::detect();
-        if no == 2 {
-            // The paper's case: both outputs stored as pairs straight from the vector loop.
-            self.pairs(isa, xs, ys, out);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[target_feature(enable = "avx2")]
+            fn avx2(s: &Surface, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+                s.batch_lanes(xs, ys, out)
+            }
+            // SAFETY: the CPU has AVX2 (detected just above), the only feature `avx2` is
+            // compiled for.
+            unsafe { avx2(self, xs, ys, out) };
             return Ok(());
         }
-        // Two outputs per pass into cache-resident buffers, then interleaved into `out`.
-        const CHUNK: usize = 512;
-        let (mut b0, mut b1) = ([0.0; CHUNK], [0.0; CHUNK]);
-        for ((xc, yc), oc) in xs
-            .chunks(CHUNK)
-            .zip(ys.chunks(CHUNK))
-            .zip(out.chunks_mut(CHUNK * no))
-        {
-            let m = xc.len();
-            for k0 in (0..no).step_by(2) {
-                let k1 = (k0 + 1).min(no - 1);
-                self.bilinear_chunk(isa, k0, k1, xc, yc, &mut b0[..m], &mut b1[..m]);
-                for ((o, p), q) in oc.chunks_exact_mut(no).zip(&b0[..m]).zip(&b1[..m]) {
-                    o[k0] = *p;
-                    o[k1] = *q;
-                }
-            }
-        }
+        self.batch_lanes(xs, ys, out);
         Ok(())
     }
 
-    /// Outputs `k0` and `k1` (< n_out) at the points (xs, ys) into `o0` and `o1` (all of
-    /// one length).
-    #[allow(clippy::too_many_arguments)]
-    fn bilinear_chunk(
-        &self,
-        isa: Isa,
-        k0: usize,
-        k1: usize,
-        xs: &[f64],
-        ys: &[f64],
-        o0: &mut [f64],
-        o1: &mut [f64],
-    ) {
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
-            Isa::Avx512 => unsafe { self.chunk_avx512(k0, k1, xs, ys, o0, o1) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above.
-            Isa::Avx2 => unsafe { self.chunk_avx2(k0, k1, xs, ys, o0, o1) },
-            Isa::Baseline => self.chunk_plain(k0, k1, xs, ys, o0, o1),
-        }
-    }
-
-    /// Outputs 0 and 1 at the points (xs, ys) into `out` as pairs (n_out = 2, `out` twice
-    /// as long as `xs` and `ys`).
-    fn pairs(&self, isa: Isa, xs: &[f64], ys: &[f64], out: &mut [f64]) {
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Isa::detect` saw the CPU features this function is compiled for.
-            Isa::Avx512 => unsafe { self.pairs_avx512(xs, ys, out) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above.
-            Isa::Avx2 => unsafe { self.pairs_avx2(xs, ys, out) },
-            Isa::Baseline => self.pairs_plain(xs, ys, out),
-        }
-    }
-
-    /// Outputs 0 and 1 (bilinear) at `L` points, for a caller's vectorised loop to
-    /// inline: the same arithmetic as [`Surface::eval`] lane by lane, so the same bits.
-    /// Outputs beyond the surface's read output 0 (as `eval` does for one output).
+    /// [`Surface::eval_batch`]'s bilinear work: a two-output surface eight points at a
+    /// time through the lane form, any other point by point.
     #[inline(always)]
-    pub fn pairs_lanes<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
-        let k1 = if self.n_out > 1 { 1 } else { 0 };
-        let (mut a, mut b) = ([0.0; L], [0.0; L]);
-        let Some((base, fx, fy)) = self.cells_lanes(x, y) else {
-            for l in 0..L {
-                [a[l], b[l]] = self.bilinear2(0, k1, x[l], y[l]);
+    fn batch_lanes(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        const L: usize = 8;
+        let no = self.n_out;
+        let full = if no == 2 { xs.len() / L * L } else { 0 };
+        let lookup = self.bilinear();
+        for (i, (xc, yc)) in xs[..full]
+            .chunks_exact(L)
+            .zip(ys[..full].chunks_exact(L))
+            .enumerate()
+        {
+            let (x, y): (&[f64; L], &[f64; L]) = match (xc.try_into(), yc.try_into()) {
+                (Ok(x), Ok(y)) => (x, y),
+                _ => continue,
+            };
+            let [a, b] = lookup.pairs(x, y);
+            for (l, o) in out[i * 2 * L..(i + 1) * 2 * L]
+                .chunks_exact_mut(2)
+                .enumerate()
+            {
+                (o[0], o[1]) = (a[l], b[l]);
             }
-            return [a, b];
-        };
-        let v = self.values.as_ptr();
-        let row = self.nx * self.n_out;
-        let n = self.n_out;
-        for l in 0..L {
-            let b0 = base[l] as usize;
-            let r0 = b0 + row;
-            // SAFETY: as in `bilinear2` (the same indices).
-            let lerp = |k: usize| unsafe { cell_lerp(v, b0, r0, n, k, fx[l], fy[l]) };
-            (a[l], b[l]) = (lerp(0), lerp(k1));
         }
-        [a, b]
-    }
-
-    /// The two-output bilinear lookup for one point at a time, inside a caller's loop
-    /// (see [`PairLookup`]); `None` unless the surface has two outputs, bilinear.
-    pub fn pair_lookup(&self) -> Option<PairLookup<'_>> {
-        (self.n_out == 2 && self.method == Interpolation::Bilinear).then(|| PairLookup {
-            x0: self.x_range[0],
-            y0: self.y_range[0],
-            inv_dx: self.inv_dx,
-            inv_dy: self.inv_dy,
-            umax_x: (self.nx - 1) as f64,
-            umax_y: (self.ny - 1) as f64,
-            nx: self.nx,
-            values: &self.values,
-            surface: self,
-        })
-    }
-
-    /// [`Surface::eval`] out of line, for [`PairLookup::eval`]'s points at the edges.
-    #[cold]
-    #[inline(never)]
-    fn eval_cold(&self, x: f64, y: f64) -> [f64; 2] {
-        self.eval(x, y)
-    }
-
-    /// The cells of `L` points (the index of each one's lower-left node value, output 0)
-    /// and the fractions within them, as `bilinear2` locates them. `None` for a table too
-    /// large for 32-bit indices.
-    #[inline(always)]
-    fn cells_lanes<const L: usize>(
-        &self,
-        x: &[f64; L],
-        y: &[f64; L],
-    ) -> Option<([u32; L], [f64; L], [f64; L])> {
-        if self.values.len() > u32::MAX as usize {
-            return None;
+        for i in full..xs.len() {
+            self.eval_into(xs[i], ys[i], &mut out[i * no..(i + 1) * no]);
         }
-        // The cell's index in 32-bit arithmetic: a 64-bit multiply has no AVX2 vector
-        // form, so in `usize` the compiler left the cells' location scalar, lane after
-        // lane. Same values, same bits.
-        let (nx, n) = (self.nx as u32, self.n_out as u32);
-        let (mut base, mut fx, mut fy) = ([0u32; L], [0.0; L], [0.0; L]);
-        for l in 0..L {
-            let (ix, f) = Self::locate32(x[l], self.x_range[0], self.inv_dx, self.nx);
-            let (iy, g) = Self::locate32(y[l], self.y_range[0], self.inv_dy, self.ny);
-            // ix < nx and iy < ny − 1 (locate), so this is below values.len() ≤ u32::MAX.
-            base[l] = (iy * nx + ix) * n;
-            (fx[l], fy[l]) = (f, g);
-        }
-        Some((base, fx, fy))
-    }
-
-    /// [`Surface::locate`] in 32-bit integers, the same cell and fraction: a node index
-    /// (< [`MAX_SURFACE_SIDE`]) converts to and from `f64` exactly either way, and the
-    /// 32-bit conversions have vector forms (the 64-bit `i as f64` went lane by lane).
-    #[inline(always)]
-    fn locate32(v: f64, lo: f64, inv: f64, n: usize) -> (u32, f64) {
-        let u = Self::on_axis(v, lo, inv, n);
-        // SAFETY: u is finite and in [0, umax], umax < MAX_SURFACE_SIDE < 2³¹.
-        let i = unsafe { u.to_int_unchecked::<i32>() };
-        let i = i.min(n as i32 - 2);
-        (i as u32, u - i as f64)
-    }
-
-    /// [`Surface::pairs_lanes`] with AVX2: outputs 0 and 1 sit side by side in the table,
-    /// so one 128-bit load reads both at a node and two lanes' pairs fill a 256-bit
-    /// vector. The same operations on the same values as `pairs_lanes`, so the same bits.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2 (`Isa::detect`).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    pub(crate) unsafe fn pairs_lanes_avx2<const L: usize>(
-        &self,
-        x: &[f64; L],
-        y: &[f64; L],
-    ) -> [[f64; L]; 2] {
-        use std::arch::x86_64::*;
-        let cells = (self.n_out >= 2 && L % 4 == 0).then(|| self.cells_lanes(x, y));
-        let Some(Some((base, fx, fy))) = cells else {
-            return self.pairs_lanes(x, y);
-        };
-        let v = self.values.as_ptr();
-        let (row, n) = (self.nx * self.n_out, self.n_out);
-        let (mut a, mut b) = ([0.0; L], [0.0; L]);
-        for c in 0..L / 4 {
-            // Lanes 4c, 4c + 1 in one vector, 4c + 2, 4c + 3 in the other (a loop, not
-            // `array::map`: its closure was left out of line, 10 % more instructions).
-            let mut pairs = [_mm256_setzero_pd(); 2];
-            #[allow(clippy::needless_range_loop)]
-            for h in 0..2 {
-                let (l0, l1) = (4 * c + 2 * h, 4 * c + 2 * h + 1);
-                let (p0, p1) = (base[l0] as usize, base[l1] as usize);
-                // SAFETY: the indices of `pairs_lanes` (outputs 0 and 1 at each node).
-                let node = |d: usize| {
-                    _mm256_set_m128d(_mm_loadu_pd(v.add(p1 + d)), _mm_loadu_pd(v.add(p0 + d)))
-                };
-                let f = _mm256_set_pd(fx[l1], fx[l1], fx[l0], fx[l0]);
-                let g = _mm256_set_pd(fy[l1], fy[l1], fy[l0], fy[l0]);
-                let (b0, b1, r0, r1) = (node(0), node(n), node(row), node(row + n));
-                let t = _mm256_add_pd(b0, _mm256_mul_pd(f, _mm256_sub_pd(b1, b0)));
-                let u = _mm256_add_pd(r0, _mm256_mul_pd(f, _mm256_sub_pd(r1, r0)));
-                pairs[h] = _mm256_add_pd(t, _mm256_mul_pd(g, _mm256_sub_pd(u, t)));
-            }
-            // [a₀ b₀ a₁ b₁], [a₂ b₂ a₃ b₃] → [a₀ a₁ a₂ a₃], [b₀ b₁ b₂ b₃].
-            let lo = _mm256_unpacklo_pd(pairs[0], pairs[1]);
-            let hi = _mm256_unpackhi_pd(pairs[0], pairs[1]);
-            _mm256_storeu_pd(
-                a.as_mut_ptr().add(4 * c),
-                _mm256_permute4x64_pd(lo, 0b11_01_10_00),
-            );
-            _mm256_storeu_pd(
-                b.as_mut_ptr().add(4 * c),
-                _mm256_permute4x64_pd(hi, 0b11_01_10_00),
-            );
-        }
-        [a, b]
-    }
-
-    #[inline(always)]
-    fn pairs_plain(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
-        let n = xs.len().min(ys.len()).min(out.len() / 2);
-        let (xs, ys, out) = (&xs[..n], &ys[..n], &mut out[..2 * n]);
-        for i in 0..n {
-            [out[2 * i], out[2 * i + 1]] = self.bilinear2(0, 1, xs[i], ys[i]);
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
-    unsafe fn pairs_avx512(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
-        self.pairs_plain(xs, ys, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn pairs_avx2(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
-        self.pairs_plain(xs, ys, out)
-    }
-
-    #[inline(always)]
-    fn chunk_plain(
-        &self,
-        k0: usize,
-        k1: usize,
-        xs: &[f64],
-        ys: &[f64],
-        o0: &mut [f64],
-        o1: &mut [f64],
-    ) {
-        for (((x, y), a), b) in xs.iter().zip(ys).zip(o0.iter_mut()).zip(o1.iter_mut()) {
-            [*a, *b] = self.bilinear2(k0, k1, *x, *y);
-        }
-    }
-
-    // No FMA contraction happens in Rust (a·b + c stays two roundings), so these give the
-    // scalar path's bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,fma")]
-    unsafe fn chunk_avx512(
-        &self,
-        k0: usize,
-        k1: usize,
-        xs: &[f64],
-        ys: &[f64],
-        o0: &mut [f64],
-        o1: &mut [f64],
-    ) {
-        self.chunk_plain(k0, k1, xs, ys, o0, o1)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn chunk_avx2(
-        &self,
-        k0: usize,
-        k1: usize,
-        xs: &[f64],
-        ys: &[f64],
-        o0: &mut [f64],
-        o1: &mut [f64],
-    ) {
-        self.chunk_plain(k0, k1, xs, ys, o0, o1)
     }
 
     fn cubic(&self, k: usize, x: f64, y: f64) -> f64 {
@@ -823,54 +588,125 @@ fn keys(t: f64) -> [f64; 4] {
     ]
 }
 
-/// A two-output bilinear [`Surface`]'s lookup at one point, for a caller's loop whose
-/// points are nearly always strictly inside the grid: the same arithmetic as
-/// [`Surface::eval`], so the same bits. Why a second form:
-/// - `eval` clips each axis by two comparisons that sit between the input and the
-///   table's loads. Here a point inside takes a branch instead, which the processor
-///   predicts and runs beside the loads; a point on or beyond an edge, or NaN, leaves by
-///   a cold call to `eval` itself.
-/// - The grid's constants are read once, when the lookup is made, instead of through the
-///   surface at every point (the compiler did not hoist them out of a servo loop).
+/// A surface's bilinear lookup with its grid's constants at hand (see
+/// [`Surface::bilinear`]): the one-point form [`Bilinear::at`] and the lane form
+/// [`Bilinear::lanes`], the same arithmetic in the same order, so the same bits. Their
+/// outputs `k0`, `k1` must be below the surface's output count (the crate's callers ask
+/// for outputs 0 and 1 of a two-output surface, or clamp).
 #[derive(Debug, Clone, Copy)]
-pub struct PairLookup<'a> {
+pub(crate) struct Bilinear<'a> {
     x0: f64,
     y0: f64,
     inv_dx: f64,
     inv_dy: f64,
+    /// The last node's position on each axis, nx − 1 and ny − 1, and the last cell's.
     umax_x: f64,
     umax_y: f64,
+    last_x: i32,
+    last_y: i32,
     nx: usize,
+    n_out: usize,
     values: &'a [f64],
-    surface: &'a Surface,
 }
 
-impl PairLookup<'_> {
-    /// Outputs 0 and 1 at (x, y), as [`Surface::eval`].
+impl Bilinear<'_> {
+    /// The cell of (x, y): the index of its lower-left node's output 0, and the fractions
+    /// within it. A point strictly inside the grid takes a branch the processor predicts
+    /// (nearly every point of a servo run), instead of four comparisons between the input
+    /// and the table's loads; the rest (edges, beyond, NaN) take [`Surface::locate`] out
+    /// of line. The same cell and fractions either way: strictly inside, the clipping
+    /// leaves u as it is and the cell below u is at most n − 2.
     #[inline(always)]
-    pub fn eval(&self, x: f64, y: f64) -> [f64; 2] {
+    fn cell(&self, x: f64, y: f64) -> (usize, f64, f64) {
         let ux = (x - self.x0) * self.inv_dx;
         let uy = (y - self.y0) * self.inv_dy;
-        // Strictly inside, `on_axis` leaves u as it is, the cell below u is at most n − 2
-        // (so `locate`'s `min` changes nothing), and u > 0 keeps the sign of a zero
-        // fraction. False for NaN.
         if !(ux > 0.0 && ux < self.umax_x && uy > 0.0 && uy < self.umax_y) {
-            return self.surface.eval_cold(x, y);
+            return self.cell_clipped(x, y);
         }
-        // SAFETY: 0 < u < n − 1 ≤ MAX_SURFACE_SIDE − 1, so u truncates to a u32.
-        let (ix, iy) = unsafe {
-            (
-                ux.to_int_unchecked::<u32>() as usize,
-                uy.to_int_unchecked::<u32>() as usize,
-            )
+        // SAFETY: 0 < u < n − 1 < MAX_SURFACE_SIDE (just checked; false for NaN), so u
+        // truncates to a u32 exactly. (The checked cast costs a clamp on the chain.)
+        let (ix, iy) = unsafe { (ux.to_int_unchecked::<u32>(), uy.to_int_unchecked::<u32>()) };
+        let b = (iy as usize * self.nx + ix as usize) * self.n_out;
+        (b, ux - f64::from(ix), uy - f64::from(iy))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn cell_clipped(&self, x: f64, y: f64) -> (usize, f64, f64) {
+        let (ix, fx) = clip_locate(x, self.x0, self.inv_dx, self.umax_x, self.last_x);
+        let (iy, fy) = clip_locate(y, self.y0, self.inv_dy, self.umax_y, self.last_y);
+        ((iy as usize * self.nx + ix as usize) * self.n_out, fx, fy)
+    }
+
+    /// Output `k` (< n_out) of the bilinear cell whose lower-left node value (output 0) is
+    /// at `b`, at fractions (fx, fy).
+    #[inline(always)]
+    fn lerp(&self, b: usize, k: usize, fx: f64, fy: f64) -> f64 {
+        let (v, n) = (self.values, self.n_out);
+        let r = b + self.nx * n;
+        // Every `b` here is a cell's (ix ≤ nx − 2, iy ≤ ny − 2: `cell`, `locate`) and
+        // k < n, so the largest index r + n + k ≤ ((ny − 2)·nx + nx − 2)·n + nx·n + 2n − 1
+        // = nx·ny·n − 1, below values.len() = nx·ny·n (a `Surface`'s invariant).
+        debug_assert!(k < n && r + n + k < v.len());
+        // SAFETY: in bounds, as just shown.
+        let [b0, b1, r0, r1] = unsafe {
+            [
+                *v.get_unchecked(b + k),
+                *v.get_unchecked(b + n + k),
+                *v.get_unchecked(r + k),
+                *v.get_unchecked(r + n + k),
+            ]
         };
-        let (fx, fy) = (ux - ix as f64, uy - iy as f64);
-        let b = (iy * self.nx + ix) * 2;
-        let r = b + self.nx * 2;
-        let v = self.values.as_ptr();
-        // SAFETY: ix ≤ nx − 2 and iy ≤ ny − 2, the indices of `bilinear2` for two
-        // outputs, below `values.len()` = nx·ny·2 (see there).
-        let lerp = |k: usize| unsafe { cell_lerp(v, b, r, 2, k, fx, fy) };
-        [lerp(0), lerp(1)]
+        let t = b0 + fx * (b1 - b0);
+        let u = r0 + fx * (r1 - r0);
+        t + fy * (u - t)
+    }
+
+    /// Outputs `k0` and `k1` (< n_out) at (x, y): the one-point form.
+    #[inline(always)]
+    pub(crate) fn at(&self, k0: usize, k1: usize, x: f64, y: f64) -> [f64; 2] {
+        let (b, fx, fy) = self.cell(x, y);
+        [self.lerp(b, k0, fx, fy), self.lerp(b, k1, fx, fy)]
+    }
+
+    /// Outputs 0 and 1 of a two-output surface at `L` points: the lane form. The two
+    /// outputs of a node sit side by side, so each lane reads its cell's lower and upper
+    /// rows as four contiguous values each, and runs [`Bilinear::at`]'s arithmetic.
+    #[inline(always)]
+    pub(crate) fn pairs<const L: usize>(&self, x: &[f64; L], y: &[f64; L]) -> [[f64; L]; 2] {
+        debug_assert_eq!(self.n_out, 2);
+        let (mut base, mut fx, mut fy) = ([0u32; L], [0.0; L], [0.0; L]);
+        let nx = self.nx as u32;
+        for l in 0..L {
+            let (ix, f) = clip_locate(x[l], self.x0, self.inv_dx, self.umax_x, self.last_x);
+            let (iy, g) = clip_locate(y[l], self.y0, self.inv_dy, self.umax_y, self.last_y);
+            // Below values.len() ≤ MAX_SURFACE_SIDE² · MAX_VARIABLES < 2³².
+            base[l] = (iy as u32 * nx + ix as u32) * 2;
+            (fx[l], fy[l]) = (f, g);
+        }
+        let (v, row) = (self.values, 2 * self.nx);
+        let (mut a, mut b) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            let c = base[l] as usize;
+            // As in `lerp` (n = 2, k ≤ 1): c + row + 3 ≤ nx·ny·2 − 1 < values.len().
+            debug_assert!(c + row + 3 < v.len());
+            // SAFETY: in bounds, as just shown.
+            let (lo, hi) = unsafe {
+                (
+                    [0, 1, 2, 3].map(|i| *v.get_unchecked(c + i)),
+                    [0, 1, 2, 3].map(|i| *v.get_unchecked(c + row + i)),
+                )
+            };
+            let t = [
+                lo[0] + fx[l] * (lo[2] - lo[0]),
+                lo[1] + fx[l] * (lo[3] - lo[1]),
+            ];
+            let u = [
+                hi[0] + fx[l] * (hi[2] - hi[0]),
+                hi[1] + fx[l] * (hi[3] - hi[1]),
+            ];
+            (a[l], b[l]) = (t[0] + fy[l] * (u[0] - t[0]), t[1] + fy[l] * (u[1] - t[1]));
+        }
+        [a, b]
     }
 }

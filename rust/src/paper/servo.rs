@@ -1,9 +1,10 @@
 //! The paper's servo loop (section 4, Table 3) and the readings prp3 takes of section 3
 //! (paper-notes §3–§4). Each number names its source or its reason.
 
+use crate::error::{Error, Result};
 use crate::servo::{
-    Controller, Discretisation, EcSource, FuzzyFactors, InputScaling, IntegralForm, Method,
-    MetricOptions, OutputScaling, PlantSpec, ServoConfig, SurfaceSpec,
+    AntiWindup, Controller, Discretisation, EcSource, FuzzyFactors, InputScaling, IntegralForm,
+    Method, MetricOptions, OutputScaling, PlantSpec, ServoConfig, SurfaceSpec,
 };
 
 /// Motor numerator, u → angle: "13.1345 s + 5.909" (Table 3).
@@ -127,13 +128,14 @@ pub fn config(controller: Controller) -> ServoConfig {
         speed_ki: SPEED_KI0,
         controller,
         fuzzy: fuzzy_factors(),
-        // The printed tables 1 and 2 on the fuzzy engine's lookup surface. The system is
-        // built from constants, so this cannot fail on any input.
+        // The printed tables 1 and 2 on the fuzzy engine's lookup surface, built at
+        // the first run that needs them.
         surface: match controller {
             Controller::Pi => SurfaceSpec::Zero,
-            Controller::FuzzyPi => {
-                paper_surface(false, false).expect("the paper's fuzzy system is valid")
-            }
+            Controller::FuzzyPi => SurfaceSpec::Paper {
+                corrected: false,
+                exact: false,
+            },
         },
         integral_form: IntegralForm::GainOutside,
         method,
@@ -145,7 +147,11 @@ pub fn config(controller: Controller) -> ServoConfig {
         velocity_feedforward: 0.0,
         acceleration_feedforward: 0.0,
         saturation: None,
+        anti_windup: AntiWindup::None,
+        back_calculation_gain: 1.0,
         load: None,
+        // Mid-run, so a load set without its time acts on the motion's second half.
+        load_time_s: 0.15,
         encoder_resolution_deg: 0.0,
         angle_noise_deg: 0.0,
         speed_noise_deg_s: 0.0,
@@ -163,10 +169,10 @@ pub fn config(controller: Controller) -> ServoConfig {
 
 /// The paper's fuzzy surface (tables 1 and 2; `corrected` reads table 2's suspected typo
 /// as NM): the fuzzy engine's lookup surface on its default grid (bilinear, error ≤ 0.1 %
-/// of the output range), or exact inference at every update when `exact`.
-/// Built once per process and cached (tabulating takes a fraction of a second).
-pub fn paper_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
-    static CACHE: [std::sync::OnceLock<crate::Result<SurfaceSpec>>; 4] = [
+/// of the output range), or exact inference at every update when `exact`. Built once
+/// per process, at first use, and kept (a reference to it lives as long as the process).
+pub fn paper_surface(corrected: bool, exact: bool) -> Result<&'static SurfaceSpec> {
+    static CACHE: [std::sync::OnceLock<Result<SurfaceSpec>>; 4] = [
         std::sync::OnceLock::new(),
         std::sync::OnceLock::new(),
         std::sync::OnceLock::new(),
@@ -174,45 +180,73 @@ pub fn paper_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec>
     ];
     CACHE[usize::from(corrected) + 2 * usize::from(exact)]
         .get_or_init(|| build_surface(corrected, exact))
-        .clone()
+        .as_ref()
+        .map_err(Clone::clone)
 }
 
-fn build_surface(corrected: bool, exact: bool) -> crate::Result<SurfaceSpec> {
+/// The surface named `name` (`servo::options::SURFACES`): the paper's, as printed or
+/// corrected, on the lookup surface or by exact inference (built at first use), or
+/// "zero".
+pub fn surface(name: &str) -> Result<SurfaceSpec> {
+    let paper = |corrected, exact| Ok(SurfaceSpec::Paper { corrected, exact });
+    match name {
+        "paper" => paper(false, false),
+        "paper-corrected" => paper(true, false),
+        "paper-exact" => paper(false, true),
+        "paper-corrected-exact" => paper(true, true),
+        "zero" => Ok(SurfaceSpec::Zero),
+        _ => Err(Error::invalid(
+            "surface",
+            format!("{name:?}"),
+            format!("one of {:?}", crate::servo::options::SURFACES),
+        )),
+    }
+}
+
+fn build_surface(corrected: bool, exact: bool) -> Result<SurfaceSpec> {
     use crate::paper::fuzzy::{fis, Variant};
     let variant = if corrected {
         Variant::Corrected
     } else {
         Variant::AsPrinted
     };
+    let name = |base: &str| {
+        let c = if corrected { "-corrected" } else { "" };
+        format!("{base}{c}")
+    };
     let system = fis(variant)?;
     if exact {
-        return Ok(SurfaceSpec::Exact(crate::servo::schedule::Exact::new(
-            system,
-        )?));
+        return Ok(SurfaceSpec::Exact {
+            name: name("paper") + "-exact",
+            inference: crate::servo::schedule::Exact::new(system)?,
+        });
     }
     // `tabulate` skips the interpolation-error survey of `Surface::from_fis`, which costs
     // three times the table; the fuzzy engine's tests bound that error for this grid.
     let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
-    Ok(SurfaceSpec::Surface(crate::fuzzy::Surface::tabulate(
-        &system,
-        n,
-        n,
-        crate::fuzzy::Interpolation::Bilinear,
-        &crate::interrupt::Never,
-    )?))
+    Ok(SurfaceSpec::Surface {
+        name: name("paper"),
+        table: crate::fuzzy::Surface::tabulate(
+            &system,
+            n,
+            n,
+            crate::fuzzy::Interpolation::Bilinear,
+            &crate::interrupt::Never,
+        )?,
+    })
 }
 
 /// Leg `leg`'s joint reference (mm) along the paper's gate path through the paper's
 /// robot, from the closed form (legs 1 and 2 are equal on this path; the paper simulates
 /// 1 and 3). Tabulated once per process and leg (30 001 inverse-kinematics nodes, a
 /// few ms), then copied.
-pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
-    static CACHE: [std::sync::OnceLock<crate::Result<crate::servo::LegPath>>; 3] = [
+pub fn joint_reference(leg: usize) -> Result<crate::servo::LegPath> {
+    static CACHE: [std::sync::OnceLock<Result<crate::servo::LegPath>>; 3] = [
         std::sync::OnceLock::new(),
         std::sync::OnceLock::new(),
         std::sync::OnceLock::new(),
     ];
-    let build = || -> crate::Result<crate::servo::LegPath> {
+    let build = || -> Result<crate::servo::LegPath> {
         let r = crate::kinematics::LegReference::new(
             crate::paper::gate_path()?,
             crate::paper::kinematics::robot()?,
@@ -225,6 +259,44 @@ pub fn joint_reference(leg: usize) -> crate::Result<crate::servo::LegPath> {
         // Out of range: let the kinematics name the error.
         _ => build(),
     }
+}
+
+/// Leg `leg` (1, 2 or 3) of the paper's robot along the paper's gate path under
+/// `config`, recorded every `record_step_s` s over the configuration's duration. The
+/// exact method steps in whole fractions of the recording step; the others record the
+/// steps nearest.
+pub fn simulate_leg(
+    config: &ServoConfig,
+    leg: usize,
+    record_step_s: f64,
+    cancel: &dyn crate::interrupt::Cancel,
+) -> Result<crate::servo::Response> {
+    if !(record_step_s.is_finite() && record_step_s > 0.0) {
+        return Err(Error::invalid(
+            "record_step_s",
+            record_step_s,
+            "a finite real > 0 s",
+        ));
+    }
+    let reference = joint_reference(leg)?;
+    let mut c = config.clone();
+    if c.method == Method::Exact {
+        c.step_s = record_step_s / (record_step_s / c.step_s - 1e-9).ceil().max(1.0);
+    }
+    c.record_step_s = c.step_s;
+    let n = (c.duration_s / record_step_s).round();
+    crate::error::sample_count("recording", (n + 1.0).min(1e18) as usize)?;
+    let t0 = crate::servo::Reference::start(&reference);
+    let times: Vec<f64> = (0..=n as usize)
+        .map(|i| (t0 + i as f64 * record_step_s).min(t0 + c.duration_s))
+        .collect();
+    let servo = crate::servo::Servo::new(&c)?;
+    servo.run(
+        &reference,
+        c.surface.schedule()?,
+        crate::servo::Record::Times(&times),
+        cancel,
+    )
 }
 
 /// The digital drive's speed PI: K_P (crossover ≈ 2000 rad/s) and K_I (see [`digital_drive`]).
@@ -265,10 +337,8 @@ pub fn digital_drive(controller: Controller) -> ServoConfig {
     c.fuzzy.k_up = K_UP * DRIVE_SPEED_KP / SPEED_KP0;
     c.fuzzy.k_ui = K_UI * DRIVE_SPEED_KI / SPEED_KI0;
     c.fuzzy.ec_source = EcSource::Difference;
-    c.saturation = Some(crate::servo::Saturation {
-        limit: 1.0,
-        anti_windup: crate::servo::AntiWindup::Clamping,
-    });
+    c.saturation = Some(1.0);
+    c.anti_windup = AntiWindup::Clamping;
     c.encoder_resolution_deg = 360.0 / 131_072.0;
     c.record_step_s = 1e-4;
     c

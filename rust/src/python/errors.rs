@@ -60,6 +60,7 @@ pub fn to_py(py: Python<'_>, err: Error) -> PyErr {
         }
         Error::Interrupted => return PyKeyboardInterrupt::new_err(msg),
         Error::Io(_) => "Prp3Error",
+        Error::Internal(_) => "InternalError",
     };
     let built = (|| -> PyResult<PyErr> {
         let cls = py.import("prp3.errors")?.getattr(class)?;
@@ -89,10 +90,7 @@ where
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(to_py(
-                py,
-                Error::Io(format!("internal error in prp3 (please report): {what}")),
-            ))
+            Err(to_py(py, Error::Internal(format!("a panic: {what}"))))
         }
     }
 }

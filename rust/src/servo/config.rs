@@ -5,7 +5,7 @@
 //! Every ambiguous reading of the paper's section 3 is an explicit field here; the paper
 //! preset's choices are in `crate::paper::servo` with their reasons.
 
-use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::error::{Error, Result};
 
 use super::lti::{Discretisation, StateSpace, TransferFunction, MAX_ORDER};
 
@@ -35,6 +35,20 @@ impl PlantSpec {
     /// proper with relative degree ≥ 2, so that neither θ nor its rate w = θ' has a direct
     /// path from u (otherwise the speed loop would be an algebraic loop).
     pub fn realise(&self) -> Result<StateSpace> {
+        self.realise_named().map_err(|e| {
+            [
+                ("num", "plant_num"),
+                ("den", "plant_den"),
+                ("a", "plant_a"),
+                ("b", "plant_b"),
+                ("c", "plant_c"),
+            ]
+            .iter()
+            .fold(e, |e, (from, to)| e.renamed(from, to))
+        })
+    }
+
+    fn realise_named(&self) -> Result<StateSpace> {
         let ss = match self {
             PlantSpec::TransferFunction { num, den } => {
                 let tf = TransferFunction::new(num.clone(), den.clone())?;
@@ -146,39 +160,59 @@ pub struct FuzzyFactors {
     pub output_range: f64,
 }
 
-/// The fuzzy PI's gain surface, as data.
+/// The fuzzy PI's gain surface, as data, with its name (`options::SURFACES`).
 #[derive(Debug, Clone, PartialEq)]
 pub enum SurfaceSpec {
     /// Identically zero: the fuzzy PI equals the PI bit for bit.
     Zero,
-    /// A tabulated surface (bilinear lookup).
-    Grid(super::schedule::Grid),
+    /// The paper's rule tables (table 2 as printed, or `corrected`), on the default
+    /// lookup surface or by `exact` inference: built at first use, once per process.
+    Paper {
+        /// Table 2's typo read as NM.
+        corrected: bool,
+        /// Exact inference at every update instead of the lookup surface.
+        exact: bool,
+    },
     /// The fuzzy engine's lookup surface.
-    Surface(crate::fuzzy::Surface),
+    Surface {
+        /// Its name ("paper", "paper-corrected", or "custom").
+        name: String,
+        /// The table.
+        table: crate::fuzzy::Surface,
+    },
     /// Exact inference of a fuzzy system at every update.
-    Exact(super::schedule::Exact),
+    Exact {
+        /// Its name ("paper-exact", "paper-corrected-exact", or "custom").
+        name: String,
+        /// The system.
+        inference: super::schedule::Exact,
+    },
 }
 
 impl SurfaceSpec {
-    /// Whether both describe the same schedule, known cheaply (shared tables, equal
-    /// grids); `false` when unsure (exact inference).
+    /// Whether both describe the same schedule, known cheaply (shared tables); `false`
+    /// when unsure (exact inference).
     pub fn same_schedule(&self, other: &SurfaceSpec) -> bool {
         match (self, other) {
             (SurfaceSpec::Zero, SurfaceSpec::Zero) => true,
-            (SurfaceSpec::Grid(a), SurfaceSpec::Grid(b)) => a == b,
-            (SurfaceSpec::Surface(a), SurfaceSpec::Surface(b)) => a.shares_table(b),
+            (SurfaceSpec::Paper { .. }, SurfaceSpec::Paper { .. }) => self == other,
+            (SurfaceSpec::Surface { table: a, .. }, SurfaceSpec::Surface { table: b, .. }) => {
+                a.shares_table(b)
+            }
             _ => false,
         }
     }
 
-    /// The schedule this describes.
-    pub fn schedule(&self) -> &dyn super::schedule::GainSchedule {
-        match self {
+    /// The schedule this describes (the paper's tables are built here at first use).
+    pub fn schedule(&self) -> Result<&dyn super::schedule::GainSchedule> {
+        Ok(match self {
             SurfaceSpec::Zero => &super::schedule::Zero,
-            SurfaceSpec::Grid(g) => g,
-            SurfaceSpec::Surface(s) => s,
-            SurfaceSpec::Exact(x) => x,
-        }
+            SurfaceSpec::Paper { corrected, exact } => {
+                crate::paper::servo::paper_surface(*corrected, *exact)?.schedule()?
+            }
+            SurfaceSpec::Surface { table, .. } => table,
+            SurfaceSpec::Exact { inference, .. } => inference,
+        })
     }
 }
 
@@ -199,37 +233,16 @@ pub enum Method {
 }
 
 /// Anti-windup of the speed integrator when the actuator saturates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum AntiWindup {
     /// Integrate regardless.
     None,
     /// Stop integrating while saturated in the direction of the error (conditional
     /// integration).
     Clamping,
-    /// Feed back (u_sat − u)·k_b into the integrator.
-    BackCalculation {
-        /// Back-calculation gain k_b (1/s).
-        gain: f64,
-    },
-}
-
-/// Actuator saturation |u| ≤ limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Saturation {
-    /// Limit of |u| (controller output units); ∞ disables.
-    pub limit: f64,
-    /// Anti-windup scheme.
-    pub anti_windup: AntiWindup,
-}
-
-/// A load disturbance: a step of `value` (controller output units, added at the plant
-/// input) at `time_s`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadStep {
-    /// When it starts, s.
-    pub time_s: f64,
-    /// Its size, controller output units.
-    pub value: f64,
+    /// Feed back (u_sat − u)·k_b into the integrator, k_b the configuration's
+    /// `back_calculation_gain` (1/s).
+    BackCalculation,
 }
 
 /// Options of the metrics (see `super::metrics`).
@@ -293,10 +306,17 @@ pub struct ServoConfig {
     pub velocity_feedforward: f64,
     /// Acceleration feedforward gain: u += k·q̈_ref (controller output units per deg/s²).
     pub acceleration_feedforward: f64,
-    /// Actuator saturation (sampled and trapezoidal methods); `None` for none.
-    pub saturation: Option<Saturation>,
-    /// Load disturbance; `None` for none.
-    pub load: Option<LoadStep>,
+    /// Actuator limit |u| ≤ this (controller output units; sampled and trapezoidal
+    /// methods); `None` for none.
+    pub saturation: Option<f64>,
+    /// Anti-windup scheme of the speed integrator at the limit.
+    pub anti_windup: AntiWindup,
+    /// Back-calculation gain k_b, 1/s (with [`AntiWindup::BackCalculation`]).
+    pub back_calculation_gain: f64,
+    /// A load step at the plant input (controller output units); `None` for none.
+    pub load: Option<f64>,
+    /// When the load step starts, s.
+    pub load_time_s: f64,
     /// Encoder resolution, degrees per count (0: off). The measured angle is quantised.
     pub encoder_resolution_deg: f64,
     /// Standard deviation of white measurement noise on the angle, degrees (0: off).
@@ -357,7 +377,10 @@ impl ServoConfig {
             velocity_feedforward: self.velocity_feedforward,
             acceleration_feedforward: self.acceleration_feedforward,
             saturation: self.saturation,
+            anti_windup: self.anti_windup,
+            back_calculation_gain: self.back_calculation_gain,
             load: self.load,
+            load_time_s: self.load_time_s,
             encoder_resolution_deg: self.encoder_resolution_deg,
             angle_noise_deg: self.angle_noise_deg,
             speed_noise_deg_s: self.speed_noise_deg_s,
@@ -370,124 +393,76 @@ impl ServoConfig {
             metrics: self.metrics,
         }
     }
-    /// Check every field; the error names the first one out of range.
+    /// Check every field; the error names the first one out of range, as the options
+    /// table spells it.
     pub fn validate(&self) -> Result<()> {
+        super::options::check_ranges(self)?;
         self.plant.realise()?;
-        finite("position_kp", self.position_kp)?;
-        finite("position_ki", self.position_ki)?;
-        finite("speed_kp", self.speed_kp)?;
-        finite("speed_ki", self.speed_ki)?;
-        let f = &self.fuzzy;
-        positive("k_e", f.k_e, "")?;
-        positive("k_ec", f.k_ec, "")?;
-        finite("k_up", f.k_up)?;
-        finite("k_ui", f.k_ui)?;
-        positive("input_range", f.input_range, "")?;
-        positive("output_range", f.output_range, "")?;
-        non_negative("ec_filter", f.ec_filter_s, "s")?;
-        if f.ec_filter_s > 0.0 && f.ec_source != EcSource::Difference {
+        if self.fuzzy.ec_filter_s > 0.0 && self.fuzzy.ec_source != EcSource::Difference {
             return Err(Error::invalid(
-                "ec_filter",
-                f.ec_filter_s,
+                "ec_filter_s",
+                self.fuzzy.ec_filter_s,
                 "0 unless ec = \"difference\" (the model's exact rate has no noise to filter)",
-            ));
-        }
-        positive("step", self.step_s, "s")?;
-        positive("duration", self.duration_s, "s")?;
-        if self.position_every == 0 || self.position_every > 1_000_000 {
-            return Err(Error::invalid(
-                "position_every",
-                self.position_every,
-                "an integer in [1, 1000000] (steps per position update)",
-            ));
-        }
-        if self.fuzzy_every == 0 || self.fuzzy_every > 1_000_000 {
-            return Err(Error::invalid(
-                "fuzzy_every",
-                self.fuzzy_every,
-                "an integer in [1, 1000000] (steps per fuzzy update)",
             ));
         }
         let steps = self.duration_s / self.step_s;
         if steps > MAX_STEPS as f64 {
             return Err(Error::invalid(
-                "step",
+                "step_s",
                 self.step_s,
                 format!(
-                    "a step giving at most {MAX_STEPS} steps over duration = {} s",
+                    "a step giving at most {MAX_STEPS} steps over duration_s = {} s",
                     self.duration_s
                 ),
             ));
         }
-        finite("velocity_feedforward", self.velocity_feedforward)?;
-        finite("acceleration_feedforward", self.acceleration_feedforward)?;
-        if let Some(s) = self.saturation {
-            if s.limit.is_nan() || s.limit <= 0.0 {
-                return Err(Error::invalid(
-                    "saturation",
-                    s.limit,
-                    "a limit > 0 (controller output units)",
-                ));
-            }
-            if let AntiWindup::BackCalculation { gain } = s.anti_windup {
-                non_negative("back_calculation_gain", gain, "1/s")?;
-            }
-        }
-        if let Some(l) = self.load {
-            finite("load_time", l.time_s)?;
-            finite("load", l.value)?;
-        }
-        non_negative("encoder_resolution", self.encoder_resolution_deg, "deg")?;
-        non_negative("angle_noise", self.angle_noise_deg, "deg")?;
-        non_negative("speed_noise", self.speed_noise_deg_s, "deg/s")?;
-        positive(
-            "transmission",
-            self.transmission,
-            "motor deg per joint unit",
-        )?;
-        positive("divergence_bound", self.divergence_bound, "deg")?;
-        positive("record_step", self.record_step_s, "s")?;
+        self.validate_metrics()?;
+        self.check_method()
+    }
+
+    /// An error when the metrics' lag search would try more than 10⁶ candidates.
+    pub(crate) fn validate_metrics(&self) -> Result<()> {
         let m = &self.metrics;
-        positive("band", m.band, "(fraction of the stroke)")?;
-        non_negative("lag_max", m.lag_max_s, "s")?;
-        positive("lag_resolution", m.lag_resolution_s, "s")?;
         if m.lag_max_s / m.lag_resolution_s > 1e6 {
             return Err(Error::invalid(
-                "lag_resolution",
+                "lag_resolution_s",
                 m.lag_resolution_s,
-                "at most 10^6 lag candidates (lag_max / lag_resolution)",
+                "at most 10^6 lag candidates (lag_max_s / lag_resolution_s)",
             ));
         }
-        if self.method != Method::Sampled {
-            let nonlinear =
-                if self.method == Method::Exact && self.controller == Controller::FuzzyPi {
-                    Some("controller = fuzzy-pi")
-                } else if self.saturation.is_some() && self.method == Method::Exact {
-                    Some("saturation")
-                } else if self.method == Method::Exact && self.encoder_resolution_deg > 0.0 {
-                    Some("encoder quantisation")
-                } else if self.method == Method::Exact
-                    && (self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0)
-                {
-                    Some("measurement noise")
-                } else if self.computation_delay {
-                    Some("computation_delay")
-                } else {
-                    None
-                };
-            if let Some(what) = nonlinear {
-                let (name, alt) = if self.method == Method::Exact {
-                    ("\"exact\"", "\"trapezoidal\" or \"sampled\"")
-                } else {
-                    ("\"trapezoidal\"", "\"sampled\"")
-                };
-                return Err(Error::invalid(
-                    "method",
-                    name,
-                    format!("{alt} with {what} (this method simulates the continuous loop)"),
-                ));
-            }
-        }
         Ok(())
+    }
+
+    /// An error when the method cannot simulate what the configuration asks for.
+    fn check_method(&self) -> Result<()> {
+        let exact = self.method == Method::Exact;
+        let nonlinear = if self.method == Method::Sampled {
+            None
+        } else if exact && self.controller == Controller::FuzzyPi {
+            Some("controller = fuzzy-pi")
+        } else if exact && self.saturation.is_some() {
+            Some("saturation")
+        } else if exact && self.encoder_resolution_deg > 0.0 {
+            Some("encoder quantisation")
+        } else if exact && (self.angle_noise_deg > 0.0 || self.speed_noise_deg_s > 0.0) {
+            Some("measurement noise")
+        } else if self.computation_delay {
+            Some("computation_delay")
+        } else {
+            None
+        };
+        let Some(what) = nonlinear else {
+            return Ok(());
+        };
+        let (name, alt) = if exact {
+            ("\"exact\"", "\"trapezoidal\" or \"sampled\"")
+        } else {
+            ("\"trapezoidal\"", "\"sampled\"")
+        };
+        Err(Error::invalid(
+            "method",
+            name,
+            format!("{alt} with {what} (this method simulates the continuous loop)"),
+        ))
     }
 }

@@ -405,6 +405,45 @@ pub fn discretise(
     }
 }
 
+/// [`discretise`] for a caller's row-major `a` (n × n) and `b` (n × m), checked: n from 1
+/// to 64, m ≥ 1, finite entries; errors name `a`, `b`, `dt` and `method`.
+pub fn discretise_rows(
+    a: &[f64],
+    b: &[f64],
+    (n, m): (usize, usize),
+    dt: f64,
+    method: &str,
+) -> Result<Discrete> {
+    if n == 0 || n > 64 || a.len() != n * n {
+        return Err(Error::invalid(
+            "a",
+            format!("{} entries for {n} rows", a.len()),
+            "a square n x n matrix, 1 <= n <= 64",
+        ));
+    }
+    if m == 0 || b.len() != n * m {
+        return Err(Error::invalid(
+            "b",
+            format!("{} entries", b.len()),
+            format!("an n x m matrix with n = {n} rows and m >= 1"),
+        ));
+    }
+    for (name, v) in [("a", a), ("b", b)] {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Err(Error::invalid(
+                format!("{name}[{k}]"),
+                v[k],
+                "a finite number",
+            ));
+        }
+    }
+    let method =
+        Discretisation::from_name(method).map_err(|e| e.renamed("discretisation", "method"))?;
+    let am = DMatrix::from_row_slice(n, n, a);
+    let bm = DMatrix::from_row_slice(n, m, b);
+    discretise(&am, &bm, dt, method).map_err(|e| e.renamed("step", "dt"))
+}
+
 fn check_finite(m: &DMatrix<f64>) -> Result<()> {
     if m.iter().all(|x| x.is_finite()) {
         Ok(())

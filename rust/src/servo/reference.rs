@@ -90,17 +90,17 @@ impl Sampled {
         }
         crate::error::sample_count("t", t.len())?;
         if let Some(v) = &qd {
-            finite_samples("qd_ref", v, t.len(), "a finite rate")?;
+            finite_samples("q_dot_ref", v, t.len(), "a finite rate")?;
         }
         if let Some(v) = &qdd {
             if qd.is_none() {
                 return Err(Error::invalid(
-                    "qdd_ref",
+                    "q_ddot_ref",
                     "accelerations without rates",
-                    "qd_ref given too (the interpolating cubic is built from q and q̇)",
+                    "q_dot_ref given too (the interpolating cubic is built from q and q̇)",
                 ));
             }
-            finite_samples("qdd_ref", v, t.len(), "a finite acceleration")?;
+            finite_samples("q_ddot_ref", v, t.len(), "a finite acceleration")?;
         }
         for (k, &ti) in t.iter().enumerate() {
             if !ti.is_finite() {
@@ -137,6 +137,58 @@ impl Sampled {
             uniform,
         })
     }
+    /// One reference per distinct row of the (`rows` × len(t)) arrays of angles `q`, and
+    /// of rates `qd` and accelerations `qdd` when given, on the shared times `t`; and the
+    /// index of each row's reference. Rows equal bit for bit share one reference (a batch
+    /// then reads it once a step for all its lanes); they are matched through a hash of
+    /// their bits, one pass for many rows.
+    pub fn distinct_rows(
+        t: &[f64],
+        q: &[f64],
+        qd: Option<&[f64]>,
+        qdd: Option<&[f64]>,
+        rows: usize,
+    ) -> Result<(Vec<Sampled>, Vec<usize>)> {
+        let cols = t.len();
+        crate::error::sample_count("q_ref", rows.saturating_mul(cols))?;
+        for (name, a) in [("q_ref", Some(q)), ("q_dot_ref", qd), ("q_ddot_ref", qdd)] {
+            if let Some(a) = a.filter(|a| a.len() != rows * cols) {
+                return Err(Error::invalid(
+                    name,
+                    format!("{} values", a.len()),
+                    format!("one row per cascade over t: {rows} x {cols}"),
+                ));
+            }
+        }
+        let row = |a: &[f64], i: usize| a[i * cols..(i + 1) * cols].to_vec();
+        let mut refs: Vec<Sampled> = Vec::new();
+        let mut of_row = Vec::with_capacity(rows);
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+        for i in 0..rows {
+            let bits: Vec<u64> = [Some(q), qd, qdd]
+                .into_iter()
+                .flatten()
+                .flat_map(|a| a[i * cols..(i + 1) * cols].iter().map(|v| v.to_bits()))
+                .collect();
+            let k = match seen.get(&bits) {
+                Some(&k) => k,
+                None => {
+                    let r = Sampled::with_rates(
+                        t.to_vec(),
+                        row(q, i),
+                        qd.map(|a| row(a, i)),
+                        qdd.map(|a| row(a, i)),
+                    )?;
+                    refs.push(r);
+                    seen.insert(bits, refs.len() - 1);
+                    refs.len() - 1
+                }
+            };
+            of_row.push(k);
+        }
+        Ok((refs, of_row))
+    }
+
     /// The sample times, s.
     pub fn times(&self) -> &[f64] {
         &self.t

@@ -1,7 +1,6 @@
 //! Gain schedules of the fuzzy PI: (E, EC) on the input universe → (u_P, u_I) on the
-//! output universe, before the proportionality factors. The fuzzy engine's inference
-//! system and its lookup surface implement [`GainSchedule`]; [`Zero`] and [`Grid`] are
-//! the servo's own.
+//! output universe, before the proportionality factors. The fuzzy engine's lookup
+//! surface and exact inference implement [`GainSchedule`]; [`Zero`] is the servo's own.
 
 use crate::error::{Error, Result};
 
@@ -11,17 +10,9 @@ pub trait GainSchedule: Sync {
     fn outputs(&self, e: f64, ec: f64) -> (f64, f64);
     /// Bounds [min, max] of u_P and u_I over the input universe (for the stability check).
     fn output_bounds(&self) -> [[f64; 2]; 2];
-    /// (u_P, u_I) at every (`e[i]`, `ec[i]`) into `up[i]`, `ui[i]`: the batch's lanes in one
-    /// call, so a schedule can vectorise across them. The same values as
-    /// [`GainSchedule::outputs`] point by point.
-    fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {
-        for (((e, ec), p), i) in e.iter().zip(ec).zip(up.iter_mut()).zip(ui.iter_mut()) {
-            (*p, *i) = self.outputs(*e, *ec);
-        }
-    }
-    /// This schedule as a two-output bilinear lookup surface, if it is one: the servo
-    /// batch then inlines the lookup into its vectorised step (the same bits as
-    /// [`GainSchedule::outputs`]) instead of calling through the trait.
+    /// This schedule as a two-output bilinear lookup surface, if it is one: the step then
+    /// reads it inline (the same bits as [`GainSchedule::outputs`]) instead of calling
+    /// through the trait.
     fn as_pair_surface(&self) -> Option<&crate::fuzzy::Surface> {
         None
     }
@@ -41,118 +32,6 @@ impl GainSchedule for Zero {
     }
 }
 
-/// A lookup surface on a uniform grid over [−range, range]², bilinear between nodes (the
-/// form in which Simulink's fuzzy PID block runs). Row-major: `up[i * n + j]` is at
-/// E = −range + j·δ, EC = −range + i·δ.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Grid {
-    n: usize,
-    range: f64,
-    inv_step: f64,
-    up: Vec<f64>,
-    ui: Vec<f64>,
-    bounds: [[f64; 2]; 2],
-}
-
-impl Grid {
-    /// A surface from `n`×`n` node values (rows EC, columns E).
-    pub fn new(n: usize, range: f64, up: Vec<f64>, ui: Vec<f64>) -> Result<Self> {
-        if !(2..=4097).contains(&n) {
-            return Err(Error::invalid("n", n, "2 to 4097 nodes per axis"));
-        }
-        crate::error::positive("range", range, "")?;
-        for (name, v) in [("up", &up), ("ui", &ui)] {
-            if v.len() != n * n {
-                return Err(Error::invalid(
-                    name,
-                    format!("{} values", v.len()),
-                    format!("{} values (n × n)", n * n),
-                ));
-            }
-            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-                return Err(Error::invalid(
-                    format!("{name}[{k}]"),
-                    v[k],
-                    "finite values",
-                ));
-            }
-        }
-        let mm = |v: &[f64]| {
-            [
-                v.iter().copied().fold(f64::INFINITY, f64::min),
-                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            ]
-        };
-        let bounds = [mm(&up), mm(&ui)];
-        Ok(Grid {
-            n,
-            range,
-            inv_step: (n - 1) as f64 / (2.0 * range),
-            up,
-            ui,
-            bounds,
-        })
-    }
-
-    /// Tabulate any schedule on an `n`×`n` grid over [−range, range]².
-    pub fn tabulate(n: usize, range: f64, f: &dyn Fn(f64, f64) -> (f64, f64)) -> Result<Self> {
-        if !(2..=4097).contains(&n) {
-            return Err(Error::invalid("n", n, "2 to 4097 nodes per axis"));
-        }
-        let step = 2.0 * range / (n - 1) as f64;
-        let mut up = Vec::with_capacity(n * n);
-        let mut ui = Vec::with_capacity(n * n);
-        for i in 0..n {
-            for j in 0..n {
-                let (a, b) = f(-range + j as f64 * step, -range + i as f64 * step);
-                up.push(a);
-                ui.push(b);
-            }
-        }
-        Grid::new(n, range, up, ui)
-    }
-
-    /// Nodes per axis.
-    pub fn nodes(&self) -> usize {
-        self.n
-    }
-    /// Half-width of the universe.
-    pub fn range(&self) -> f64 {
-        self.range
-    }
-    /// The u_P table, row-major (rows EC).
-    pub fn up(&self) -> &[f64] {
-        &self.up
-    }
-    /// The u_I table, row-major (rows EC).
-    pub fn ui(&self) -> &[f64] {
-        &self.ui
-    }
-}
-
-impl GainSchedule for Grid {
-    #[inline]
-    fn outputs(&self, e: f64, ec: f64) -> (f64, f64) {
-        let last = (self.n - 1) as f64;
-        let x = ((e + self.range) * self.inv_step).clamp(0.0, last);
-        let y = ((ec + self.range) * self.inv_step).clamp(0.0, last);
-        let j = (x as usize).min(self.n - 2);
-        let i = (y as usize).min(self.n - 2);
-        let (fx, fy) = (x - j as f64, y - i as f64);
-        let k = i * self.n + j;
-        let n = self.n;
-        let lerp2 = |v: &[f64]| {
-            let a = v[k] + (v[k + 1] - v[k]) * fx;
-            let b = v[k + n] + (v[k + n + 1] - v[k + n]) * fx;
-            a + (b - a) * fy
-        };
-        (lerp2(&self.up), lerp2(&self.ui))
-    }
-    fn output_bounds(&self) -> [[f64; 2]; 2] {
-        self.bounds
-    }
-}
-
 /// The fuzzy engine's lookup surface as a schedule (outputs 0 and 1 = u_P, u_I).
 impl GainSchedule for crate::fuzzy::Surface {
     #[inline]
@@ -163,32 +42,6 @@ impl GainSchedule for crate::fuzzy::Surface {
     fn as_pair_surface(&self) -> Option<&crate::fuzzy::Surface> {
         let pairs = self.shape().2 == 2 && self.method() == crate::fuzzy::Interpolation::Bilinear;
         pairs.then_some(self)
-    }
-    fn outputs_lanes(&self, e: &[f64], ec: &[f64], up: &mut [f64], ui: &mut [f64]) {
-        // The vectorised batch lookup (the same bits as `eval`) for the paper's two-output
-        // bilinear surface, in chunks on the stack.
-        const CHUNK: usize = 16;
-        let two = self.shape().2 == 2 && self.method() == crate::fuzzy::Interpolation::Bilinear;
-        let n = e.len().min(ec.len()).min(up.len()).min(ui.len());
-        if !two || n > CHUNK {
-            for i in 0..n {
-                (up[i], ui[i]) = self.outputs(e[i], ec[i]);
-            }
-            return;
-        }
-        let mut out = [0.0; 2 * CHUNK];
-        if self
-            .eval_batch(&e[..n], &ec[..n], &mut out[..2 * n])
-            .is_err()
-        {
-            for i in 0..n {
-                (up[i], ui[i]) = self.outputs(e[i], ec[i]);
-            }
-            return;
-        }
-        for i in 0..n {
-            (up[i], ui[i]) = (out[2 * i], out[2 * i + 1]);
-        }
     }
     fn output_bounds(&self) -> [[f64; 2]; 2] {
         // u_I is output 1 when there is one, else the single output again.

@@ -29,8 +29,8 @@ use crate::kinematics::{Kinematics, LegReference, SpatialParams, SpatialPrp3};
 use crate::paper;
 use crate::planner::{GatePath, Profile};
 use crate::servo::{
-    AntiWindup, Controller, GainSchedule, InputScaling, LegPath, LoadStep, Method, OutputScaling,
-    PlantSpec, Record, Saturation, Servo, ServoConfig,
+    AntiWindup, Controller, GainSchedule, InputScaling, LegPath, Method, OutputScaling, PlantSpec,
+    Record, Servo, ServoConfig,
 };
 
 /// Index of the first parameter of each group in the registry.
@@ -343,19 +343,15 @@ impl ServoStudy {
         c.fuzzy.k_up = v[FUZZY + 2];
         c.fuzzy.k_ui = v[FUZZY + 3];
         if v[LOAD] != 0.0 {
-            c.load = Some(LoadStep {
-                time_s: v[LOAD + 1],
-                value: v[LOAD],
-            });
+            c.load = Some(v[LOAD]);
+            c.load_time_s = v[LOAD + 1];
         }
         c.angle_noise_deg = v[NOISE];
         c.speed_noise_deg_s = v[NOISE + 1];
         c.encoder_resolution_deg = v[NOISE + 2];
         if v[ACTUATOR] != 0.0 {
-            c.saturation = Some(Saturation {
-                limit: v[ACTUATOR],
-                anti_windup: AntiWindup::Clamping,
-            });
+            c.saturation = Some(v[ACTUATOR]);
+            c.anti_windup = AntiWindup::Clamping;
         }
         c.velocity_feedforward = v[FEEDFORWARD];
         c.acceleration_feedforward = v[FEEDFORWARD + 1];
@@ -380,7 +376,7 @@ impl ServoStudy {
             (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Trapezoidal);
         }
         if controller == Controller::FuzzyPi && self.corrected_rules {
-            c.surface = paper::servo::paper_surface(true, false)?;
+            c.surface = paper::servo::surface("paper-corrected")?;
         }
         Ok(c)
     }
@@ -488,12 +484,8 @@ impl ServoStudy {
         cancel: &dyn Cancel,
     ) -> Result<crate::servo::Response> {
         let servo = Servo::new(cfg)?;
-        let schedule: &dyn GainSchedule = cfg.surface.schedule();
-        servo.run(reference, schedule, Record::Every(Self::every(cfg)), cancel)
-    }
-
-    fn every(cfg: &ServoConfig) -> usize {
-        crate::servo::config::ratio(cfg.record_step_s, cfg.step_s).unwrap_or(1)
+        let schedule: &dyn GainSchedule = cfg.surface.schedule()?;
+        servo.run(reference, schedule, Record::Config, cancel)
     }
 
     /// The sample's metrics from its joints' responses (in `runs` order).
@@ -535,9 +527,7 @@ impl ServoStudy {
                 q1.clone()
             };
             if t1.len() != t3.len() || q2.len() != t1.len() {
-                return Err(Error::Io(
-                    "internal error: joints recorded on different grids".into(),
-                ));
+                return Err(Error::Internal("joints recorded on different grids".into()));
             }
             let (mut worst, mut sq) = (0.0f64, 0.0f64);
             for k in 0..t1.len() {
@@ -587,88 +577,46 @@ impl Scenario for ServoStudy {
         crate::servo::LANES
     }
 
-    /// The fuzzy PI's trapezoidal runs of several samples advance together, a joint at a
-    /// time ([`crate::servo::simulate_batch_responses`], the single runs' bits); runs the
-    /// batch cannot take (noise, quantisation, load) and any group the batch refuses or
-    /// that fails run one by one, so every error is the single run's.
-    // `run` indexes both the samples' runs and their response slots.
-    #[allow(clippy::needless_range_loop)]
+    /// The runs of several samples advance together, a batch per structure
+    /// ([`crate::servo::run_many`]: the single runs' bits); a run no batch takes, and any
+    /// group that fails, runs alone, so every error is the single run's.
     fn evaluate_many(
         &self,
         samples: &[(&[f64], u64)],
         controller: usize,
         cancel: &dyn Cancel,
     ) -> Vec<Result<Vec<f64>>> {
-        // The PI runs the exact method (about a millisecond): nothing to gain.
         let kind = match self.kind(controller) {
-            Ok(Controller::FuzzyPi) => Controller::FuzzyPi,
-            _ => return super::evaluate_each(self, samples, controller, cancel),
+            Ok(k) => k,
+            Err(e) => return samples.iter().map(|_| Err(e.clone())).collect(),
         };
         let prepared: Vec<Result<Prepared>> = samples
             .iter()
             .map(|(v, seed)| self.prepare(v, *seed, kind))
             .collect();
-        let n_runs = self.joints.len();
-        // responses[sample][run]
-        let mut responses: Vec<Vec<Option<Result<crate::servo::Response>>>> = (0..samples.len())
-            .map(|_| (0..n_runs).map(|_| None).collect())
-            .collect();
-        for run in 0..n_runs {
-            // (sample, its prepared runs); samples on the nominal path share one table,
-            // which the batch then evaluates once a step for all its lanes.
-            let lanes: Vec<(usize, &Prepared)> = prepared
-                .iter()
-                .enumerate()
-                .filter_map(|(k, p)| p.as_ref().ok().map(|p| (k, p)))
-                .filter(|(_, p)| crate::servo::batchable(&p.runs[run].1))
-                .collect();
-            if lanes.len() < crate::servo::batch::MIN_BATCH {
-                continue;
-            }
-            let configs: Vec<ServoConfig> =
-                lanes.iter().map(|(_, p)| p.runs[run].1.clone()).collect();
-            let refs: Vec<&dyn crate::servo::Reference> = lanes
-                .iter()
-                .map(|(_, p)| p.reference(p.runs[run].0) as &dyn crate::servo::Reference)
-                .collect();
-            // Every sample's surface is the study's (built from study options only), so
-            // the first configuration's schedule is every lane's.
-            let schedule = configs[0].surface.schedule();
-            let every = Self::every(&configs[0]);
-            match crate::servo::simulate_batch_responses(
-                &configs,
-                &refs,
-                schedule,
-                Record::Every(every),
-                cancel,
-            ) {
-                Ok(rs) => {
-                    for (&(k, _), r) in lanes.iter().zip(rs) {
-                        responses[k][run] = Some(Ok(r));
-                    }
-                }
-                Err(Error::Interrupted) => {
-                    for &(k, _) in &lanes {
-                        responses[k][run] = Some(Err(Error::Interrupted));
-                    }
-                }
-                // Refused or failed (a lane unstable or diverging): one by one below.
-                Err(_) => {}
+        // Every run of every prepared sample, in order; samples on the nominal path share
+        // one table, which a batch then reads once a step for all its lanes.
+        let mut configs = Vec::new();
+        let mut refs: Vec<&dyn crate::servo::Reference> = Vec::new();
+        for p in prepared.iter().flatten() {
+            for (j, cfg) in &p.runs {
+                configs.push(cfg.clone());
+                refs.push(p.reference(*j));
             }
         }
+        let mut responses = match crate::servo::run_many(&configs, &refs, Record::Config, 1, cancel)
+        {
+            Ok(r) => r.into_iter(),
+            Err(e) => return samples.iter().map(|_| Err(e.clone())).collect(),
+        };
         samples
             .iter()
             .zip(prepared)
-            .zip(responses)
-            .map(|(((v, seed), p), rs)| {
+            .map(|((v, seed), p)| {
                 let p = p?;
-                let mut done = Vec::with_capacity(n_runs);
-                for ((j, cfg), r) in p.runs.iter().zip(rs) {
-                    done.push(match r {
-                        Some(r) => r?,
-                        None => Self::simulate(cfg, p.reference(*j), cancel)?,
-                    });
-                }
+                let done: Vec<Result<crate::servo::Response>> =
+                    responses.by_ref().take(p.runs.len()).collect();
+                let done = done.into_iter().collect::<Result<Vec<_>>>()?;
                 self.finish(v, *seed, kind, &p, done, cancel)
             })
             .collect()

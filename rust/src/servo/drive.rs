@@ -1,0 +1,382 @@
+//! The one driver every method runs under: it reads the loop's inputs (the reference and
+//! the load) a step ahead, asks the method for a step, records, counts K_P's swings,
+//! checks for divergence and for cancellation. A method only steps its state.
+
+use super::gains::Swings;
+use super::record::{plan, Recorder, Want, FIELDS};
+use super::reference::Reference;
+use super::run::Servo;
+use super::value::Value;
+use crate::error::{Error, Result};
+use crate::interrupt::Cancel;
+
+/// The loop's inputs at one instant, in motor degrees: the reference r, its rate ṙ and
+/// acceleration r̈, and the load at the plant input (controller output units).
+#[derive(Clone, Copy)]
+pub(crate) struct Inputs<T> {
+    pub(crate) r: T,
+    pub(crate) rd: T,
+    pub(crate) rdd: T,
+    pub(crate) load: T,
+}
+
+/// What a method reports of the instant its step starts at.
+#[derive(Clone, Copy)]
+pub(crate) struct Signals<T> {
+    /// The reference the position loop read (the sampled loop holds it between updates).
+    pub(crate) r: T,
+    pub(crate) theta: T,
+    pub(crate) w: T,
+    pub(crate) wr: T,
+    pub(crate) e: T,
+    pub(crate) u: T,
+    pub(crate) kp: T,
+    pub(crate) ki: T,
+    /// Whether the gains were updated at this instant.
+    pub(crate) updated: bool,
+}
+
+/// One simulation method: its constants, the state one step carries to the next, and
+/// the step.
+pub(crate) trait Step<T: Value> {
+    /// What a step carries to the next (a plain value the loop keeps in registers; the
+    /// method's own fields hold constants and state off the step's chain).
+    type State: Copy;
+    /// The state at the run's start.
+    fn state(&self) -> Self::State;
+    /// The steps ahead are `h` s long (the exact method's vary between recorded times;
+    /// the others' do not).
+    fn set_step(&mut self, _h: f64) -> Result<()> {
+        Ok(())
+    }
+    /// The signals at time `t` s, where the inputs are `now`, and `state` advanced to the
+    /// next instant, where they are `next` (`None` at the run's last instant).
+    fn step(
+        &mut self,
+        state: &mut Self::State,
+        t: f64,
+        now: &Inputs<T>,
+        next: Option<&Inputs<T>>,
+    ) -> Signals<T>;
+    /// Whether every state is finite.
+    fn finite(state: &Self::State) -> bool;
+}
+
+/// Steps between two divergence checks (a power of two): a run that diverges stops at
+/// the first check after the angle passes the bound or the state stops being finite, so
+/// the reported time is late by less than this many steps (2.6·10⁻⁵ s at the fuzzy
+/// preset's 2·10⁻⁷ s). Recorded samples are checked too. Cancellation is polled every
+/// [`CANCEL_CHECK`] steps, at a divergence check.
+pub(crate) const DIVERGENCE_CHECK: u64 = 128;
+
+/// Steps between two polls of the cancel (a multiple of [`DIVERGENCE_CHECK`]).
+const CANCEL_CHECK: u64 = 1 << 16;
+
+pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {
+    Error::Diverged {
+        time: t,
+        detail: if theta.is_finite() {
+            format!(
+                "|angle| = {:e} deg exceeds divergence_bound_deg = {bound} deg",
+                theta.abs()
+            )
+        } else {
+            "the state became non-finite".into()
+        },
+    }
+}
+
+/// The most lanes a batch advances together.
+pub(crate) const MAX_LANES: usize = 8;
+
+/// Where the inputs come from: one reference per lane (or one shared by all), the
+/// transmission and the load step of each lane.
+pub(crate) struct Source<'a, T> {
+    t0: f64,
+    refs: Vec<&'a dyn Reference>,
+    shared: bool,
+    rates: bool,
+    tr: T,
+    load_time: T,
+    load: T,
+    loaded: bool,
+}
+
+impl<'a, T: Value> Source<'a, T> {
+    /// For `servos` on `refs` (one each); `rates`: whether the method reads ṙ and r̈.
+    pub(crate) fn new(servos: &[&Servo], refs: &[&'a dyn Reference], rates: bool) -> Self {
+        let lane = |l: usize| servos[l.min(servos.len() - 1)].config();
+        let shared = refs.iter().all(|r| std::ptr::addr_eq(*r, refs[0]));
+        Source {
+            t0: refs[0].start(),
+            refs: (0..T::LANES).map(|l| refs[l.min(refs.len() - 1)]).collect(),
+            shared,
+            rates,
+            tr: T::from_fn(|l| lane(l).transmission),
+            load_time: T::from_fn(|l| lane(l).load.map_or(f64::INFINITY, |_| lane(l).load_time_s)),
+            load: T::from_fn(|l| lane(l).load.unwrap_or(0.0)),
+            loaded: servos.iter().any(|s| s.config().load.is_some()),
+        }
+    }
+
+    /// The references' start, s (every lane's).
+    pub(crate) fn start(&self) -> f64 {
+        self.t0
+    }
+
+    /// The inputs at `t` s.
+    #[inline(always)]
+    pub(crate) fn read(&self, t: f64) -> Inputs<T> {
+        // (A single run's reference is always shared: known when compiled.)
+        let q: [T; 3] = if T::LANES == 1 || self.shared {
+            self.eval(self.refs[0], t).map(T::splat)
+        } else {
+            let mut q = [[0.0; 3]; MAX_LANES];
+            for (ql, r) in q.iter_mut().zip(&self.refs) {
+                *ql = self.eval(*r, t);
+            }
+            [0, 1, 2].map(|i| T::from_fn(|l| q[l][i]))
+        };
+        let load = if self.loaded {
+            T::select(T::splat(t).lt(self.load_time), T::splat(0.0), self.load)
+        } else {
+            T::splat(0.0)
+        };
+        Inputs {
+            r: self.tr * q[0],
+            rd: self.tr * q[1],
+            rdd: self.tr * q[2],
+            load,
+        }
+    }
+
+    #[inline(always)]
+    fn eval(&self, r: &dyn Reference, t: f64) -> [f64; 3] {
+        if self.rates {
+            r.eval(t)
+        } else {
+            [r.position(t), 0.0, 0.0]
+        }
+    }
+}
+
+/// A run of `steps` steps of `h` s from `start`, the last one ending at `end`. With
+/// `added`, a step's end is its start plus h (the trapezoidal method's reading); without,
+/// the grid point start + (i + 1)·h. The two differ by a rounding, which the fuzzy PI's
+/// limit cycle amplifies, so each method keeps the reading its results were made with.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Segment {
+    start: f64,
+    h: f64,
+    steps: u64,
+    end: f64,
+    added: bool,
+}
+
+/// The steps of a run and where its recorded times fall on them.
+pub(crate) struct Timeline {
+    t0: f64,
+    segments: Vec<Segment>,
+    pub(crate) wants: Vec<Want>,
+}
+
+impl Timeline {
+    /// Steps of `h` s from `t0` until the last recorded time is covered; times between
+    /// steps are interpolated.
+    pub(crate) fn uniform(t0: f64, h: f64, times: &[f64], added: bool) -> Self {
+        let steps = ((times.last().copied().unwrap_or(t0) - t0) / h - 1e-9)
+            .ceil()
+            .max(0.0) as u64;
+        Timeline {
+            t0,
+            segments: vec![Segment {
+                start: t0,
+                h,
+                steps,
+                end: t0 + steps as f64 * h,
+                added,
+            }],
+            wants: plan(times, t0, h),
+        }
+    }
+
+    /// Steps onto every recorded time, in equal steps no longer than `h` s between two of
+    /// them (exactly `h` on the step grid, within a millionth of a step: the rounding of
+    /// the recorded times, not a different step).
+    pub(crate) fn onto(t0: f64, h: f64, times: &[f64]) -> Self {
+        let (mut t, mut k) = (t0, 0u64);
+        let mut segments = Vec::new();
+        let mut wants = Vec::with_capacity(times.len());
+        for &target in times {
+            let span = target - t;
+            if span > 1e-12 * h.max(target.abs()) {
+                let m = (span / h - 1e-9).ceil().max(1.0);
+                let hs = if (span - m * h).abs() <= 1e-6 * h {
+                    h
+                } else {
+                    span / m
+                };
+                segments.push(Segment {
+                    start: t,
+                    h: hs,
+                    steps: m as u64,
+                    end: target,
+                    added: false,
+                });
+                k += m as u64;
+                t = target;
+            }
+            wants.push((k, 0.0));
+        }
+        Timeline {
+            t0,
+            segments,
+            wants,
+        }
+    }
+
+    fn end(&self) -> f64 {
+        self.segments.last().map_or(self.t0, |s| s.end)
+    }
+}
+
+/// What the driver checks as it goes: the divergence bound and the cancel.
+pub(crate) struct Watch<'a> {
+    pub(crate) bound: f64,
+    pub(crate) cancel: &'a dyn Cancel,
+}
+
+/// Run `method` along `timeline` on the inputs of `source`, recording into `rec` and
+/// counting swings into `swings`; the number of steps taken. A batch's lanes run the one
+/// loop compiled for AVX2 where the CPU has it (wheels target baseline x86-64; a
+/// `target_feature` reaches only the code inlined into it, so the loop is inlined).
+#[inline(never)]
+pub(crate) fn drive<T: Value, S: Step<T>>(
+    method: &mut S,
+    source: &Source<'_, T>,
+    timeline: &Timeline,
+    rec: &mut Recorder<'_, T>,
+    swings: &mut Swings<T>,
+    watch: &Watch<'_>,
+) -> Result<u64> {
+    #[cfg(target_arch = "x86_64")]
+    if T::LANES > 1 && std::arch::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        fn avx2<T: Value, S: Step<T>>(
+            method: &mut S,
+            source: &Source<'_, T>,
+            timeline: &Timeline,
+            rec: &mut Recorder<'_, T>,
+            swings: &mut Swings<T>,
+            watch: &Watch<'_>,
+        ) -> Result<u64> {
+            steps(method, source, timeline, rec, swings, watch)
+        }
+        // SAFETY: the CPU has AVX2 (detected just above), the only feature `avx2` is
+        // compiled for.
+        return unsafe { avx2(method, source, timeline, rec, swings, watch) };
+    }
+    steps(method, source, timeline, rec, swings, watch)
+}
+
+/// [`drive`]'s loop.
+#[inline(always)]
+fn steps<T: Value, S: Step<T>>(
+    method: &mut S,
+    source: &Source<'_, T>,
+    timeline: &Timeline,
+    rec: &mut Recorder<'_, T>,
+    swings: &mut Swings<T>,
+    watch: &Watch<'_>,
+) -> Result<u64> {
+    let mut k = 0u64;
+    let mut now = source.read(timeline.t0);
+    let mut state = method.state();
+    // Held here rather than behind `swings`, so the step keeps them in registers.
+    let mut sw = *swings;
+    // The next step at which the driver looks up from the loop (to record, or check).
+    let mut due = 0u64;
+    for seg in &timeline.segments {
+        method.set_step(seg.h)?;
+        // The step count as a float, counted (a 64-bit integer's conversion is long).
+        let mut fi = 0.0;
+        for i in 0..seg.steps {
+            let t = seg.start + fi * seg.h;
+            fi += 1.0;
+            let tn = if seg.added {
+                t + seg.h
+            } else if i + 1 == seg.steps {
+                seg.end
+            } else {
+                seg.start + fi * seg.h
+            };
+            // The next inputs first, where few values are live: the call saves every
+            // live register around it.
+            let next = source.read(tn);
+            let s = method.step(&mut state, t, &now, Some(&next));
+            if s.updated {
+                sw.update(s.kp, t);
+            }
+            if k == due {
+                due = look::<T, S>(&state, k, t, &s, rec, watch)?;
+            }
+            now = next;
+            k += 1;
+        }
+    }
+    let t = timeline.end();
+    let s = method.step(&mut state, t, &now, None);
+    if s.updated {
+        sw.update(s.kp, t);
+    }
+    look::<T, S>(&state, k, t, &s, rec, watch)?;
+    *swings = sw;
+    Ok(k)
+}
+
+/// The driver's look at step `k` (time `t`): record what is wanted there, check for
+/// divergence and, now and then, for cancellation; the next step it must look at. Out of
+/// line: most steps do not come here.
+#[inline(never)]
+fn look<T: Value, S: Step<T>>(
+    state: &S::State,
+    k: u64,
+    t: f64,
+    s: &Signals<T>,
+    rec: &mut Recorder<'_, T>,
+    watch: &Watch<'_>,
+) -> Result<u64> {
+    check::<T, S>(state, t, s.theta, watch)?;
+    if k & (CANCEL_CHECK - 1) == 0 && watch.cancel.cancelled() {
+        return Err(Error::Interrupted);
+    }
+    if k == rec.next {
+        let sample: [T; FIELDS] = [T::splat(t), s.r, s.theta, s.w, s.wr, s.e, s.u, s.kp, s.ki];
+        rec.at(k, &sample);
+    }
+    let check = (k | (DIVERGENCE_CHECK - 1)) + 1;
+    Ok(rec.next.min(check))
+}
+
+/// An error when the angle of any lane is beyond the bound or the state is not finite.
+#[cold]
+#[inline(never)]
+fn failed<T: Value>(t: f64, theta: T, bound: f64) -> Error {
+    let l = (0..T::LANES)
+        .find(|&l| theta.lane(l).beyond(bound))
+        .unwrap_or(0);
+    diverged(t, theta.lane(l), bound)
+}
+
+#[inline(always)]
+fn check<T: Value, S: Step<T>>(
+    state: &S::State,
+    t: f64,
+    theta: T,
+    watch: &Watch<'_>,
+) -> Result<()> {
+    if theta.beyond(watch.bound) || !S::finite(state) {
+        return Err(failed(t, theta, watch.bound));
+    }
+    Ok(())
+}
