@@ -184,6 +184,48 @@ pub fn paper_surface(corrected: bool, exact: bool) -> Result<&'static SurfaceSpe
         .map_err(Clone::clone)
 }
 
+/// The paper's lookup surface as plain tables (for peers): the E and EC nodes and the
+/// raw ΔK_P and ΔK_I tables, each len(EC) × len(E) row-major, on the output universe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceTable {
+    /// E nodes.
+    pub e: Vec<f64>,
+    /// EC nodes.
+    pub ec: Vec<f64>,
+    /// Raw ΔK_P at (EC row, E column).
+    pub up: Vec<f64>,
+    /// Raw ΔK_I at (EC row, E column).
+    pub ui: Vec<f64>,
+}
+
+/// [`paper_surface`]'s lookup table as a [`SurfaceTable`].
+pub fn surface_table(corrected: bool) -> Result<SurfaceTable> {
+    let SurfaceSpec::Surface { table: s, .. } = paper_surface(corrected, false)? else {
+        return Err(Error::Internal(
+            "the paper's surface is a lookup table".into(),
+        ));
+    };
+    let (nx, ny, n_out) = s.shape();
+    let axis = |r: [f64; 2], n: usize| -> Vec<f64> {
+        let w = r[1] - r[0];
+        (0..n)
+            .map(|i| r[0] + w * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let v = s.values();
+    let output = |k: usize| {
+        (0..nx * ny)
+            .map(|i| v[i * n_out + k.min(n_out - 1)])
+            .collect()
+    };
+    Ok(SurfaceTable {
+        e: axis(s.x_range(), nx),
+        ec: axis(s.y_range(), ny),
+        up: output(0),
+        ui: output(1),
+    })
+}
+
 /// The surface named `name` (`servo::options::SURFACES`): the paper's, as printed or
 /// corrected, on the lookup surface or by exact inference (built at first use), or
 /// "zero".

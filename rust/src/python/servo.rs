@@ -6,26 +6,22 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArr
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList};
 
-use super::arrays::{matrix, slice1, vector};
+use super::arrays::{dmatrix, dvector, matrix, rows, slice1, slice2, vector};
 use super::errors::{run, to_py, SignalCheck};
 use crate::error::Error;
 use crate::paper::servo as preset;
 use crate::servo::lti::{discretise_rows as lti_discretise_rows, StateSpace, TransferFunction};
 use crate::servo::metrics::of_recording;
-use crate::servo::options::{self, Kind, Value, OPTIONS, PRESETS};
-use crate::servo::run::{for_reference, simulate};
-use crate::servo::{Metrics, Record, Response, Sampled, Servo, ServoConfig, SIGNALS};
+use crate::servo::options::{self, Kind, Value, OPTIONS};
+use crate::servo::run::{simulate, simulate_metrics, simulate_rows};
+use crate::servo::{Metrics, Response, Sampled, Servo, ServoConfig, SIGNALS};
 
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
 
-fn invalid(py: Python<'_>, name: &str, value: &str, allowed: String) -> PyErr {
-    to_py(py, Error::invalid(name, value, allowed))
-}
-
 /// `v` as the value of option `o`, by its kind.
 fn value(py: Python<'_>, o: &options::CascadeOption, v: &Bound<'_, PyAny>) -> PyResult<Value> {
-    let wrong = || invalid(py, o.name, &type_name(v), o.allowed());
+    let wrong = || to_py(py, Error::invalid(o.name, type_name(v), o.allowed()));
     let is_bool = v.is_instance_of::<PyBool>();
     Ok(match o.kind {
         Kind::OptionalReal(_) if v.is_none() => Value::Off,
@@ -45,13 +41,11 @@ fn value(py: Python<'_>, o: &options::CascadeOption, v: &Bound<'_, PyAny>) -> Py
     })
 }
 
+/// `v` for a message: its repr when short, and its type.
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
-    let t = v
-        .get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_default();
+    let ty = v.get_type();
+    let t = ty.name().map(|n| n.to_string()).unwrap_or_default();
     if shown.len() > 40 {
         format!("a {t}")
     } else {
@@ -73,17 +67,10 @@ fn reference(
     qd: &Option<PyReadonlyArray1<'_, f64>>,
     qdd: &Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<impl FnOnce() -> crate::Result<Sampled> + Send> {
-    let (t, q) = (slice1(t, "t")?.to_vec(), slice1(q, "q_ref")?.to_vec());
-    let qd = qd
-        .as_ref()
-        .map(|a| slice1(a, "q_dot_ref"))
-        .transpose()?
-        .map(<[f64]>::to_vec);
-    let qdd = qdd
-        .as_ref()
-        .map(|a| slice1(a, "q_ddot_ref"))
-        .transpose()?
-        .map(<[f64]>::to_vec);
+    let copy = |a: &PyReadonlyArray1<'_, f64>, name| slice1(a, name).map(<[f64]>::to_vec);
+    let (t, q) = (copy(t, "t")?, copy(q, "q_ref")?);
+    let qd = qd.as_ref().map(|a| copy(a, "q_dot_ref")).transpose()?;
+    let qdd = qdd.as_ref().map(|a| copy(a, "q_ddot_ref")).transpose()?;
     Ok(move || Sampled::with_rates(t, q, qd, qdd))
 }
 
@@ -162,14 +149,12 @@ impl PyCascade {
         let cfg = self.config.clone();
         let servo = run(py, move || Servo::new(&cfg))?;
         let p = servo.plant();
-        let n = p.order();
-        let a: Vec<f64> = p.ss.a.transpose().iter().copied().collect();
-        Ok((
-            matrix(py, a, n)?,
-            vector(py, p.ss.b.as_slice().to_vec()),
-            vector(py, p.ss.c.as_slice().to_vec()),
-            vector(py, p.c_w.as_slice().to_vec()),
-        ))
+        let (b, c, c_w) = (
+            dvector(py, &p.ss.b),
+            dvector(py, &p.ss.c),
+            dvector(py, &p.c_w),
+        );
+        Ok((dmatrix(py, &p.ss.a)?, b, c, c_w))
     }
     /// (continuous abscissa rad/s, sampled radius or None, stable), at the gains at rest
     /// or over the fuzzy gains' range.
@@ -179,11 +164,7 @@ impl PyCascade {
         run(py, move || {
             let s = Servo::new(&cfg)?;
             let sch = cfg.surface.schedule()?;
-            let st = if over_range {
-                s.stability_over_range(sch)?
-            } else {
-                s.stability(sch)?
-            };
+            let st = s.stability_of(sch, over_range)?;
             Ok((st.continuous_abscissa, st.sampled_radius, st.stable))
         })
     }
@@ -223,12 +204,7 @@ impl PyCascade {
     ) -> PyResult<Bound<'py, PyDict>> {
         let build = reference(&t, &q_ref, &q_dot_ref, &q_ddot_ref)?;
         let (cfg, check) = (&self.config, SignalCheck::new());
-        let m = run(py, || {
-            let r = build()?;
-            let mut c = cfg.clone();
-            c.duration_s = for_reference(cfg, &r).duration_s;
-            crate::servo::simulate_joint(&c, &r, &check)
-        })?;
+        let m = run(py, || simulate_metrics(cfg, &build()?, &check))?;
         metrics_dict(py, &m)
     }
     /// Leg `leg` of the paper's robot along the paper's gate path, recorded every
@@ -263,48 +239,20 @@ fn simulate_many<'py>(
     q_ddot_ref: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let t = slice1(&t, "t")?;
-    let rows = |a: &PyReadonlyArray2<'py, f64>, name: &str| -> PyResult<Vec<f64>> {
-        let ok = a.shape() == [cascades.len(), t.len()];
-        match a.as_slice() {
-            Ok(s) if ok => Ok(s.to_vec()),
-            _ => Err(invalid(
-                py,
-                name,
-                &format!("shape {:?}", a.shape()),
-                format!(
-                    "a C-contiguous ({}, {}) array: a row per cascade over t",
-                    cascades.len(),
-                    t.len()
-                ),
-            )),
-        }
-    };
-    let q = rows(&q_ref, "q_ref")?;
+    let shape = [cascades.len(), t.len()];
+    let q = rows(py, &q_ref, "q_ref", shape)?;
     let qd = q_dot_ref
         .as_ref()
-        .map(|a| rows(a, "q_dot_ref"))
+        .map(|a| rows(py, a, "q_dot_ref", shape))
         .transpose()?;
     let qdd = q_ddot_ref
         .as_ref()
-        .map(|a| rows(a, "q_ddot_ref"))
+        .map(|a| rows(py, a, "q_ddot_ref", shape))
         .transpose()?;
     let configs: Vec<ServoConfig> = cascades.iter().map(|c| c.config.clone()).collect();
     let check = SignalCheck::new();
     let responses = run(py, || {
-        let (refs, of_row) =
-            Sampled::distinct_rows(t, &q, qd.as_deref(), qdd.as_deref(), configs.len())?;
-        let cfgs: Vec<ServoConfig> = configs
-            .iter()
-            .zip(&of_row)
-            .map(|(c, &k)| for_reference(c, &refs[k]))
-            .collect();
-        let dyn_refs: Vec<&dyn crate::servo::Reference> = of_row
-            .iter()
-            .map(|&k| &refs[k] as &dyn crate::servo::Reference)
-            .collect();
-        crate::servo::run_many(&cfgs, &dyn_refs, Record::Times(t), threads, &check)?
-            .into_iter()
-            .collect::<crate::Result<Vec<_>>>()
+        simulate_rows(&configs, t, q, qd, qdd, threads, &check)
     })?;
     responses
         .into_iter()
@@ -355,42 +303,17 @@ fn servo_metrics<'py>(
 /// doc and its default under each preset and controller.
 #[pyfunction]
 fn cascade_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-    let mut presets = Vec::new();
-    for p in PRESETS {
-        for c in ["pi", "fuzzy-pi"] {
-            let cfg = run(py, move || options::preset(p, options::controller(c)?))?;
-            presets.push((format!("{p}/{c}"), cfg));
-        }
-    }
+    let presets = run(py, options::defaults)?;
     let out = PyList::empty(py);
     for o in OPTIONS {
         let d = PyDict::new(py);
+        let (kind, choices, range) = o.kind.describe();
+        let range = range.map(|r| (r.lo, r.hi, r.lo_closed, r.hi_closed));
         d.set_item("name", o.name)?;
         d.set_item("aliases", o.aliases.to_vec())?;
-        let (kind, choices, range) = match o.kind {
-            Kind::Real(r) => ("real", vec![], Some(r)),
-            Kind::OptionalReal(r) => ("optional-real", vec![], Some(r)),
-            Kind::Count { min, max } => {
-                let r = options::Range {
-                    lo: min as f64,
-                    hi: max as f64,
-                    lo_closed: true,
-                    hi_closed: true,
-                };
-                ("count", vec![], Some(r))
-            }
-            Kind::Seed => ("seed", vec![], None),
-            Kind::Flag => ("flag", vec![], None),
-            Kind::Choice(c) => ("choice", c.to_vec(), None),
-            Kind::Reals => ("reals", vec![], None),
-            Kind::Matrix => ("matrix", vec![], None),
-        };
         d.set_item("kind", kind)?;
-        d.set_item("choices", choices)?;
-        d.set_item(
-            "range",
-            range.map(|r| (r.lo, r.hi, r.lo_closed, r.hi_closed)),
-        )?;
+        d.set_item("choices", choices.to_vec())?;
+        d.set_item("range", range)?;
         d.set_item("allowed", o.allowed())?;
         d.set_item("unit", o.unit)?;
         d.set_item("group", o.group)?;
@@ -423,23 +346,13 @@ fn discretise<'py>(
     method: &str,
 ) -> PyResult<(Arr2<'py>, Arr2<'py>, Arr2<'py>)> {
     let (n, m) = (a.shape()[0], b.shape()[1]);
-    let (a, b) = (slice1_2(&a, "a")?, slice1_2(&b, "b")?);
+    let (a, b) = (slice2(&a, "a")?, slice2(&b, "b")?);
     let d = run(py, || lti_discretise_rows(a, b, (n, m), dt, method))?;
-    let rows = |mm: &nalgebra::DMatrix<f64>| mm.transpose().iter().copied().collect::<Vec<f64>>();
     Ok((
-        matrix(py, rows(&d.phi), n)?,
-        matrix(py, rows(&d.gamma0), m)?,
-        matrix(py, rows(&d.gamma1), m)?,
+        dmatrix(py, &d.phi)?,
+        dmatrix(py, &d.gamma0)?,
+        dmatrix(py, &d.gamma1)?,
     ))
-}
-
-/// A C-contiguous 2-D array's entries, row-major.
-fn slice1_2<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| {
-        pyo3::exceptions::PyValueError::new_err(format!(
-            "{name} must be a C-contiguous float64 array"
-        ))
-    })
 }
 
 /// The balanced controllable-canonical realisation of num/den: (A, B, C, D).
@@ -452,13 +365,8 @@ fn realise(
     let ss = run(py, || {
         StateSpace::from_tf(&TransferFunction::new(num, den)?)
     })?;
-    let a: Vec<f64> = ss.a.transpose().iter().copied().collect();
-    Ok((
-        matrix(py, a, ss.order())?,
-        vector(py, ss.b.as_slice().to_vec()),
-        vector(py, ss.c.as_slice().to_vec()),
-        ss.d,
-    ))
+    let (b, c) = (dvector(py, &ss.b), dvector(py, &ss.c));
+    Ok((dmatrix(py, &ss.a)?, b, c, ss.d))
 }
 
 /// The paper's lookup surface as arrays: (E nodes, EC nodes, ΔK_P-raw table, ΔK_I-raw
@@ -468,31 +376,13 @@ fn paper_surface_table(
     py: Python<'_>,
     corrected: bool,
 ) -> PyResult<(Arr1<'_>, Arr1<'_>, Arr2<'_>, Arr2<'_>)> {
-    let name = if corrected {
-        "paper-corrected"
-    } else {
-        "paper"
-    };
-    let spec = run(py, move || preset::paper_surface(corrected, false))?;
-    let crate::servo::SurfaceSpec::Surface { table: s, .. } = spec else {
-        return Err(invalid(py, "surface", name, "a lookup surface".into()));
-    };
-    let (nx, ny, n_out) = s.shape();
-    let axis = |r: [f64; 2], n: usize| -> Vec<f64> {
-        (0..n)
-            .map(|i| r[0] + (r[1] - r[0]) * i as f64 / (n - 1) as f64)
-            .collect()
-    };
-    let v = s.values();
-    let up: Vec<f64> = (0..nx * ny).map(|i| v[i * n_out]).collect();
-    let ui: Vec<f64> = (0..nx * ny)
-        .map(|i| v[i * n_out + 1.min(n_out - 1)])
-        .collect();
+    let t = run(py, move || preset::surface_table(corrected))?;
+    let nx = t.e.len();
     Ok((
-        vector(py, axis(s.x_range(), nx)),
-        vector(py, axis(s.y_range(), ny)),
-        matrix(py, up, nx)?,
-        matrix(py, ui, nx)?,
+        vector(py, t.e),
+        vector(py, t.ec),
+        matrix(py, t.up, nx)?,
+        matrix(py, t.ui, nx)?,
     ))
 }
 

@@ -111,6 +111,32 @@ pub enum Kind {
     Matrix,
 }
 
+impl Kind {
+    /// The kind's name, its choices and its range (a count's as a closed range), for
+    /// the table's readers.
+    pub fn describe(self) -> (&'static str, &'static [&'static str], Option<Range>) {
+        match self {
+            Kind::Real(r) => ("real", &[], Some(r)),
+            Kind::OptionalReal(r) => ("optional-real", &[], Some(r)),
+            Kind::Count { min, max } => {
+                let (lo, hi) = (min as f64, max as f64);
+                let r = Range {
+                    lo,
+                    hi,
+                    lo_closed: true,
+                    hi_closed: true,
+                };
+                ("count", &[], Some(r))
+            }
+            Kind::Seed => ("seed", &[], None),
+            Kind::Flag => ("flag", &[], None),
+            Kind::Choice(c) => ("choice", c, None),
+            Kind::Reals => ("reals", &[], None),
+            Kind::Matrix => ("matrix", &[], None),
+        }
+    }
+}
+
 /// An option's value, as the binding converts it from Python.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
@@ -647,6 +673,18 @@ pub fn preset(preset: &str, controller: Controller) -> Result<ServoConfig> {
             "\"paper\" or \"digital-drive\"",
         )),
     }
+}
+
+/// Every preset's configuration of each controller, named "preset/controller": where the
+/// table's defaults come from.
+pub fn defaults() -> Result<Vec<(String, ServoConfig)>> {
+    let mut out = Vec::new();
+    for p in PRESETS {
+        for c in [Controller::Pi, Controller::FuzzyPi] {
+            out.push((format!("{p}/{}", controller_name(c)), preset(p, c)?));
+        }
+    }
+    Ok(out)
 }
 
 /// The configuration of `controller` from `preset` with `options` (name, value) set, in

@@ -326,6 +326,43 @@ pub fn simulate(
     )
 }
 
+/// The metrics of [`simulate`] on the same arguments, recorded every
+/// `config.record_step_s` only.
+pub fn simulate_metrics(
+    config: &ServoConfig,
+    reference: &super::Sampled,
+    cancel: &dyn Cancel,
+) -> Result<Metrics> {
+    let mut c = config.clone();
+    c.duration_s = for_reference(config, reference).duration_s;
+    simulate_joint(&c, reference, cancel)
+}
+
+/// Every configuration on its row of the (configs × len(t)) arrays `q` (angles), `qd`
+/// (rates) and `qdd` (accelerations) on the shared times `t`: each response
+/// [`simulate`]'s on that row, bit for bit; rows equal bit for bit share one reference.
+/// Spread over `threads` (as [`super::run_many`]); the first failure is returned.
+pub fn simulate_rows(
+    configs: &[ServoConfig],
+    t: &[f64],
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    threads: usize,
+    cancel: &dyn Cancel,
+) -> Result<Vec<Response>> {
+    let (refs, of_row) = super::Sampled::distinct_rows(t, q, qd, qdd, configs.len())?;
+    let cfgs: Vec<ServoConfig> = configs
+        .iter()
+        .zip(&of_row)
+        .map(|(c, &k)| for_reference(c, &refs[k]))
+        .collect();
+    let rows: Vec<&dyn Reference> = of_row.iter().map(|&k| &refs[k] as &dyn Reference).collect();
+    super::run_many(&cfgs, &rows, Record::Times(t), threads, cancel)?
+        .into_iter()
+        .collect()
+}
+
 /// Simulate one joint under `config` for `reference` (joint units) and return the
 /// metrics, recording every `config.record_step_s` only. The fuzzy PI uses
 /// `config.surface`.

@@ -67,7 +67,9 @@ impl Servo {
         self.stability_of(schedule, true)
     }
 
-    fn stability_of(&self, schedule: &dyn GainSchedule, corners: bool) -> Result<Stability> {
+    /// [`Self::stability`], or [`Self::stability_over_range`] when `over_range`.
+    pub fn stability_of(&self, schedule: &dyn GainSchedule, over_range: bool) -> Result<Stability> {
+        let corners = over_range;
         let sets = self.gain_sets(schedule, corners);
         let abscissa = sets
             .iter()
