@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import prp3
+import prp3.errors
 import prp3.servo
 from prp3 import _cascade_options
 from prp3.errors import InvalidParameterError
@@ -105,3 +106,11 @@ def test_every_option_refuses_a_value_outside_its_range_by_name(option: dict[str
             prp3.paper.cascade("fuzzy-pi", **{option["name"]: value})
         message = str(info.value)
         assert option["name"] in message, (value, message)
+
+
+def test_every_prp3_error_class_derives_from_prp3error() -> None:
+    from prp3.reproduce.output import OutputError
+    from prp3.reproduce.preset import PresetError
+
+    for cls in (OutputError, PresetError):
+        assert issubclass(cls, prp3.errors.Prp3Error) and issubclass(cls, ValueError), cls

@@ -154,7 +154,7 @@ def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
     k0 = 5000
 
     def prp3_run(step: float | None = None) -> np.ndarray:
-        cascade = prp3.paper.cascade("fuzzy-pi") if step is None else prp3.paper.cascade("fuzzy-pi", step=step)
+        cascade = prp3.paper.cascade("fuzzy-pi") if step is None else prp3.paper.cascade("fuzzy-pi", step_s=step)
         return np.asarray(cascade.simulate(tfull, quintic(tfull)).output[k0 : k0 + tt.size])
 
     # Accuracy against a converged run: prp3 at an eighth of its preset step (its own

@@ -30,14 +30,13 @@ from numpy.typing import ArrayLike
 
 from . import _core
 from ._arrays import FloatArray, _invalid, integer, number, real, vector
+from ._cascade_options import CascadeOptions
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
     from typing_extensions import Unpack
 
-    from ._cascade_options import CascadeOptions
-
-__all__ = ["Cascade", "ServoResponse", "Stability", "discretise", "realise", "simulate_many"]
+__all__ = ["Cascade", "CascadeOptions", "ServoResponse", "Stability", "discretise", "realise", "simulate_many"]
 
 Controller = Literal["pi", "fuzzy-pi"]
 

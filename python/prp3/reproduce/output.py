@@ -10,8 +10,10 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import Prp3Error
 
-class OutputError(ValueError):
+
+class OutputError(Prp3Error, ValueError):
     """The output folder cannot be used (exists and is not empty, or is not writable)."""
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .._files import MAX_TEXT_BYTES, read_at_most
+from ..errors import Prp3Error
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -22,7 +23,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[import-not-found, unused-ignore]
 
 
-class PresetError(ValueError):
+class PresetError(Prp3Error, ValueError):
     """A preset that cannot be used: unknown name, unknown key, or a value out of range."""
 
 

@@ -352,8 +352,9 @@ fn band_times(t: &[f64], e: &[f64], y: &[f64], r: &[f64], rdot: &[f64], band: f6
 }
 
 impl Metrics {
-    /// Every metric with its name, in one order: the keys the binding hands to Python.
-    pub fn named(&self) -> [(&'static str, f64); 23] {
+    /// Every metric with its name, in one order: the keys the binding hands to Python
+    /// (`steps` is the run's, not a metric of the recording, and stays out).
+    pub fn named(&self) -> [(&'static str, f64); 22] {
         [
             ("mean_error_deg", self.mean_error_deg),
             ("rms_error_deg", self.rms_error_deg),
@@ -377,7 +378,6 @@ impl Metrics {
             ("kp_swings", self.kp_swings),
             ("kp_first_swing_s", self.kp_first_swing_s),
             ("duration_s", self.duration_s),
-            ("steps", self.steps as f64),
         ]
     }
 }

@@ -207,6 +207,88 @@ const JOINT_METRICS: [&str; 8] = [
     "kp_swings",
 ];
 
+/// The servo study's own options (see [`ServoStudy::new`]).
+struct StudyOptions {
+    joints: Vec<usize>,
+    rules: paper::fuzzy::Variant,
+    input_scaling: Option<InputScaling>,
+    output_scaling: Option<OutputScaling>,
+    allow_unstable: bool,
+}
+
+impl StudyOptions {
+    fn parse(options: &[(String, String)]) -> Result<Self> {
+        let mut o = StudyOptions {
+            joints: vec![1, 3],
+            rules: paper::fuzzy::Variant::AsPrinted,
+            input_scaling: None,
+            output_scaling: None,
+            allow_unstable: false,
+        };
+        for (k, v) in options {
+            match k.as_str() {
+                "joints" => {
+                    o.joints = match v.replace(' ', "").as_str() {
+                        "1,3" | "3,1" => vec![1, 3],
+                        "3" => vec![3],
+                        "1" => vec![1],
+                        _ => {
+                            return Err(Error::invalid(
+                                "joints",
+                                format!("{v:?}"),
+                                "'1,3', '3' or '1'",
+                            ))
+                        }
+                    }
+                }
+                "rules" => o.rules = paper::fuzzy::Variant::from_name(v)?,
+                "input_scaling" => {
+                    o.input_scaling = Some(match v.as_str() {
+                        "multiply" => InputScaling::Multiply,
+                        "divide" => InputScaling::Divide,
+                        _ => {
+                            return Err(Error::invalid(
+                                k,
+                                format!("{v:?}"),
+                                "'multiply' or 'divide'",
+                            ))
+                        }
+                    })
+                }
+                "output_scaling" => {
+                    o.output_scaling = Some(match v.as_str() {
+                        "raw" => OutputScaling::Raw,
+                        "normalised" | "normalized" => OutputScaling::Normalised,
+                        _ => {
+                            return Err(Error::invalid(
+                                k,
+                                format!("{v:?}"),
+                                "'raw' or 'normalised'",
+                            ))
+                        }
+                    })
+                }
+                "allow_unstable" => {
+                    o.allow_unstable = match v.as_str() {
+                        "true" => true,
+                        "false" => false,
+                        _ => return Err(Error::invalid(k, format!("{v:?}"), "'true' or 'false'")),
+                    }
+                }
+                _ => {
+                    return Err(Error::invalid(
+                        "option",
+                        format!("{k:?}"),
+                        "'joints', 'rules', 'input_scaling', 'output_scaling' or \
+                     'allow_unstable' for the servo study",
+                    ))
+                }
+            }
+        }
+        Ok(o)
+    }
+}
+
 impl ServoStudy {
     /// Options: `joints` (`"1,3"`, the default, or `"3"` or `"1"`; the platform error
     /// needs both), `rules` (`"printed"`, the default, or `"corrected"`: table 2's typo),
@@ -221,69 +303,7 @@ impl ServoStudy {
     ) -> Result<Self> {
         let mut parameters = servo_parameters();
         override_nominal(&mut parameters, nominal)?;
-        let mut joints = vec![1, 3];
-        let mut rules = paper::fuzzy::Variant::AsPrinted;
-        let (mut input_scaling, mut output_scaling, mut allow_unstable) = (None, None, false);
-        for (k, v) in options {
-            match k.as_str() {
-                "joints" => {
-                    joints = match v.replace(' ', "").as_str() {
-                        "1,3" | "3,1" => vec![1, 3],
-                        "3" => vec![3],
-                        "1" => vec![1],
-                        _ => {
-                            return Err(Error::invalid(
-                                "joints",
-                                format!("{v:?}"),
-                                "'1,3', '3' or '1'",
-                            ))
-                        }
-                    }
-                }
-                "rules" => rules = paper::fuzzy::Variant::from_name(v)?,
-                "input_scaling" => {
-                    input_scaling = Some(match v.as_str() {
-                        "multiply" => InputScaling::Multiply,
-                        "divide" => InputScaling::Divide,
-                        _ => {
-                            return Err(Error::invalid(
-                                k,
-                                format!("{v:?}"),
-                                "'multiply' or 'divide'",
-                            ))
-                        }
-                    })
-                }
-                "output_scaling" => {
-                    output_scaling = Some(match v.as_str() {
-                        "raw" => OutputScaling::Raw,
-                        "normalised" | "normalized" => OutputScaling::Normalised,
-                        _ => {
-                            return Err(Error::invalid(
-                                k,
-                                format!("{v:?}"),
-                                "'raw' or 'normalised'",
-                            ))
-                        }
-                    })
-                }
-                "allow_unstable" => {
-                    allow_unstable = match v.as_str() {
-                        "true" => true,
-                        "false" => false,
-                        _ => return Err(Error::invalid(k, format!("{v:?}"), "'true' or 'false'")),
-                    }
-                }
-                _ => {
-                    return Err(Error::invalid(
-                        "option",
-                        format!("{k:?}"),
-                        "'joints', 'rules', 'input_scaling', 'output_scaling' or \
-                         'allow_unstable' for the servo study",
-                    ))
-                }
-            }
-        }
+        let o = StudyOptions::parse(options)?;
         if controllers.is_empty() || controllers.len() > 8 {
             return Err(Error::invalid(
                 "controllers",
@@ -293,17 +313,9 @@ impl ServoStudy {
         }
         let parsed = controllers
             .iter()
-            .map(|c| match c.as_str() {
-                "pi" => Ok(Controller::Pi),
-                "fuzzy-pi" => Ok(Controller::FuzzyPi),
-                _ => Err(Error::invalid(
-                    "controller",
-                    format!("{c:?}"),
-                    "'pi' or 'fuzzy-pi'",
-                )),
-            })
+            .map(|c| crate::servo::options::controller(c))
             .collect::<Result<Vec<_>>>()?;
-        let corrected_rules = rules == paper::fuzzy::Variant::Corrected;
+        let joints = o.joints;
         let mut metrics: Vec<String> = Vec::new();
         for j in &joints {
             metrics.extend(JOINT_METRICS.iter().map(|m| format!("j{j}.{m}")));
@@ -320,10 +332,10 @@ impl ServoStudy {
             metrics,
             nominal_robot: paper::kinematics::robot()?,
             nominal_refs: OnceLock::new(),
-            corrected_rules,
-            input_scaling,
-            output_scaling,
-            allow_unstable,
+            corrected_rules: o.rules == paper::fuzzy::Variant::Corrected,
+            input_scaling: o.input_scaling,
+            output_scaling: o.output_scaling,
+            allow_unstable: o.allow_unstable,
         })
     }
 
