@@ -34,7 +34,7 @@ from ..errors import InvalidParameterError, ParseError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FORMATS", "Fis", "Set", "Surface", "Variable", "load"]
+__all__ = ["FORMATS", "Fis", "Set", "Surface", "Variable", "load", "surface_cache_dir"]
 
 #: The file formats, by extension.
 FORMATS = ("fis", "fcl", "fll")
@@ -58,6 +58,20 @@ class Variable:
     name: str
     range: tuple[float, float]
     sets: tuple[Set, ...]
+
+
+def surface_cache_dir() -> Path | None:
+    """The directory of the lookup surfaces' disk cache.
+
+    Returns
+    -------
+    pathlib.Path or None
+        ``PRP3_CACHE_DIR`` when set, else the user cache directory (``platformdirs``'s
+        ``user_cache_dir("prp3")``: ``~/.cache/prp3`` on Linux); None under
+        ``PRP3_NO_CACHE``.
+    """
+    d = _core.surface_cache_dir()
+    return None if d is None else Path(d)
 
 
 def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
@@ -376,24 +390,46 @@ class Fis:
             )
         )
 
-    def surface(self, resolution: int | tuple[int, int] | None = None, method: str = "bilinear") -> Surface:
-        """Tabulate a two-input system for O(1) lookup.
+    def surface(
+        self,
+        resolution: int | tuple[int, int] | None = None,
+        method: str = "bilinear",
+        *,
+        measure_error: bool = True,
+    ) -> Surface:
+        """Tabulate a two-input system for O(1) lookup, through the surface cache.
+
+        A surface is cached per (system content, resolution, method, ``measure_error``):
+        in memory for the process and on disk in the user cache directory
+        (:func:`surface_cache_dir`; ``PRP3_CACHE_DIR`` moves it, ``PRP3_NO_CACHE=1`` turns
+        both off). A cache file that does not match its key and checksum is rebuilt.
 
         Parameters
         ----------
         resolution : int or (nx, ny), optional
             Grid points per input (default ``prp3._core.DEFAULT_SURFACE_SIDE``).
         method : {"bilinear", "bicubic"}
+            Interpolation between the nodes.
+        measure_error : bool, default True
+            Measure ``max_error`` against exact inference (three times the table's work
+            on a cold cache); False leaves it NaN.
 
         Returns
         -------
         Surface
-            With ``max_error`` measured against this system's exact inference.
+            With ``max_error`` measured against this system's exact inference, or NaN.
         """
         if resolution is None:
             resolution = int(_core.DEFAULT_SURFACE_SIDE)
+        if isinstance(resolution, bool) or not isinstance(resolution, (int, tuple, list)):
+            raise _invalid("resolution", _what(resolution), "an integer or a pair (nx, ny)")
         nx, ny = (resolution, resolution) if isinstance(resolution, int) else resolution
-        return Surface._wrap(self._core_fis.surface(int(nx), int(ny), method))
+        if not isinstance(measure_error, bool):
+            raise _invalid("measure_error", _what(measure_error), "True or False")
+        # The core checks the range (2 to its maximum side) and names it.
+        sides = [integer("resolution", n, 0, 1 << 32) for n in (nx, ny)]
+        core, _source = self._core_fis.surface(sides[0], sides[1], method, measure_error)
+        return Surface._wrap(core)
 
     def to_fis(self) -> str:
         """MATLAB ``.fis`` text (fuzzylite's names for the sets and methods MATLAB lacks)."""

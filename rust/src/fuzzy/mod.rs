@@ -8,6 +8,7 @@
 //! validates everything a file or a user can get wrong) and evaluated by
 //! [`Fis::evaluate_into`] (one input vector into an output slice, allocation-free).
 
+pub mod cache;
 mod exact;
 pub mod fcl;
 pub mod fisfile;

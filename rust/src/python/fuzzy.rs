@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use super::arrays::{matrix, slice1};
 use super::errors::{run, SignalCheck};
 use crate::error::sample_count;
+use crate::fuzzy::cache::{Cache, Errors};
 use crate::fuzzy::fisfile;
 use crate::fuzzy::text::{Dialect, Format, ReadOptions};
 use crate::fuzzy::{
@@ -382,12 +383,26 @@ impl PyFis {
         .map(|inner| PyFis { inner })
     }
 
-    /// Tabulate a two-input system on an nx × ny grid.
-    fn surface(&self, py: Python<'_>, nx: usize, ny: usize, method: &str) -> PyResult<PySurface> {
+    /// Tabulate a two-input system on an nx × ny grid, through the surface cache; also
+    /// says where the table came from ("memory", "disk" or "built").
+    fn surface(
+        &self,
+        py: Python<'_>,
+        nx: usize,
+        ny: usize,
+        method: &str,
+        measure_error: bool,
+    ) -> PyResult<(PySurface, &'static str)> {
         let m = run(py, || Interpolation::from_name(method))?;
+        let errors = if measure_error {
+            Errors::Measure
+        } else {
+            Errors::Skip
+        };
         let fis = &self.inner;
         let check = SignalCheck::new();
-        run(py, || Surface::from_fis(fis, nx, ny, m, &check)).map(|inner| PySurface { inner })
+        run(py, || Cache::from_env().get(fis, nx, ny, m, errors, &check))
+            .map(|(inner, src)| (PySurface { inner }, src.name()))
     }
 
     #[new]
@@ -524,6 +539,20 @@ impl PySurface {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFis>()?;
     m.add_class::<PySurface>()?;
+    m.add_function(wrap_pyfunction!(surface_cache_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(clear_surface_memory, m)?)?;
     m.add("DEFAULT_SURFACE_SIDE", crate::fuzzy::DEFAULT_SURFACE_SIDE)?;
     Ok(())
+}
+
+/// The disk cache directory of lookup surfaces (None: disabled by `PRP3_NO_CACHE`).
+#[pyfunction]
+fn surface_cache_dir() -> Option<String> {
+    crate::fuzzy::cache::cache_dir().map(|p| p.to_string_lossy().into_owned())
+}
+
+/// Forget this process's in-memory surfaces (the disk cache stays).
+#[pyfunction]
+fn clear_surface_memory() {
+    crate::fuzzy::cache::clear_memory()
 }
