@@ -20,10 +20,14 @@ def test_joints_csv_matches_the_library(tmp_path: Path, capsys: pytest.CaptureFi
     np.testing.assert_array_equal(data[:, 1:4], jt.q)
     np.testing.assert_array_equal(data[:, 7:10], jt.q_ddot)
     np.testing.assert_array_equal(data[:, 10:13], 2.0 * jt.q)
-    header = (tmp_path / "joints.csv").read_text().splitlines()[0]
-    assert "transmission 2 deg/mm" in header
+    header = (tmp_path / "joints.csv").read_text().splitlines()[0].split(",")
+    # A clean header: one identifier per column, nothing else (pandas reads it as is).
+    assert len(header) == 13 and all(h.isidentifier() for h in header), header
+    assert header[0] == "t_s" and header[-1] == "motor3_deg"
     assert (tmp_path / "fig6.png").stat().st_size > 0
-    assert "strokes" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "strokes" in out and "transmission 2 deg/mm" in out
+    assert "np." not in out and "[" not in out.split("strokes")[1].splitlines()[0]
 
 
 def test_joints_bad_input_exits_2(tmp_path: Path) -> None:

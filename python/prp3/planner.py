@@ -383,10 +383,14 @@ class GatePath:
         return hash(self.__reduce__()[1])
 
     def __repr__(self) -> str:
+        # Plain floats: numpy 2 would print np.float64(305.0).
+        def t(v: Any) -> tuple[float, ...]:
+            return tuple(float(x) for x in v)
+
         return (
-            f"GatePath(start={tuple(self.start)}, end={tuple(self.end)}, lift={self.lift}, "
-            f"lower={self.lower}, durations={tuple(self.durations)}, "
-            f"overlaps={tuple(self.overlaps)}, profile={self.profile!r})"
+            f"GatePath(start={t(self.start)}, end={t(self.end)}, lift={float(self.lift)!r}, "
+            f"lower={float(self.lower)!r}, durations={t(self.durations)}, "
+            f"overlaps={t(self.overlaps)}, profile={self.profile!r})"
         )
 
 

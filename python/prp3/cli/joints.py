@@ -11,6 +11,8 @@ import numpy as np
 
 from .. import paper
 from ..kinematics import SpatialPRP3
+from ._options import plots
+from .plan import _plain
 
 PRESETS = {"paper": paper.gate_path, "adept": paper.adept_gate_path}
 
@@ -46,11 +48,11 @@ def run(args: argparse.Namespace) -> int:
     header = (
         "t_s,q1_mm,q2_mm,q3_mm,q1_dot_mm_s,q2_dot_mm_s,q3_dot_mm_s,"
         "q1_ddot_mm_s2,q2_ddot_mm_s2,q3_ddot_mm_s2,"
-        f"motor1_deg,motor2_deg,motor3_deg  (transmission {k:g} deg/mm)"
+        "motor1_deg,motor2_deg,motor3_deg"
     )
     np.savetxt(out / "joints.csv", table, delimiter=",", header=header, comments="", fmt="%.17g")
     written = ["joints.csv"]
-    if not args.no_plots:
+    if plots("joints", args.no_plots):
         from ..plot.kinematics import joint_figure, workspace_figure
 
         joint_figure(jt).savefig(out / f"fig6.{args.format}", dpi=120)
@@ -58,6 +60,6 @@ def run(args: argparse.Namespace) -> int:
         workspace_figure(ws).savefig(out / f"workspace.{args.format}", dpi=120)
         written += [f"fig6.{args.format}", f"workspace.{args.format}"]
     print(f"{robot!r}")
-    print(f"strokes (mm) {np.round(np.ptp(jt.q, axis=0), 3)}; transmission {k:g} deg/mm")
+    print(f"strokes (q1, q2, q3) {_plain(np.ptp(jt.q, axis=0))} mm; transmission {k:g} deg/mm (motor_deg = {k:g} × q_mm)")
     print(f"wrote {', '.join(written)} to {out}")
     return 0

@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import paper
 from ..planner import GatePath
+from ._options import plots
 
 PRESETS = {"paper": paper.gate_path, "adept": paper.adept_gate_path}
 
@@ -38,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     header = "t_s,x_mm,y_mm,z_mm,vx_mm_s,vy_mm_s,vz_mm_s,ax_mm_s2,ay_mm_s2,az_mm_s2"
     np.savetxt(out / "trajectory.csv", table, delimiter=",", header=header, comments="", fmt="%.17g")
     written = ["trajectory.csv"]
-    if not args.no_plots:
+    if plots("plan", args.no_plots):
         from ..plot.planner import gate_figures
 
         for name, fig in gate_figures(path, n=args.samples).items():
@@ -48,8 +49,13 @@ def run(args: argparse.Namespace) -> int:
     v, a = path.peaks()
     print(f"{path!r}")
     print(
-        f"duration {path.duration:.6g} s; peak |v| per axis (m/s) {np.round(v / 1000, 4)}; "
-        f"peak |a| per axis (m/s^2) {np.round(a / 1000, 3)}"
+        f"duration {path.duration:.6g} s; peak |v| per axis (x, y, z) {_plain(v / 1000)} m/s; "
+        f"peak |a| per axis {_plain(a / 1000)} m/s^2"
     )
     print(f"wrote {', '.join(written)} to {out}")
     return 0
+
+
+def _plain(values: Any) -> str:
+    """Numbers as a user reads them: '5.72, 0, 1.2' (not numpy's array or np.float64 repr)."""
+    return ", ".join(f"{float(x):.4g}" for x in np.asarray(values).ravel())

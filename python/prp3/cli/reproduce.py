@@ -4,11 +4,12 @@ metrics.json (prp3's main job)."""
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from ._options import plots, progress
 
 
 def add_parser(sub: Any) -> None:
@@ -24,7 +25,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="also print metrics.json to stdout")
     p.add_argument("--force", action="store_true", help="replace the contents of a non-empty --out")
     p.add_argument("--no-readings", action="store_true", help="skip the reading study")
-    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.add_argument("--no-plots", action="store_true", help="no figures (the report, metrics.json and CSVs still)")
+    p.add_argument("--quiet", action="store_true", help="no progress display (there is none in pipes either)")
     p.set_defaults(run=run)
 
 
@@ -32,15 +34,14 @@ def run(args: argparse.Namespace) -> int:
     from ..reproduce import run as reproduce
 
     start = time.perf_counter()
-    count = 0
+    draw = plots("reproduce", args.no_plots)
+    show = progress(args.quiet)
 
-    def progress(msg: str) -> None:
-        nonlocal count
-        count += 1
-        if not args.quiet:
+    def say(msg: str) -> None:
+        if show:
             print(f"[{time.perf_counter() - start:6.1f} s] {msg}", file=sys.stderr, flush=True)
 
-    outcome, written = reproduce(args.preset, args.out, args.format, args.force, not args.no_readings, True, progress)
+    outcome, written = reproduce(args.preset, args.out, args.format, args.force, not args.no_readings, draw, say)
     if args.json:
         print((args.out / "metrics.json").read_text(encoding="utf-8"))
     if not args.quiet:
@@ -49,5 +50,4 @@ def run(args: argparse.Namespace) -> int:
             f"(open {args.out / 'report.html'})",
             file=sys.stderr,
         )
-    _ = json  # metrics.json is written by prp3.reproduce.report
     return 0

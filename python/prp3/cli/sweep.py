@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ._options import plots, progress
 
 
 def add_parser(sub: Any) -> None:
@@ -58,7 +59,7 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="print the study's parameter names, units and nominal values, then exit",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (there is none in pipes either)")
     p.set_defaults(run=run)
 
 
@@ -113,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
+    draw = plots("sweep", args.no_plots)
     print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, {samples} samples, seed {seed}")
     for p in spreads:
         print(f"  {p}")
@@ -130,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
                 chunk_size=args.chunk_size,
                 executor=executor,
                 checkpoint=out / "checkpoint",
-                progress=not args.quiet,
+                progress=progress(args.quiet),
             )
         except sweep.SweepInterrupted as exc:
             result, interrupted = exc.result, True
@@ -150,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     }
     (out / "summary.json").write_text(json.dumps(meta, indent=1, default=float))
     written = ["results.csv", "failures.csv", "summary.json"]
-    if not args.no_plots and len(result.samples):
+    if draw and len(result.samples):
         for kind in ("distributions", "paired"):
             fig = result.plot(kind)
             fig.savefig(out / f"{kind}.{args.format}", dpi=110)

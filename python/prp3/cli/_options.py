@@ -1,0 +1,31 @@
+"""What the subcommands share: whether figures can be drawn, and whether to show progress."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+
+def has_matplotlib() -> bool:
+    """Whether matplotlib can be imported (found without importing it: it is slow)."""
+    return importlib.util.find_spec("matplotlib") is not None
+
+
+def plots(command: str, no_plots: bool) -> bool:
+    """Whether ``command`` draws its figures: not under ``--no-plots``, and not without
+    matplotlib, which it then says in one line on stderr (the results are still written)."""
+    if no_plots:
+        return False
+    if has_matplotlib():
+        return True
+    print(
+        f"prp3 {command}: matplotlib is not installed, writing the results without figures "
+        "(pip install 'prp3[plot]' for them)",
+        file=sys.stderr,
+    )
+    return False
+
+
+def progress(quiet: bool) -> bool:
+    """Progress on a terminal only: never in pipes, logs or under ``--quiet``."""
+    return not quiet and sys.stderr.isatty()
