@@ -60,6 +60,6 @@ def run(args: argparse.Namespace) -> int:
         workspace_figure(ws).savefig(out / f"workspace.{args.format}", dpi=120)
         written += [f"fig6.{args.format}", f"workspace.{args.format}"]
     print(f"{robot!r}")
-    print(f"strokes (q1, q2, q3) {_plain(np.ptp(jt.q, axis=0))} mm; transmission {k:g} deg/mm (motor_deg = {k:g} × q_mm)")
+    print(f"strokes (q1, q2, q3) {_plain(np.ptp(jt.q, axis=0))} mm; transmission {k:g} deg/mm")
     print(f"wrote {', '.join(written)} to {out}")
     return 0
