@@ -8,7 +8,10 @@ import sys
 
 def has_matplotlib() -> bool:
     """Whether matplotlib can be imported (found without importing it: it is slow)."""
-    return importlib.util.find_spec("matplotlib") is not None
+    try:
+        return importlib.util.find_spec("matplotlib") is not None
+    except (ImportError, ValueError):  # a broken install, or one blocked in sys.modules
+        return False
 
 
 def plots(command: str, no_plots: bool) -> bool:

@@ -17,12 +17,14 @@ if TYPE_CHECKING:
 
 def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> Figure:
     """Joint displacement, velocity and acceleration of the three legs against time (the
-    paper's Fig. 6 shows the displacements). Units mm, mm/s, m/s² (or deg, deg/s, deg/s²
-    of motor with ``motor=True``, through ``jt.transmission_deg_per_mm``)."""
+    paper's Fig. 6 shows the displacements), in one unit system: mm, mm/s, mm/s² (or deg,
+    deg/s, deg/s² of motor with ``motor=True``, through ``jt.transmission_deg_per_mm``).
+    Joints that coincide (1 and 2 on the paper's path) are drawn apart (dashed, markers)
+    and a note says so."""
     plt = require_matplotlib()
     fig: Figure
     if axes is None:
-        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 7.0))
+        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 7.0), layout="constrained")
     else:
         fig = axes[0].figure
     k = jt.transmission_deg_per_mm if motor else 1.0
@@ -30,23 +32,34 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
     series = [
         (k * jt.q, f"displacement ({unit})"),
         (k * jt.q_dot, f"velocity ({unit}/s)"),
-        (
-            k * jt.q_ddot / (1.0 if motor else 1000.0),
-            f"acceleration ({unit}/s²)" if motor else "acceleration (m/s²)",
-        ),
+        (k * jt.q_ddot, f"acceleration ({unit}/s²)"),
+    ]
+    styles = [
+        {"ls": "-", "lw": 2.6, "alpha": 0.55},
+        {"ls": "--", "lw": 1.3, "marker": "o", "ms": 3.5, "markevery": max(1, len(jt.t) // 24)},
+        {"ls": "-", "lw": 1.4},
     ]
     for ax, (data, label) in zip(axes, series):
         for leg in range(3):
-            ax.plot(jt.t, data[:, leg], label=f"joint {leg + 1}", ls="--" if leg == 1 else "-")
+            ax.plot(jt.t, data[:, leg], label=f"joint {leg + 1}", color=f"C{leg}", **styles[leg])
         ax.set_ylabel(label)
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
-    axes[0].legend()
+    axes[0].legend(ncols=3, fontsize="small", loc="lower left")
+    gap = float(np.max(np.abs(jt.q[:, 0] - jt.q[:, 1]))) if len(jt.t) else np.inf
+    if gap <= 1e-6 * max(1.0, float(np.max(np.abs(jt.q)))):
+        axes[0].annotate(
+            f"joints 1 and 2 coincide (max |q1 − q2| = {gap:.1e} mm)",
+            xy=(0.02, 0.9),
+            xycoords="axes fraction",
+            fontsize="small",
+            color="0.3",
+        )
     title = "Fig. 6 — curves of the joints of the 3-PRP robot"
     if motor:
         title += f" (motor, {jt.transmission_deg_per_mm:g} deg/mm)"
     axes[0].set_title(title)
-    fig.tight_layout()
     return fig
 
 

@@ -21,7 +21,10 @@ def _grid(n: int, axes: Any) -> tuple[Figure, list[Any]]:
     if axes is None:
         cols = min(3, n)
         rows = -(-n // cols)
-        fig, grid = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+        # Constrained layout keeps the suptitle, titles and labels from overlapping.
+        fig, grid = plt.subplots(
+            rows, cols, figsize=(4.2 * cols, 3.2 * rows + 0.6), squeeze=False, layout="constrained"
+        )
         flat = list(grid.reshape(-1))
         for extra in flat[n:]:
             extra.set_visible(False)
@@ -46,10 +49,19 @@ def _label(name: str) -> str:
     return name.replace("_", " ")
 
 
+def _note_left_out(fig: Any, left_out: list[str], why: str) -> None:
+    """Name, under the figure, the metrics that have no panel (rather than empty panels)."""
+    if left_out:
+        fig.text(0.01, 0.0, f"not shown ({why}): " + ", ".join(left_out), fontsize=8, color="0.35", va="bottom")
+
+
 def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) -> Figure:
-    """Histogram of every metric, one colour per controller (failed runs left out)."""
-    fig, flat = _grid(len(result.metric_names), axes)
-    for ax, name in zip(flat, result.metric_names):
+    """Histogram of every metric that has a finite value, one colour per controller
+    (failed runs left out); the metrics without one are named under the figure."""
+    names = [n for n in result.metric_names if any(np.isfinite(result.metric(c, n)).any() for c in result.controllers)]
+    fig, flat = _grid(max(1, len(names)), axes)
+    _note_left_out(fig, [n for n in result.metric_names if n not in names], "no finite values")
+    for ax, name in zip(flat, names):
         for ctl in result.controllers:
             x = result.metric(ctl, name)
             x = x[np.isfinite(x)]
@@ -57,10 +69,9 @@ def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) 
                 ax.hist(x, bins=bins, alpha=0.5, label=f"{ctl} (n = {x.size})")
         ax.set_xlabel(_label(name))
         ax.set_ylabel("samples")
-    if flat:
-        flat[0].legend()
+    if flat and names:
+        flat[0].legend(fontsize=8)
     fig.suptitle(f"Robustness sweep: metric distributions ({len(result.samples)} samples, seed {result.seed})")
-    fig.tight_layout()
     return fig
 
 
@@ -74,23 +85,25 @@ def paired_figure(
     """Histogram of the paired differences contender − baseline of every metric, with the
     median and the 5–95 % band marked."""
     summary = result.summary(baseline, contender)
-    fig, flat = _grid(len(result.metric_names), axes)
-    for ax, name in zip(flat, result.metric_names):
+
+    def diff(name: str) -> Any:
         d = result.metric(summary.contender, name) - result.metric(summary.baseline, name)
-        d = d[np.isfinite(d)]
+        return d[np.isfinite(d)]
+
+    names = [n for n in result.metric_names if diff(n).size]
+    fig, flat = _grid(max(1, len(names)), axes)
+    _note_left_out(fig, [n for n in result.metric_names if n not in names], "no paired samples")
+    for ax, name in zip(flat, names):
+        d = diff(name)
         s = summary.paired[name]
         ax.set_xlabel(f"Δ {_label(name)}")
         ax.set_ylabel("samples")
-        if not d.size:
-            ax.text(0.5, 0.5, "no paired samples", ha="center", va="center", transform=ax.transAxes)
-            continue
         ax.hist(d, bins=bins, color="tab:purple", alpha=0.7)
         ax.axvline(s.median, color="k", lw=1.2, label="median")
         ax.axvspan(s.p5, s.p95, color="k", alpha=0.1, label="5–95 %")
         ax.axvline(0.0, color="tab:red", lw=0.8, ls="--")
         ax.set_title(f"win rate {s.win_rate:.0%} (n = {s.n})", fontsize=9)
-    if flat:
+    if flat and names:
         flat[0].legend(fontsize=8)
     fig.suptitle(f"Robustness sweep: {summary.contender} − {summary.baseline}, paired")
-    fig.tight_layout()
     return fig

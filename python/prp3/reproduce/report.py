@@ -8,11 +8,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import __version__, paper
 from ..paper.results import LAG_FRACTIONS_PCT, RESULTS, PaperNumber
 from ..paper.results import as_dict as paper_dict
-from .document import Document, Section, Table, fmt, html_page, markdown
-from .study import READINGS, Outcome, Run
+from .document import Document, Section, Table, fmt, footnoted, html_page, markdown
+from .environment import footer_lines
+from .study import READINGS, Outcome, Run, build_cascade
+from .tables import write_csvs, write_readings
 from .verdict import RULE, ratio, verdict
 
 #: The servo metrics copied into metrics.json for every run (all the Rust core returns).
@@ -25,6 +29,33 @@ _LABEL = {
     "improvement_pct": "improvement of |mean error| (%)",
 }
 _CTRL = {"pi": "PI", "fuzzy_pi": "fuzzy PI"}
+#: Human headers, with units, for the HEADLINE metrics.
+_HEADER = {
+    "mean_error_deg": "mean error (deg)",
+    "lag_s": "lag (s)",
+    "adjustment_time_s": "adjustment time (s)",
+    "settling_time_s": "settling time (s)",
+    "rms_error_deg": "RMS error (deg)",
+}
+#: What each figure shows and what to look at in it.
+CAPTIONS = {
+    "fig3": "Fig. 3 — displacement, velocity and acceleration of the traverse S2 (3-4-5 quintic): "
+    "velocity peaks at mid-move, acceleration is zero at both ends.",
+    "fig4": "Fig. 4 — x, y, z of the platform against time: the lift, traverse and lower overlap, so "
+    "z rises while x already moves.",
+    "fig5": "Fig. 5 — path of the moving platform in the x–z plane: the gate shape with blended corners.",
+    "fig6": "Fig. 6 — joint positions, velocities and accelerations: joints 1 and 2 coincide on this "
+    "path (dashed and markers); joint 3 moves most.",
+    "fig8": "Fig. 8 — membership functions of E, EC, ΔK_P and ΔK_I: seven Gaussians each, neighbours cross at 0.5.",
+    "fig9": "Fig. 9 — output surfaces ΔK_P(E, EC) and ΔK_I(E, EC) of the fuzzy inference.",
+    "fig12": "Fig. 12 — tracking of joint 3: the PI and fuzzy-PI curves lie on each other; the lower "
+    "panel shows their difference (fuzzy PI − PI), orders of magnitude below the tracking error.",
+    "fig13": "Fig. 13 — tracking of joint 1: as Fig. 12, the lower panel shows fuzzy PI − PI.",
+    "fig14": "Fig. 14 — tracking error θ − r of each joint: the lag times the speed; the lower panel "
+    "shows fuzzy PI − PI per joint.",
+    "gains": "Fuzzy-PI gains K_P(t) and K_I(t), joint 3, each on its own axis: the band in mid-move is the "
+    "≈ 97 kHz limit cycle; the zoom on the right resolves its swings.",
+}
 
 
 def _json_float(x: Any) -> Any:
@@ -249,6 +280,19 @@ def _distance(outcome: Outcome) -> float:
     return sum(ds) / len(ds) if ds else math.inf
 
 
+#: Twice the HTML page's 110 px per inch: sharp on high-density screens.
+FIGURE_DPI = 220
+
+#: The report's "redo any number" snippet (a test runs it).
+REDO = """import prp3
+
+path = prp3.paper.gate_path()
+robot = prp3.paper.robot()
+jt = robot.joint_trajectory(path.sample(n=3001))
+r = prp3.paper.cascade("fuzzy-pi").simulate(jt.t, jt.motor_angle[:, 2])  # joint 3
+print(r.metrics())"""
+
+
 def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     """Write the paper's Figs. 3, 4, 5, 6, 8, 9, 12, 13, 14 (and the fuzzy gains)."""
     from ..plot import fuzzy as pf
@@ -262,44 +306,47 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     surface = str(outcome.preset.fuzzy.get("surface", "paper"))
     fis = paper.fis("corrected" if "corrected" in surface else "printed")
     made: list[tuple[str, Any, str]] = [
-        (
-            "fig3",
-            pp.profile_figure(ref.path.segments[1]),
-            "Fig. 3 — displacement, velocity, acceleration of the traverse S2",
-        ),
-        ("fig4", pp.axes_figure(ref.trajectory), "Fig. 4 — x, y, z of the platform against time"),
-        ("fig5", pp.path_figure(ref.trajectory), "Fig. 5 — path of the moving platform (x–z plane)"),
-        ("fig6", pk.joint_figure(ref.joints), "Fig. 6 — joint curves of the 3-PRP robot"),
-        ("fig8", pf.membership_figure(fis), "Fig. 8 — membership functions of E, EC, ΔK_P, ΔK_I"),
-        ("fig9", pf.surface_figure(fis), "Fig. 9 — output surfaces of the fuzzy inference"),
+        ("fig3", pp.profile_figure(ref.path.segments[1]), CAPTIONS["fig3"]),
+        ("fig4", pp.axes_figure(ref.trajectory), CAPTIONS["fig4"]),
+        ("fig5", pp.path_figure(ref.trajectory), CAPTIONS["fig5"]),
+        ("fig6", pk.joint_figure(ref.joints), CAPTIONS["fig6"]),
+        ("fig8", pf.membership_figure(fis), CAPTIONS["fig8"]),
+        ("fig9", pf.surface_figure(fis), CAPTIONS["fig9"]),
     ]
     resp = {k: r.response for k, r in outcome.runs.items() if r.response is not None}
     for leg, name in ((3, "fig12"), (1, "fig13")):
         pair = {_CTRL[c]: resp[(leg, c)] for c in ("pi", "fuzzy_pi") if (leg, c) in resp}
         if pair:
             fig = ps.tracking_figure(pair, leg=leg)
-            made.append((name, fig, f"Fig. {name[3:]} — tracking of joint {leg}"))
+            made.append((name, fig, CAPTIONS[name]))
     errs = {
         f"{_CTRL[c]}, joint {leg}": resp[(leg, c)] for leg in (3, 1) for c in ("pi", "fuzzy_pi") if (leg, c) in resp
     }
     if errs:
-        made.append(("fig14", ps.error_figure(errs), "Fig. 14 — tracking error of each joint"))
+        made.append(("fig14", ps.error_figure(errs), CAPTIONS["fig14"]))
     if (3, "fuzzy_pi") in resp:
-        made.append(
-            (
-                "gains",
-                resp[(3, "fuzzy_pi")].plot("gains"),
-                "Fuzzy-PI gains K_P(t), K_I(t), joint 3 (a solid band: the ≈ 97 kHz limit cycle, sampled)",
-            )
-        )
+        made.append(("gains", ps.gains_figure(resp[(3, "fuzzy_pi")], _fine_gains(outcome)), CAPTIONS["gains"]))
     written = []
     for name, fig, caption in made:
         file = f"figures/{name}.{fmt_ext}"
         (out / "figures").mkdir(exist_ok=True)
-        fig.savefig(out / file, dpi=110)
+        fig.savefig(out / file, dpi=FIGURE_DPI)
         plt.close(fig)
         written.append((file, caption))
     return written
+
+
+def _fine_gains(outcome: Outcome, step: float = 1e-6) -> Any:
+    """Joint 3's fuzzy-PI run recorded every ``step`` s up to 20 ms past its first K_P swing
+    (None: no swings), so that the gains figure can resolve the ≈ 97 kHz cycle."""
+    run = outcome.runs[(3, "fuzzy_pi")]
+    first = run.metrics.get("kp_first_swing_s", math.nan)
+    if not run.ok or not run.metrics.get("kp_swings") or not math.isfinite(first):
+        return None
+    ref = outcome.ref
+    t = np.arange(0.0, min(float(ref.joints.t[-1]), first + 0.02), step)
+    q = ref.robot.joint_trajectory(ref.path.sample(t)).motor_angle[:, 2]
+    return build_cascade(outcome.preset, "fuzzy_pi").simulate(t, np.ascontiguousarray(q))
 
 
 def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
@@ -371,13 +418,17 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
     intro = [
         f'prp3 {__version__} redoes the study of "Trajectory Tracking Control of 3-PRP Parallel Robot Based on '
         f"Fuzzy PI\" on the preset '{outcome.preset.name}' and sets every number of the paper's section 4 beside "
-        "its own. The readings of ambiguous passages are those of paper-notes.md; each alternative is run below.",
+        "its own. The readings of ambiguous passages are [the project's readings of the paper](readings.md) "
+        "(docs/readings.md); each alternative is run below.",
         f"Verdict rule — {RULE}",
     ]
-    table = Table(
-        "The paper's numbers beside prp3's",
-        ["quantity", "joint", "controller", "paper", "prp3", "ratio", "verdict", "reason prp3 can show"],
-        comparison_rows(outcome, readings),
+    table = footnoted(
+        Table(
+            "The paper's numbers beside prp3's",
+            ["quantity", "joint", "controller", "paper", "prp3", "prp3 / paper", "verdict", "reason prp3 can show"],
+            comparison_rows(outcome, readings),
+        ),
+        7,
     )
     lag_note = (
         "The paper's lags as fractions of 0.3 s: "
@@ -402,7 +453,16 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
             f"Legs 1 and 2 are mirror images about the x–z plane: on this preset max |q1 − q2| = {gap:.3g} mm "
             "(rounding only on the paper's y = 0 path), so their runs agree."
         ],
-        [Table("Servo metrics per joint", ["joint", "controller", *HEADLINE, "note"], all_rows)],
+        [
+            footnoted(
+                Table(
+                    "Servo metrics per joint",
+                    ["joint", "controller", *(_HEADER[k] for k in HEADLINE), "note"],
+                    all_rows,
+                ),
+                len(HEADLINE) + 2,
+            )
+        ],
     )
     best, dist = closest_reading(outcome, readings)
     rrows: list[list[str]] = []
@@ -430,18 +490,21 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
             "actually reduces the lag.",
         ],
         [
-            Table(
-                "Headline numbers under each reading",
-                [
-                    "reading",
-                    "controller",
-                    "joint",
-                    "mean error (deg)",
-                    "lag (s)",
-                    "adjustment time (s)",
-                    "note",
-                ],
-                rrows,
+            footnoted(
+                Table(
+                    "Headline numbers under each reading",
+                    [
+                        "reading",
+                        "controller",
+                        "joint",
+                        "mean error (deg)",
+                        "lag (s)",
+                        "adjustment time (s)",
+                        "note",
+                    ],
+                    rrows,
+                ),
+                6,
             ),
             Table(
                 "Unstated conventions, applied to the preset's runs",
@@ -467,13 +530,11 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
             Section("Figures", [], [], figs),
             Section(
                 "Redo any number",
-                [
-                    "import prp3; path = prp3.paper.gate_path(); robot = prp3.paper.robot(); "
-                    "jt = robot.joint_trajectory(path.sample(n=3001)); "
-                    "r = prp3.paper.cascade('fuzzy-pi').simulate(jt.t, jt.motor_angle[:, 2]); print(r.metrics())",
-                ],
+                ["Every number above comes from prp3's public API; for instance joint 3 under the fuzzy PI:"],
+                code=[REDO],
             ),
         ],
+        footer_lines(),
     )
 
 
@@ -516,8 +577,12 @@ def write(
     """Write figures, report.md, report.html and metrics.json into ``out``."""
     figs = figures(outcome, out, fmt_ext) if plots else []
     doc = build_document(outcome, readings, figs)
+    if not plots:
+        doc.sections[-2].paragraphs.append("This run drew no figures (--no-plots, or matplotlib is not installed).")
+    csvs = write_csvs(outcome, out)
+    readings_file = write_readings(out)
     (out / "report.md").write_text(markdown(doc), encoding="utf-8")
     (out / "report.html").write_text(html_page(doc, out), encoding="utf-8")
     data = metrics_json(outcome, readings)
     (out / "metrics.json").write_text(json.dumps(data, indent=2, allow_nan=False), encoding="utf-8")
-    return Written(["report.md", "report.html", "metrics.json", *[f for f, _ in figs]])
+    return Written(["report.md", "report.html", "metrics.json", readings_file, *csvs, *[f for f, _ in figs]])
