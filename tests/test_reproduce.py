@@ -31,12 +31,8 @@ def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
-    root = tmp_path_factory.mktemp("reproduce")
-    proc = cli("--out", "out", cwd=root)
-    assert proc.returncode == 0, proc.stderr
-    out = root / "out"
-    return out, json.loads((out / "metrics.json").read_text())
+def run(reproduced: Path) -> tuple[Path, dict[str, Any]]:
+    return reproduced, json.loads((reproduced / "metrics.json").read_text())
 
 
 def test_files_exist(run: tuple[Path, dict[str, Any]]) -> None:
