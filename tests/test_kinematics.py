@@ -173,7 +173,7 @@ def test_transmission_is_named_and_applied_once() -> None:
     np.testing.assert_array_equal(jt.motor_angle, 2.0 * jt.q)
     np.testing.assert_array_equal(jt.motor_acceleration, 2.0 * jt.q_ddot)
     d = jt.to_dict()
-    assert d["transmission_deg_per_mm"] == 2.0 and "motor_angle" in d
+    np.testing.assert_array_equal(d["motor3_angle"], 2.0 * jt.q[:, 2])
     # The joint values do not depend on the factor.
     np.testing.assert_array_equal(jt.q, prp3.paper.robot().joint_trajectory(prp3.paper.gate_path().sample(n=11)).q)
 

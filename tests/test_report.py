@@ -147,7 +147,8 @@ window.addEventListener('load', () => {
   for (const img of document.querySelectorAll('img'))
     if (!img.complete || img.naturalWidth === 0) bad.push('image ' + img.alt.slice(0, 30));
   const r = document.createElement('pre'); r.id = 'prp3-check';
-  r.textContent = 'CHECK ' + document.querySelectorAll('img').length + ' images; ' + (bad.length ? bad.join('; ') : 'ok');
+  const n = document.querySelectorAll('img').length;
+  r.textContent = 'CHECK ' + n + ' images; ' + (bad.length ? bad.join('; ') : 'ok');
   document.body.appendChild(r);
 });
 </script></body>"""

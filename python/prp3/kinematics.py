@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _core
+from . import _core, _interop
 from ._arrays import FloatArray, _invalid, integer, number, real, rows, values, vector
 
 if TYPE_CHECKING:
@@ -123,19 +123,37 @@ class JointTrajectory:
         """Motor accelerations, deg/s²."""
         return self.transmission_deg_per_mm * self.q_ddot
 
-    def to_dict(self) -> dict[str, Any]:
-        """The fields (and the motor arrays) as a dict."""
+    def __repr__(self) -> str:
+        strokes = ", ".join(f"{float(x):.4g}" for x in np.ptp(self.q, axis=0)) if len(self) else "—"
+        return (
+            f"JointTrajectory({_interop.span(self.t)}, strokes ({strokes}) mm, "
+            f"transmission {self.transmission_deg_per_mm:g} deg/mm)"
+        )
+
+    def to_dict(self) -> dict[str, FloatArray]:
+        """One column per leg, equal lengths (``pandas.DataFrame`` takes it): ``t`` (s),
+        ``q1..q3`` (mm), ``q1_dot..`` (mm/s), ``q1_ddot..`` (mm/s²), ``motor1_angle..``
+        (deg), ``motor1_velocity..`` (deg/s), ``motor1_acceleration..`` (deg/s²)."""
+        legs = "123"
         return {
             "t": self.t,
-            "q": self.q,
-            "q_dot": self.q_dot,
-            "q_ddot": self.q_ddot,
-            "transmission_deg_per_mm": self.transmission_deg_per_mm,
-            "motor_angle": self.motor_angle,
-            "motor_velocity": self.motor_velocity,
-            "motor_acceleration": self.motor_acceleration,
-            "robot": self.robot,
+            **_interop.split("q{}", self.q, legs),
+            **_interop.split("q{}_dot", self.q_dot, legs),
+            **_interop.split("q{}_ddot", self.q_ddot, legs),
+            **_interop.split("motor{}_angle", self.motor_angle, legs),
+            **_interop.split("motor{}_velocity", self.motor_velocity, legs),
+            **_interop.split("motor{}_acceleration", self.motor_acceleration, legs),
         }
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame`` indexed by ``t``; the transmission,
+        the robot and the units in ``attrs``. Needs pandas."""
+        attrs = {
+            "transmission_deg_per_mm": self.transmission_deg_per_mm,
+            "robot": self.robot,
+            "units": {"q": "mm", "q_dot": "mm/s", "q_ddot": "mm/s²", "motor_angle": "deg"},
+        }
+        return _interop.frame("JointTrajectory", self.to_dict(), "t", attrs)
 
     def plot(self, axes: Any = None, motor: bool = False) -> Figure:
         """The paper's Fig. 6: joint displacement (and rates) against time. Needs
@@ -161,9 +179,18 @@ class SingularityMeasures:
         """True where |parallel measure| is below ``tol`` (J_x singular)."""
         return np.abs(self.parallel) < tol
 
+    def __repr__(self) -> str:
+        n = int(np.size(self.serial))
+        low = float(np.min(np.abs(self.parallel))) if n else float("nan")
+        return f"SingularityMeasures({n} poses, min |parallel| {low:.4g})"
+
     def to_dict(self) -> dict[str, FloatArray]:
-        """The fields as a dict."""
-        return {"serial": self.serial, "parallel": self.parallel}
+        """The measures by name (equal lengths: ``pandas.DataFrame`` takes it)."""
+        return {"serial": np.atleast_1d(self.serial), "parallel": np.atleast_1d(self.parallel)}
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame``, one row per pose. Needs pandas."""
+        return _interop.frame("SingularityMeasures", self.to_dict())
 
 
 @dataclass(frozen=True)
@@ -174,9 +201,21 @@ class ForwardSolutions:
     assembled: FloatArray
     other: FloatArray
 
+    def __repr__(self) -> str:
+        n = int(np.atleast_2d(self.assembled).shape[0])
+        return f"ForwardSolutions({n} poses; assembled and other, mm)"
+
     def to_dict(self) -> dict[str, FloatArray]:
-        """The fields as a dict."""
-        return {"assembled": self.assembled, "other": self.other}
+        """One column per solution and axis (equal lengths: ``pandas.DataFrame`` takes it):
+        ``assembled_x, assembled_y, assembled_z, other_x, other_y, other_z`` (mm)."""
+        return {
+            **_interop.split("assembled_{}", np.atleast_2d(self.assembled), "xyz"),
+            **_interop.split("other_{}", np.atleast_2d(self.other), "xyz"),
+        }
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame``, one row per pose. Needs pandas."""
+        return _interop.frame("ForwardSolutions", self.to_dict(), attrs={"units": "mm"})
 
 
 @dataclass(frozen=True)
@@ -199,9 +238,29 @@ class WorkspaceSlice:
     fixed: tuple[str, float]
     robot: str = ""
 
+    def __repr__(self) -> str:
+        share = float(np.mean(self.reachable)) if np.size(self.reachable) else 0.0
+        return (
+            f"WorkspaceSlice({self.v.size} × {self.u.size} grid of {self.axes[0]} × {self.axes[1]} "
+            f"at {self.fixed[0]} = {self.fixed[1]:g}, {share:.0%} reachable)"
+        )
+
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a dict."""
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+        """The grid in long form, one entry per point (equal lengths: ``pandas.DataFrame``
+        takes it): ``u``, ``v`` (the plane's coordinates, units in :attr:`axes`),
+        ``reachable``, ``condition``, ``serial``, ``parallel``."""
+        uu, vv = np.meshgrid(self.u, self.v)
+        return {
+            "u": uu.reshape(-1),
+            "v": vv.reshape(-1),
+            **{k: np.asarray(getattr(self, k)).reshape(-1) for k in ("reachable", "condition", "serial", "parallel")},
+        }
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame``; ``axes``, ``fixed`` and ``robot`` in
+        ``attrs``. Needs pandas."""
+        attrs = {"axes": self.axes, "fixed": self.fixed, "robot": self.robot}
+        return _interop.frame("WorkspaceSlice", self.to_dict(), attrs=attrs)
 
     def plot(self, ax: Any = None, max_condition: float = 20.0) -> Figure:
         """Reachable region coloured by condition number. Needs matplotlib."""

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _core
+from . import _core, _interop
 from ._arrays import FloatArray, integer, number, point, triple, values, vector
 
 if TYPE_CHECKING:
@@ -39,9 +39,19 @@ class ProfileSample:
     acceleration: FloatArray
     jerk: FloatArray
 
+    def __repr__(self) -> str:
+        peak = float(np.max(np.abs(self.velocity))) if np.size(self.velocity) else float("nan")
+        return f"ProfileSample({_interop.span(self.t)}, peak |velocity| {peak:.6g} mm/s)"
+
     def to_dict(self) -> dict[str, FloatArray]:
-        """The fields as a dict of arrays."""
-        return {k: getattr(self, k) for k in ("t", "position", "velocity", "acceleration", "jerk")}
+        """The fields as a dict of arrays (equal lengths: ``pandas.DataFrame`` takes it)."""
+        return {k: np.atleast_1d(getattr(self, k)) for k in ("t", "position", "velocity", "acceleration", "jerk")}
+
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` indexed by ``t`` (s): position (mm), velocity (mm/s),
+        acceleration (mm/s²), jerk (mm/s³); units in ``attrs``. Needs pandas."""
+        units = {"t": "s", "position": "mm", "velocity": "mm/s", "acceleration": "mm/s²", "jerk": "mm/s³"}
+        return _interop.frame("ProfileSample", self.to_dict(), "t", {"units": units})
 
 
 @dataclass(frozen=True)
@@ -61,15 +71,30 @@ class Trajectory:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as a dict of arrays (and ``meta``)."""
+    def __repr__(self) -> str:
+        if not len(self):
+            return "Trajectory(no samples)"
+        return (
+            f"Trajectory({_interop.span(self.t)}, from {_interop.point(self.position[0])} "
+            f"to {_interop.point(self.position[-1])} mm)"
+        )
+
+    def to_dict(self) -> dict[str, FloatArray]:
+        """One column per axis, equal lengths (``pandas.DataFrame`` takes it): ``t`` (s),
+        ``x, y, z`` (mm), ``vx, vy, vz`` (mm/s), ``ax, ay, az`` (mm/s²). ``meta`` stays on
+        the object."""
         return {
             "t": self.t,
-            "position": self.position,
-            "velocity": self.velocity,
-            "acceleration": self.acceleration,
-            "meta": dict(self.meta),
+            **_interop.split("", self.position, "xyz"),
+            **_interop.split("v", self.velocity, "xyz"),
+            **_interop.split("a", self.acceleration, "xyz"),
         }
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame`` indexed by ``t``; ``meta`` and the
+        units in ``attrs``. Needs pandas."""
+        units = {"t": "s", "x": "mm", "vx": "mm/s", "ax": "mm/s²"}
+        return _interop.frame("Trajectory", self.to_dict(), "t", {**self.meta, "units": units})
 
     def plot(self, kind: str = "axes", ax: Any = None) -> Figure:
         """Plot the trajectory: ``kind="axes"`` (x, y, z against t; paper Fig. 4) or

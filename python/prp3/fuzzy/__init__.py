@@ -634,7 +634,24 @@ class Surface:
 
     def __repr__(self) -> str:
         nx, ny, no = self.shape
-        return f"Surface({nx}×{ny}, outputs={no}, method={self.method!r}, max_error={list(self.max_error)})"
+        err = "[" + ", ".join(f"{float(e):.4g}" for e in self.max_error) + "]"
+        return f"Surface({nx}×{ny}, outputs={no}, method={self.method!r}, max_error={err})"
+
+    def to_pandas(self) -> Any:
+        """The nodes in long form as a ``pandas.DataFrame``: columns ``x``, ``y`` (the two
+        inputs) and ``output1, output2, ...``, one row per node; ``max_error``, ``method``
+        and the ranges in ``attrs``. (:meth:`to_dict` gives the parts :meth:`from_dict`
+        rebuilds.) Needs pandas."""
+        from .._interop import frame
+
+        nx, ny, no = self.shape
+        xs = np.linspace(*self.x_range, nx)
+        ys = np.linspace(*self.y_range, ny)
+        xx, yy = np.meshgrid(xs, ys)
+        v = self.values.reshape(ny * nx, no)
+        cols = {"x": xx.reshape(-1), "y": yy.reshape(-1), **{f"output{k + 1}": v[:, k] for k in range(no)}}
+        attrs = {"method": self.method, "max_error": [float(e) for e in self.max_error]}
+        return frame("Surface", cols, attrs={**attrs, "x_range": self.x_range, "y_range": self.y_range})
 
 
 def _surface_from_dict(d: dict[str, Any]) -> Surface:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from . import require_matplotlib
 
@@ -163,7 +163,7 @@ def gains_figure(resp: ServoResponse, fine: ServoResponse | None = None, window:
         axes[0][1].set_title(f"zoom: {window * 1e6:.0f} µs from t = {t0:.4f} s")
         axes[1][1].set_xlabel(f"t − {t0:.4f} s (µs)")
     fig.suptitle("Fuzzy-PI speed gains")
-    return fig
+    return cast("Figure", fig)
 
 
 def _busiest_window(resp: ServoResponse, window: float) -> float:

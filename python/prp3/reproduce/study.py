@@ -112,6 +112,11 @@ class Run:
     def ok(self) -> bool:
         return self.failure is None
 
+    def __repr__(self) -> str:
+        mean = self.metrics.get("mean_error_deg", math.nan)
+        what = f"failed: {self.failure}" if not self.ok else f"mean error {mean:.4g} deg"
+        return f"Run(joint {self.leg}, {self.controller}, {what})"
+
 
 def simulate(ref: Reference, cascade: Cascade, leg: int, controller: str, keep: bool) -> Run:
     """Simulate one leg; a diverging loop is a result (with its time), not an abort."""
@@ -139,6 +144,31 @@ class Outcome:
     preset: Preset
     ref: Reference
     runs: dict[tuple[int, str], Run] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        failed = sum(not r.ok for r in self.runs.values())
+        return f"Outcome(preset {self.preset.name!r}, {len(self.runs)} runs, {failed} failed)"
+
+    def to_dict(self) -> dict[str, list[Any]]:
+        """One row per run, as columns of equal length (``pandas.DataFrame`` takes it):
+        ``joint``, ``controller``, ``failure`` and every metric (NaN where absent)."""
+        keys = sorted({k for r in self.runs.values() for k in r.metrics})
+        runs = [self.runs[k] for k in sorted(self.runs)]
+        cols: dict[str, list[Any]] = {
+            "joint": [r.leg for r in runs],
+            "controller": [r.controller for r in runs],
+            "failure": [r.failure or "" for r in runs],
+        }
+        for k in keys:
+            cols[k] = [float(r.metrics.get(k, math.nan)) for r in runs]
+        return cols
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame`` indexed by (joint, controller). Needs
+        pandas."""
+        from .._interop import pandas
+
+        return pandas("Outcome").DataFrame(self.to_dict()).set_index(["joint", "controller"])
 
     def metric(self, leg: int, controller: str, key: str) -> float:
         run = self.runs.get((leg, controller))

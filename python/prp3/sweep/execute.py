@@ -51,7 +51,7 @@ def run(
     chunk_size: int | None = None,
     executor: cf.Executor | None = None,
     checkpoint: str | Path | None = None,
-    progress: bool | Progress = False,
+    progress: bool | Progress = True,
     retries: int = 3,
 ) -> SweepResult:
     """Run a Monte Carlo sweep: ``samples`` perturbed scenarios, every controller of
@@ -82,8 +82,9 @@ def run(
         A folder: completed chunks are saved as they arrive, and a rerun with the same
         arguments skips them. A corrupt folder, one of another sweep, or one whose first
         sample this build no longer reproduces bit for bit (the model changed), is refused.
-    progress : bool or callable
-        True for a tqdm bar (when tqdm is installed); a callable gets (done, total).
+    progress : bool or callable, default True
+        True for a tqdm bar, shown on a terminal only (never in pipes or logs); False
+        for none; a callable gets (done, total).
 
     Returns
     -------
@@ -283,5 +284,6 @@ def _progress_bar(progress: bool | Progress, total: int, done: int) -> _Bar:
             from tqdm.auto import tqdm
         except ImportError:
             return _Bar(total, done)
-        return _Bar(total, done, tqdm_bar=tqdm(total=total, initial=done, unit="sample"))
+        # disable=None: a bar on a terminal only, never in pipes or logs.
+        return _Bar(total, done, tqdm_bar=tqdm(total=total, initial=done, unit="sample", disable=None))
     return _Bar(total, done)

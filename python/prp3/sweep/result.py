@@ -106,22 +106,41 @@ class SweepResult:
             failures=self.failures,
         )
 
+    def __repr__(self) -> str:
+        return (
+            f"SweepResult(study {self.study.study!r}, {len(self.samples)} of {self.requested} samples, "
+            f"seed {self.seed}, controllers {list(self.controllers)}, {len(self.metric_names)} metrics, "
+            f"{len(self.failures)} failed runs)"
+        )
+
     def to_dict(self) -> dict[str, Any]:
-        """Fields as plain data and arrays."""
+        """The table of :meth:`to_csv` as columns of equal length (``pandas.DataFrame``
+        takes it): ``sample``, the drawn parameters, then ``controller.metric``."""
+        n = len(self.samples)
+        flat = self.metrics.reshape(n, -1)
+        names = self.columns()
+        cols: dict[str, Any] = {"sample": self.samples}
+        cols.update({p: self.drawn[:, i] for i, p in enumerate(self.parameters)})
+        cols.update({name: flat[:, j] for j, name in enumerate(names[1 + len(self.parameters) :])})
+        return cols
+
+    def metadata(self) -> dict[str, Any]:
+        """What was run, as plain data: study, perturbations, seed, version, failures."""
         return {
             "study": self.study.to_dict(),
             "perturbations": [p.to_dict() for p in self.perturbations],
             "seed": self.seed,
             "version": self.version,
-            "samples": self.samples,
-            "parameters": list(self.parameters),
-            "drawn": self.drawn,
-            "controllers": list(self.controllers),
-            "metric_names": list(self.metric_names),
-            "metrics": self.metrics,
-            "failures": [f.__dict__.copy() for f in self.failures],
             "requested": self.requested,
+            "failures": [f.__dict__.copy() for f in self.failures],
         }
+
+    def to_pandas(self) -> Any:
+        """:meth:`to_dict` as a ``pandas.DataFrame`` indexed by ``sample``;
+        :meth:`metadata` in ``attrs``. Needs pandas."""
+        from .._interop import frame
+
+        return frame("SweepResult", self.to_dict(), "sample", self.metadata())
 
     def columns(self) -> list[str]:
         """CSV column names: ``sample``, the drawn parameters, ``controller.metric``."""
