@@ -1,6 +1,6 @@
 """The paper's presets ("Trajectory Tracking Control of 3-PRP Parallel Robot Based on
 Fuzzy PI"). Every number traces to the paper or to a reason stated in its docstring; the
-readings of ambiguous passages follow ``shared/docs/paper-notes.md``."""
+readings of ambiguous passages follow ``docs/readings.md``."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ from .. import _core
 from ..fuzzy import Fis
 
 #: Table 2, row EC = NM, column E = NS: printed "PM" among NB/NM/NS neighbours, almost
-#: surely a typo for "NM" (paper-notes §3). ``fis("corrected")`` uses NM.
+#: surely a typo for "NM" (docs/readings.md §3). ``fis("corrected")`` uses NM.
 TYPO = {"table": 2, "row": "NM", "column": "NS", "printed": "PM", "corrected": "NM"}
 
 

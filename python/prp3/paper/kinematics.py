@@ -7,7 +7,7 @@ from ..kinematics import PlanarPRP3, SpatialPRP3
 
 
 def robot() -> SpatialPRP3:
-    """The paper's robot read as a spatial translational 3-PRP (paper-notes §2).
+    """The paper's robot read as a spatial translational 3-PRP (docs/readings.md §2).
 
     Vertical rails at the vertices of an equilateral triangle of side BC = 275 mm
     (circumradius 158.77 mm), links of 500 mm, platform circumradius 38 mm (all printed

@@ -23,7 +23,7 @@ class PaperNumber:
     quote: str
 
 
-#: Every number of the paper's section 4 (paper-notes §5).
+#: Every number of the paper's section 4 (docs/readings.md §5).
 RESULTS: tuple[PaperNumber, ...] = (
     PaperNumber(
         "adjustment_time_s",

@@ -27,7 +27,7 @@ class PresetError(ValueError):
 
 
 #: The built-in paper preset. Numbers trace to the paper (section 2.2, Table 3) through the
-#: objects they build; readings of ambiguous passages follow paper-notes.md.
+#: objects they build; readings of ambiguous passages follow docs/readings.md.
 PAPER: dict[str, dict[str, Any]] = {
     "path": {
         "start": [305.0, 0.0, -450.0],  # mm, section 2.2
@@ -35,10 +35,10 @@ PAPER: dict[str, dict[str, Any]] = {
         "lift": 25.0,  # mm, S1
         "lower": 25.0,  # mm, S3
         "durations": [0.1, 0.2, 0.1],  # s, T1, T2, T3
-        "overlaps": [0.05, 0.05],  # s: printed T = 0.3 s (paper-notes §1)
+        "overlaps": [0.05, 0.05],  # s: printed T = 0.3 s (docs/readings.md §1)
         "profile": "quintic",  # the 3-4-5 polynomial, eq. 2
     },
-    "robot": {},  # prp3.paper.robot() as it is (paper-notes §2)
+    "robot": {},  # prp3.paper.robot() as it is (docs/readings.md §2)
     "servo": {},  # prp3.paper.cascade(...) defaults (Table 3)
     "fuzzy": {},  # fuzzy-PI options on top of [servo]
     "simulation": {

@@ -164,7 +164,7 @@ class Written:
     files: list[str]
 
 
-#: The paper's "adjustment time" read three ways (paper-notes §4): prp3 reports each.
+#: The paper's "adjustment time" read three ways (docs/readings.md §4): prp3 reports each.
 ADJUSTMENT_READINGS = (
     ("adjustment_time_s", "reading 1: |error| enters the ±2 % band for good, from t = 0", None),
     ("onset_delay_s", "reading 2: how late the joint starts to move (onset delay)", None),

@@ -221,7 +221,7 @@ class Reading:
     beyond: bool = False  # beyond the paper (not a reading of it)
 
 
-#: The readings the report compares with the preset (paper-notes §1, §3).
+#: The readings the report compares with the preset (docs/readings.md §1, §3).
 READINGS: tuple[Reading, ...] = (
     Reading(
         "raw_outputs",
