@@ -49,10 +49,19 @@ def _label(name: str) -> str:
     return name.replace("_", " ")
 
 
+def _few_ticks(ax: Any) -> None:
+    """At most 5 x ticks and integer sample counts, so that long tick labels do not collide."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+
+
 def _note_left_out(fig: Any, left_out: list[str], why: str) -> None:
     """Name, under the figure, the metrics that have no panel (rather than empty panels)."""
     if left_out:
-        fig.text(0.01, 0.0, f"not shown ({why}): " + ", ".join(left_out), fontsize=8, color="0.35", va="bottom")
+        # supxlabel takes part in the constrained layout: it cannot overlap the panels' labels.
+        fig.supxlabel(f"not shown ({why}): " + ", ".join(left_out), fontsize=8, color="0.35")
 
 
 def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) -> Figure:
@@ -69,6 +78,7 @@ def distributions_figure(result: SweepResult, axes: Any = None, bins: int = 30) 
                 ax.hist(x, bins=bins, alpha=0.5, label=f"{ctl} (n = {x.size})")
         ax.set_xlabel(_label(name))
         ax.set_ylabel("samples")
+        _few_ticks(ax)
     if flat and names:
         flat[0].legend(fontsize=8)
     fig.suptitle(f"Robustness sweep: metric distributions ({len(result.samples)} samples, seed {result.seed})")
@@ -103,6 +113,7 @@ def paired_figure(
         ax.axvspan(s.p5, s.p95, color="k", alpha=0.1, label="5–95 %")
         ax.axvline(0.0, color="tab:red", lw=0.8, ls="--")
         ax.set_title(f"win rate {s.win_rate:.0%} (n = {s.n})", fontsize=9)
+        _few_ticks(ax)
     if flat and names:
         flat[0].legend(fontsize=8)
     fig.suptitle(f"Robustness sweep: {summary.contender} − {summary.baseline}, paired")
