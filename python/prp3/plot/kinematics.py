@@ -46,20 +46,23 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
-    axes[0].legend(ncols=3, fontsize="small", loc="lower left")
     gap = float(np.max(np.abs(jt.q[:, 0] - jt.q[:, 1]))) if len(jt.t) else np.inf
-    if gap <= 1e-6 * max(1.0, float(np.max(np.abs(jt.q)))):
-        axes[0].annotate(
-            f"joints 1 and 2 coincide (max |q1 − q2| = {gap:.1e} mm)",
-            xy=(0.02, 0.9),
-            xycoords="axes fraction",
-            fontsize="small",
-            color="0.3",
-        )
+    same = gap <= 1e-6 * max(1.0, float(np.max(np.abs(jt.q))))
+    # The note rides in the legend's title: it then never covers a curve.
+    note = f"joints 1 and 2 coincide (max |q1 − q2| = {gap:.1e} mm)" if same else None
+    axes[0].legend(
+        ncols=3,
+        fontsize="small",
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        frameon=False,
+        title=note,
+        title_fontsize="small",
+    )
     title = "Fig. 6 — curves of the joints of the 3-PRP robot"
     if motor:
         title += f" (motor, {jt.transmission_deg_per_mm:g} deg/mm)"
-    axes[0].set_title(title)
+    fig.suptitle(title)
     return cast("Figure", fig)
 
 
