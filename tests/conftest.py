@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -11,7 +13,10 @@ from pathlib import Path
 import pytest
 
 # Set before prp3 runs anything, and inherited by the examples' subprocesses.
-os.environ.setdefault("PRP3_CACHE_DIR", tempfile.mkdtemp(prefix="prp3-test-cache-"))
+if "PRP3_CACHE_DIR" not in os.environ:
+    _cache = tempfile.mkdtemp(prefix="prp3-test-cache-")
+    os.environ["PRP3_CACHE_DIR"] = _cache
+    atexit.register(shutil.rmtree, _cache, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

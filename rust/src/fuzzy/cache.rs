@@ -337,7 +337,10 @@ fn load(path: &Path, key: &str) -> Option<Surface> {
 fn store(dir: &Path, key: &str, s: &Surface) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let path = file_path(dir, key);
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    // Unique per process and call: two threads storing one entry must not share a file.
+    static SERIAL: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = path.with_extension(format!("tmp{}-{n}", std::process::id()));
     std::fs::write(&tmp, encode(key, s))?;
     std::fs::rename(&tmp, &path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
