@@ -414,6 +414,66 @@ def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
     return lines
 
 
+def reading_section(outcome: Outcome, readings: dict[str, Outcome | str]) -> Section:
+    """The reading study: each reading's headline numbers, the unstated conventions, and
+    the displacements the paper's PI numbers imply."""
+    best, dist = closest_reading(outcome, readings)
+    rrows: list[list[str]] = []
+    rrows += _reading_rows("preset", "preset (as read by prp3)", outcome, outcome)
+    for r in READINGS:
+        if r.key in readings:
+            rrows += _reading_rows(r.key, r.title, readings[r.key], outcome)
+    conv_rows = []
+    for title, leg_map, sign in CONVENTIONS:
+        for n in RESULTS:
+            # The sign convention changes only the mean errors (and not the improvements).
+            if n.joint is None or (sign < 0 and n.key != "mean_error_deg"):
+                continue
+            v = ours(outcome, n, leg_map, sign)
+            conv_rows.append(
+                [title, _LABEL[n.key], str(n.joint), _CTRL[n.controller], fmt(n.value), fmt(v), verdict(v, n.value)]
+            )
+    return Section(
+        "Reading study",
+        [
+            "Each row changes one reading of the paper and reruns joints 3 and 1 (the paper's simulated joints).",
+            f"Closest to the paper's fuzzy-PI mean errors and lags: '{best}' "
+            f"(mean |ln ratio| {fmt(dist, 3)}; 0 would be exact).",
+            "No reading is tuned to the paper's numbers; rows marked 'beyond the paper' show what "
+            "actually reduces the lag.",
+        ],
+        [
+            footnoted(
+                Table(
+                    "Headline numbers under each reading",
+                    [
+                        "reading",
+                        "controller",
+                        "joint",
+                        "mean error (deg)",
+                        "lag (s)",
+                        "adjustment time (s)",
+                        "note",
+                    ],
+                    rrows,
+                ),
+                6,
+            ),
+            Table(
+                "Unstated conventions, applied to the preset's runs",
+                ["convention", "quantity", "paper joint", "controller", "paper", "prp3", "verdict"],
+                conv_rows,
+            ),
+            Table(
+                "Mean error ≈ −lag × net displacement / T: the paper's PI numbers imply these net joint "
+                "displacements (deg)",
+                ["joint", "implied by the paper", "prp3's reference", "prp3: −lag·net/T", "prp3: mean error"],
+                implied_displacements(outcome),
+            ),
+        ],
+    )
+
+
 def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: list[tuple[str, str]]) -> Document:
     intro = [
         f'prp3 {__version__} redoes the study of "Trajectory Tracking Control of 3-PRP Parallel Robot Based on '
@@ -464,61 +524,7 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
             )
         ],
     )
-    best, dist = closest_reading(outcome, readings)
-    rrows: list[list[str]] = []
-    rrows += _reading_rows("preset", "preset (as read by prp3)", outcome, outcome)
-    for r in READINGS:
-        if r.key in readings:
-            rrows += _reading_rows(r.key, r.title, readings[r.key], outcome)
-    conv_rows = []
-    for title, leg_map, sign in CONVENTIONS:
-        for n in RESULTS:
-            # The sign convention changes only the mean errors (and not the improvements).
-            if n.joint is None or (sign < 0 and n.key != "mean_error_deg"):
-                continue
-            v = ours(outcome, n, leg_map, sign)
-            conv_rows.append(
-                [title, _LABEL[n.key], str(n.joint), _CTRL[n.controller], fmt(n.value), fmt(v), verdict(v, n.value)]
-            )
-    reading_sec = Section(
-        "Reading study",
-        [
-            "Each row changes one reading of the paper and reruns joints 3 and 1 (the paper's simulated joints).",
-            f"Closest to the paper's fuzzy-PI mean errors and lags: '{best}' "
-            f"(mean |ln ratio| {fmt(dist, 3)}; 0 would be exact).",
-            "No reading is tuned to the paper's numbers; rows marked 'beyond the paper' show what "
-            "actually reduces the lag.",
-        ],
-        [
-            footnoted(
-                Table(
-                    "Headline numbers under each reading",
-                    [
-                        "reading",
-                        "controller",
-                        "joint",
-                        "mean error (deg)",
-                        "lag (s)",
-                        "adjustment time (s)",
-                        "note",
-                    ],
-                    rrows,
-                ),
-                6,
-            ),
-            Table(
-                "Unstated conventions, applied to the preset's runs",
-                ["convention", "quantity", "paper joint", "controller", "paper", "prp3", "verdict"],
-                conv_rows,
-            ),
-            Table(
-                "Mean error ≈ −lag × net displacement / T: the paper's PI numbers imply these net joint "
-                "displacements (deg)",
-                ["joint", "implied by the paper", "prp3's reference", "prp3: −lag·net/T", "prp3: mean error"],
-                implied_displacements(outcome),
-            ),
-        ],
-    )
+    reading_sec = reading_section(outcome, readings)
     return Document(
         "prp3 reproduction report",
         intro,
