@@ -263,18 +263,12 @@ fn build_surface(corrected: bool, exact: bool) -> Result<SurfaceSpec> {
             inference: crate::servo::schedule::Exact::new(system)?,
         });
     }
-    // `tabulate` skips the interpolation-error survey of `Surface::from_fis`, which costs
-    // three times the table; the fuzzy engine's tests bound that error for this grid.
+    // Without the interpolation-error survey (three times the table); the fuzzy engine's
+    // tests bound that error for this grid. From the surface cache when it holds it.
     let n = crate::fuzzy::DEFAULT_SURFACE_SIDE;
     Ok(SurfaceSpec::Surface {
         name: name("paper"),
-        table: crate::fuzzy::Surface::tabulate(
-            &system,
-            n,
-            n,
-            crate::fuzzy::Interpolation::Bilinear,
-            &crate::interrupt::Never,
-        )?,
+        table: crate::fuzzy::cache::surface(&system, n)?,
     })
 }
 
