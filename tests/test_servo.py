@@ -651,3 +651,40 @@ def test_sigint_stops_simulate_many_on_its_threads() -> None:
     # 24 runs of 1.5·10⁷ steps would take minutes; the cancel lands within a batch's poll.
     assert time.monotonic() - sent < 10
     assert "KeyboardInterrupt" in stderr and "finished" not in stdout
+
+
+def test_a_python_control_plant_is_the_same_cascade() -> None:
+    control = pytest.importorskip("control")
+    t = np.linspace(0.0, 0.05, 501)
+    r = quintic(t, t0=0.01, dur=0.03, s=5.0)
+    num, den = [13.1345, 5.909], [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0]
+    by_tf = prp3.paper.cascade("pi", plant=control.tf(num, den))
+    by_coeffs = prp3.paper.cascade("pi", plant_num=num, plant_den=den)
+    assert by_tf.settings == by_coeffs.settings
+    a = by_tf.simulate(t, r)
+    assert np.array_equal(a.output, by_coeffs.simulate(t, r).output)
+    # A state-space realisation of the same motor: another basis, the same loop.
+    ss = control.tf2ss(control.tf(num, den))
+    b = prp3.paper.cascade("pi", plant=ss).simulate(t, r)
+    assert np.max(np.abs(b.output - a.output)) < 1e-9 * np.max(np.abs(r))
+    for bad in (control.tf(num, den, 1e-3), control.tf([[num, num]], [[den, den]]), (num, den)):
+        with pytest.raises(InvalidParameterError) as info:
+            prp3.paper.cascade("pi", plant=bad)
+        assert info.value.parameter == "plant"
+
+
+def test_a_response_goes_to_python_control_and_pandas() -> None:
+    control = pytest.importorskip("control")
+    pd = pytest.importorskip("pandas")
+    t = np.linspace(0.0, 0.02, 201)
+    res = prp3.paper.cascade("pi").simulate(t, quintic(t, t0=0.0, dur=0.02, s=1.0))
+    tr = res.to_control()
+    assert isinstance(tr, control.TimeResponseData)
+    assert np.array_equal(tr.time, t) and np.array_equal(np.ravel(tr.outputs), res.output)
+    assert np.array_equal(np.ravel(tr.inputs), res.reference)
+    df = res.to_pandas()
+    assert df.index.name == "t" and np.array_equal(df.index.to_numpy(), t)
+    assert np.array_equal(df["error"].to_numpy(), res.error)
+    assert df.attrs["controller"] == "pi"
+    assert pd.DataFrame(res.to_dict()).shape == (t.size, len(prp3.servo.SIGNALS) + 1)
+    assert len(repr(res)) < 200

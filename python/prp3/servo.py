@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _core
+from . import _core, _interop
 from ._arrays import FloatArray, _invalid, integer, number, real, vector
 from ._cascade_options import CascadeOptions
 
@@ -138,10 +138,9 @@ class ServoResponse:
         return int(self.t.shape[0])
 
     def __repr__(self) -> str:
-        span = f"[{self.t[0]:.6g}, {self.t[-1]:.6g}] s" if len(self) else "no samples"
         worst = float(np.max(np.abs(self.error))) if len(self) else math.nan
         return (
-            f"ServoResponse({len(self)} samples over {span}, controller={self.meta.get('controller')!r}, "
+            f"ServoResponse({_interop.span(self.t)}, controller={self.meta.get('controller')!r}, "
             f"method={self.meta.get('method')!r}, max |error| = {worst:.4g} deg)"
         )
 
@@ -259,14 +258,7 @@ class ServoResponse:
     def to_pandas(self) -> Any:
         """The recorded arrays as a ``pandas.DataFrame`` indexed by ``t`` (s); ``meta`` in
         its ``attrs``. Needs pandas."""
-        try:
-            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
-        except ImportError as exc:
-            raise ImportError("ServoResponse.to_pandas needs pandas: pip install pandas") from exc
-        d = self.to_dict()
-        frame = pd.DataFrame({k: v for k, v in d.items() if k != "t"}, index=pd.Index(d["t"], name="t"))
-        frame.attrs.update(self.meta)
-        return frame
+        return _interop.frame("ServoResponse", self.to_dict(), index="t", attrs=self.meta)
 
     def to_control(self) -> Any:
         """The response as a python-control ``TimeResponseData``: the motor angle as output
