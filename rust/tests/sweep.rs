@@ -656,3 +656,35 @@ fn servo_study_batches_fuzzy_samples_with_the_single_runs_bits() {
         "{loads} load steps drawn"
     );
 }
+
+#[test]
+fn servo_study_step_option_sets_the_fuzzy_pis_trapezoidal_step() {
+    // Twice the preset's step: a different run (so the option reaches the loop) whose
+    // metrics stay close to the default's (the trapezoidal rule's error at this step).
+    use prp3::sweep::servo::ServoStudy;
+    let study = |opts: &[(&str, &str)]| {
+        let mut o: Vec<(String, String)> = vec![("joints".into(), "3".into())];
+        o.extend(opts.iter().map(|&(k, v)| (k.to_string(), v.to_string())));
+        ServoStudy::new(&["fuzzy-pi".into()], &[], &o)
+    };
+    let fine = servo_sample(&study(&[]).unwrap(), &[]);
+    let coarse = servo_sample(&study(&[("step_s", "4e-7")]).unwrap(), &[]);
+    assert_ne!(fine.metrics[1].to_bits(), coarse.metrics[1].to_bits());
+    let rel = (fine.metrics[1] - coarse.metrics[1]).abs() / fine.metrics[1].abs();
+    assert!(rel < 1e-3, "rms error moved by {rel:e}");
+    for bad in ["0", "-1e-7", "fast", "inf"] {
+        let Err(err) = study(&[("step_s", bad)]) else {
+            panic!("step_s = {bad} accepted")
+        };
+        assert!(err.to_string().contains("step_s"), "{err}");
+    }
+    // A step that does not divide the run is refused by the servo.
+    let odd = study(&[("step_s", "7e-7")]).unwrap();
+    let p = Plan::new(&odd, 5, vec![]).unwrap();
+    let t = run(&odd, &p, &[0], 1, &Never, &mut |_| true).unwrap();
+    assert!(
+        format!("{:?}", t.failures).contains("step_s"),
+        "{:?}",
+        t.failures
+    );
+}

@@ -46,7 +46,7 @@ def add_parser(sub: Any) -> None:
         metavar="KEY=VALUE",
         help="a study option (servo: joints=1,3|3|1, rules=printed|corrected, "
         "input_scaling=multiply|divide, output_scaling=raw|normalised, "
-        "allow_unstable=true|false); repeatable",
+        "allow_unstable=true|false, step_s=SECONDS); repeatable",
     )
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler")
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")

@@ -193,6 +193,8 @@ pub struct ServoStudy {
     input_scaling: Option<InputScaling>,
     output_scaling: Option<OutputScaling>,
     allow_unstable: bool,
+    /// The trapezoidal method's step, s, when the study sets one (option `step_s`).
+    trapezoidal_step_s: Option<f64>,
 }
 
 /// Metrics of one joint, in order.
@@ -214,6 +216,7 @@ struct StudyOptions {
     input_scaling: Option<InputScaling>,
     output_scaling: Option<OutputScaling>,
     allow_unstable: bool,
+    step_s: Option<f64>,
 }
 
 impl StudyOptions {
@@ -224,6 +227,7 @@ impl StudyOptions {
             input_scaling: None,
             output_scaling: None,
             allow_unstable: false,
+            step_s: None,
         };
         for (k, v) in options {
             match k.as_str() {
@@ -275,12 +279,21 @@ impl StudyOptions {
                         _ => return Err(Error::invalid(k, format!("{v:?}"), "'true' or 'false'")),
                     }
                 }
+                "step_s" => {
+                    let h: f64 = v.parse().map_err(|_| {
+                        Error::invalid(k, format!("{v:?}"), "a step in seconds, e.g. 4e-7")
+                    })?;
+                    if !(h.is_finite() && h > 0.0) {
+                        return Err(Error::invalid(k, v, "a finite step > 0 s"));
+                    }
+                    o.step_s = Some(h);
+                }
                 _ => {
                     return Err(Error::invalid(
                         "option",
                         format!("{k:?}"),
-                        "'joints', 'rules', 'input_scaling', 'output_scaling' or \
-                     'allow_unstable' for the servo study",
+                        "'joints', 'rules', 'input_scaling', 'output_scaling', \
+                     'allow_unstable' or 'step_s' for the servo study",
                     ))
                 }
             }
@@ -294,8 +307,10 @@ impl ServoStudy {
     /// needs both), `rules` (`"printed"`, the default, or `"corrected"`: table 2's typo),
     /// the readings of the paper's section 3 `input_scaling` (`"multiply"` or `"divide"`)
     /// and `output_scaling` (`"raw"` or `"normalised"`) where the servo preset's choice
-    /// is the default, and `allow_unstable` (`"false"` by default; `"true"` runs loops the
-    /// stability check rejects, stopping only on actual divergence).
+    /// is the default, `allow_unstable` (`"false"` by default; `"true"` runs loops the
+    /// stability check rejects, stopping only on actual divergence), and `step_s` (the
+    /// trapezoidal method's step, s; the preset's 2e-7 by default: see
+    /// `docs/servo-methods.md` for the error a longer one implies).
     pub fn new(
         controllers: &[String],
         nominal: &[(String, f64)],
@@ -336,6 +351,7 @@ impl ServoStudy {
             input_scaling: o.input_scaling,
             output_scaling: o.output_scaling,
             allow_unstable: o.allow_unstable,
+            trapezoidal_step_s: o.step_s,
         })
     }
 
@@ -386,6 +402,9 @@ impl ServoStudy {
             // |u| 17.6 against the converged 11 588 and 12.0).
             c.method = Method::Trapezoidal;
             (c.step_s, c.discretisation) = paper::servo::method_defaults(Method::Trapezoidal);
+        }
+        if let (Method::Trapezoidal, Some(h)) = (c.method, self.trapezoidal_step_s) {
+            c.step_s = h;
         }
         if controller == Controller::FuzzyPi && self.corrected_rules {
             c.surface = paper::servo::surface("paper-corrected")?;
