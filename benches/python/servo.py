@@ -160,7 +160,7 @@ def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
     # Accuracy against a converged run: prp3 at an eighth of its preset step (its own
     # method, converged to ≈ 10⁻⁶ deg; rust/tests/servo_limit_cycle.rs checks it against
     # an independent RK4, and python-control's RK45 lands within 3·10⁻⁶ deg of it).
-    preset_step = prp3.paper.cascade("fuzzy-pi").step
+    preset_step = prp3.paper.cascade("fuzzy-pi").step_s
     converged = prp3_run(preset_step / 8)
     err_prp3 = np.max(np.abs(prp3_run() - converged))
     t_prp3 = best_of(lambda: prp3_run(), repeat)

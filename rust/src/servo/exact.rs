@@ -34,6 +34,9 @@ pub(crate) struct Exact<T, const M: usize> {
     n_used: usize,
     /// The maps of the steps met so far (the last 8), and the current one.
     cache: Vec<(f64, Maps<T, M>)>,
+    /// The cache entry `maps` holds (so a run of equal steps keeps them, and its carried
+    /// input term).
+    current: Option<usize>,
     maps: Maps<T, M>,
     /// Whether the step just changed (then Γ₀ v is not yet carried).
     fresh: bool,
@@ -94,6 +97,7 @@ impl<T: Value, const M: usize> Exact<T, M> {
             used: u,
             n_used: used.len(),
             cache: Vec::new(),
+            current: None,
             maps: Maps {
                 phi_cols: [[T::splat(0.0); M]; M],
                 g0: [[T::splat(0.0); M]; 4],
@@ -122,13 +126,17 @@ impl<T: Value, const M: usize> Exact<T, M> {
     }
 
     /// The maps over a step of `h` s, from the cache or discretised.
-    fn maps_for(&mut self, h: f64) -> Result<Maps<T, M>> {
-        if let Some(hit) = self
+    fn maps_for(&mut self, h: f64) -> Result<Option<Maps<T, M>>> {
+        if let Some(i) = self
             .cache
             .iter()
-            .find(|(hc, _)| (hc - h).abs() <= 1e-12 * h)
+            .position(|(hc, _)| (hc - h).abs() <= 1e-12 * h)
         {
-            return Ok(hit.1.clone());
+            if self.current == Some(i) {
+                return Ok(None);
+            }
+            self.current = Some(i);
+            return Ok(Some(self.cache[i].1.clone()));
         }
         let mut lanes = Vec::with_capacity(T::LANES);
         for (a, b) in &self.loops {
@@ -149,7 +157,8 @@ impl<T: Value, const M: usize> Exact<T, M> {
             self.cache.remove(0);
         }
         self.cache.push((h, maps.clone()));
-        Ok(maps)
+        self.current = Some(self.cache.len() - 1);
+        Ok(Some(maps))
     }
 
     /// Σ_k cols[k] · v[k] over the inputs the loop reads.
@@ -180,8 +189,10 @@ impl<T: Value, const M: usize> Step<T> for Exact<T, M> {
     }
 
     fn set_step(&mut self, h: f64) -> Result<()> {
-        self.maps = self.maps_for(h)?;
-        self.fresh = true;
+        if let Some(maps) = self.maps_for(h)? {
+            self.maps = maps;
+            self.fresh = true;
+        }
         Ok(())
     }
 
