@@ -114,3 +114,10 @@ def test_every_prp3_error_class_derives_from_prp3error() -> None:
 
     for cls in (OutputError, PresetError):
         assert issubclass(cls, prp3.errors.Prp3Error) and issubclass(cls, ValueError), cls
+
+
+def test_a_panic_in_the_core_is_an_internal_error_not_a_crash() -> None:
+    with pytest.raises(prp3.errors.InternalError) as info:
+        prp3._core._panic_inside_run("a broken invariant")
+    assert "a broken invariant" in str(info.value) and "please report" in str(info.value)
+    assert isinstance(info.value, prp3.errors.Prp3Error)

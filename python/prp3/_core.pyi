@@ -230,6 +230,8 @@ class Surface:
         list[float],
     ]: ...
 
+def _panic_inside_run(message: str) -> None: ...
+
 # --- servo ---
 @final
 class Cascade:

@@ -143,3 +143,9 @@ impl Cancel for SignalCheck {
         false
     }
 }
+
+/// A panic inside `run`, for the test that none reaches Python (`prp3.errors.InternalError`).
+#[pyfunction]
+pub fn _panic_inside_run(py: Python<'_>, message: String) -> PyResult<()> {
+    run(py, move || -> crate::Result<()> { panic!("{message}") })
+}

@@ -23,5 +23,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sweep::register(m)?;
     kinematics::register(m)?;
     servo::register(m)?;
+    m.add_function(wrap_pyfunction!(errors::_panic_inside_run, m)?)?;
     Ok(())
 }
