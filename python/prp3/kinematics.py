@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, integer, number, real, rows, values, vector
+from ._arrays import FloatArray, _invalid, _what, integer, number, real, rows, text, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -155,11 +155,11 @@ class SingularityMeasures:
 
     def serial_singular(self, tol: float = 1e-6) -> Any:
         """True where the serial measure is below ``tol`` (J_q singular)."""
-        return np.asarray(self.serial) < tol
+        return np.asarray(self.serial) < number("tol", tol)
 
     def parallel_singular(self, tol: float = 1e-6) -> Any:
         """True where |parallel measure| is below ``tol`` (J_x singular)."""
-        return np.abs(self.parallel) < tol
+        return np.abs(self.parallel) < number("tol", tol)
 
     def to_dict(self) -> dict[str, FloatArray]:
         """The fields as a dict."""
@@ -435,6 +435,9 @@ class Robot:
         JointTrajectory
             q, q̇, q̈ at the trajectory's times (closed form, no finite differences).
         """
+        parts = ("t", "position", "velocity", "acceleration")
+        if not all(hasattr(trajectory, k) for k in parts):
+            raise _invalid("trajectory", _what(trajectory), "a prp3.Trajectory (t, position, velocity, acceleration)")
         return self.joint_rates(trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t)
 
     def workspace_slice(
@@ -464,6 +467,7 @@ class Robot:
             Arrays (n, n), rows along ``v``; NaN measures where out of reach.
         """
         letters = self._letters
+        plane = text("plane", plane)
         if len(plane) != 2 or plane[0] == plane[1] or any(c not in letters for c in plane):
             raise _invalid("plane", repr(plane), f"two different letters of {letters!r}")
         n = integer("n", n, 2, 2001)
@@ -552,7 +556,7 @@ class SpatialPRP3(Robot):
             number("link_length", link_length),
             number("platform_radius", platform_radius),
             _triple("leg_angles_deg", leg_angles_deg),
-            str(branch),
+            text("branch", branch, ("carriages_above", "carriages_below")),
             _stroke(stroke),
             number("min_serial", min_serial),
             number("min_parallel", min_parallel),
@@ -608,7 +612,7 @@ class PlanarPRP3(Robot):
             _points("slot_points", slot_points),
             _triple("slot_angles_deg", slot_angles_deg),
             number("length_scale", length_scale),
-            str(mode),
+            text("mode", mode, ("positive", "negative")),
             _stroke(stroke),
             number("min_serial", min_serial),
             number("min_parallel", min_parallel),

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, integer, number, point, triple, values, vector
+from ._arrays import FloatArray, integer, number, point, text, triple, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -152,8 +152,19 @@ class PointToPoint:
         return self._core_motion.peak_jerk
 
     def sample(self, t: ArrayLike) -> ProfileSample:
-        """Position, velocity, acceleration and jerk at times ``t`` (s), from the closed form."""
-        ts, scalar = vector("t", t)
+        """Position, velocity, acceleration and jerk at times ``t`` (s), from the closed form.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (N,)
+            Finite times, s; at most ``prp3._core.MAX_SAMPLES`` of them.
+
+        Returns
+        -------
+        ProfileSample
+            Arrays shaped like ``t`` (0-d for a scalar).
+        """
+        ts, scalar = vector("t", t, finite_only=True)
         s, v, a, j = self._core_motion.sample(ts)
         if scalar:
             return ProfileSample(ts[0], s[0], v[0], a[0], j[0])
@@ -243,7 +254,7 @@ class GatePath:
         d = triple("durations", durations)
         o0, o1 = values("overlaps", overlaps, 2, "two overlaps in s")
         self._core_path = _core.GatePath(
-            profile,
+            text("profile", profile, tuple(_PROFILES)),
             point("start", start),
             point("end", end),
             number("lift", lift),
@@ -280,7 +291,7 @@ class GatePath:
         """
         return cls._wrap(
             _core.GatePath.from_limits(
-                profile,
+                text("profile", profile, tuple(_PROFILES)),
                 point("start", start),
                 point("end", end),
                 number("lift", lift),
@@ -348,8 +359,19 @@ class GatePath:
         return [cls(s, d) for s, d in zip(lengths, self.durations)]
 
     def peaks(self, n: int = 20001) -> tuple[FloatArray, FloatArray]:
-        """Per-axis peak |velocity| (mm/s) and |acceleration| (mm/s²) over ``n`` samples."""
-        v, a = self._core_path.sampled_peaks(int(n))
+        """Per-axis peak |velocity| (mm/s) and |acceleration| (mm/s²) over ``n`` samples.
+
+        Parameters
+        ----------
+        n : int
+            Evenly spaced samples over the path, in [2, ``prp3._core.MAX_SAMPLES``].
+
+        Returns
+        -------
+        tuple of ndarray, shape (3,)
+            Peak |velocity| and peak |acceleration| per axis (x, y, z).
+        """
+        v, a = self._core_path.sampled_peaks(integer("n", n, 2, _core.MAX_SAMPLES))
         return np.array(v), np.array(a)
 
     def sample(self, t: ArrayLike | None = None, n: int = 1001) -> Trajectory:
@@ -358,7 +380,7 @@ class GatePath:
         hold the end state."""
         if t is None:
             t = np.linspace(0.0, self.duration, integer("n", n, 1, _core.MAX_SAMPLES))
-        ts, _ = vector("t", t)
+        ts, _ = vector("t", t, finite_only=True)
         p, v, a = self._core_path.sample(ts)
         return Trajectory(ts, p, v, a, meta={"source": repr(self)})
 

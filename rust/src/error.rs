@@ -71,6 +71,32 @@ impl Error {
             allowed: allowed.into(),
         }
     }
+
+    /// The same error with a parameter's name replaced by the caller's: `pairs` maps a
+    /// core name (alone or followed by an index, `pose_dot[0][1]`) to the user's.
+    pub fn renamed(self, pairs: &[(&str, &str)]) -> Self {
+        match self {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => {
+                let name = pairs
+                    .iter()
+                    .find_map(|(core, user)| {
+                        let rest = name.strip_prefix(core)?;
+                        (rest.is_empty() || rest.starts_with('[')).then(|| format!("{user}{rest}"))
+                    })
+                    .unwrap_or(name);
+                Error::InvalidParameter {
+                    name,
+                    value,
+                    allowed,
+                }
+            }
+            other => other,
+        }
+    }
 }
 
 /// A number's text in scientific notation when its plain form is long: Rust prints an
@@ -225,5 +251,23 @@ mod tests {
             Error::invalid("n", 123456789012345678901234567890u128, "y").to_string(),
             "invalid n = 1.2345678901234568e29: allowed y"
         );
+    }
+
+    #[test]
+    fn a_renamed_error_carries_the_callers_name_and_its_index() {
+        let names = [("pose", "position"), ("pose_dot", "velocity")];
+        let e = Error::invalid("pose_dot[2][0]", f64::NAN, "a finite number").renamed(&names);
+        assert_eq!(
+            e.to_string(),
+            "invalid velocity[2][0] = NaN: allowed a finite number"
+        );
+        let e = Error::invalid("pose", "6 values", "3 values").renamed(&names);
+        assert_eq!(
+            e.to_string(),
+            "invalid position = 6 values: allowed 3 values"
+        );
+        // A longer name that only begins like a core name is left alone.
+        let e = Error::invalid("poses", 1, "x").renamed(&names);
+        assert_eq!(e.to_string(), "invalid poses = 1: allowed x");
     }
 }

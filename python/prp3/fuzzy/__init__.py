@@ -17,6 +17,7 @@ When no rule fires an output follows ``no_rule_fired``: ``"middle"`` of its rang
 
 from __future__ import annotations
 
+import math
 import os
 import zipfile
 from dataclasses import dataclass
@@ -27,8 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._arrays import FloatArray, _invalid, _what, integer, number, real
-from .._files import MAX_TEXT_BYTES, read_at_most
+from .._arrays import MAX_ROWS, FloatArray, _invalid, _what, capped, integer, number, real, shape_of, text, values, vector
+from .._files import input_file, output_file, read_text
 from ..errors import InvalidParameterError, ParseError
 
 if TYPE_CHECKING:
@@ -63,9 +64,9 @@ class Variable:
 def _rows(name: str, value: ArrayLike, cols: int) -> tuple[FloatArray, bool]:
     # The size cap on the shape, before numpy copies anything (a broadcast view can
     # stand for terabytes).
-    shape = np.shape(value) if not isinstance(value, np.ndarray) else value.shape
-    if len(shape) >= 1 and int(np.prod(shape[:-1], dtype=np.float64)) > _core.MAX_SAMPLES:
-        raise _invalid(name, f"an array of shape {shape}", f"at most {_core.MAX_SAMPLES} rows per call")
+    shape = capped(name, value, lead=max(len(shape_of(name, value)) - 1, 1))
+    if math.prod(shape) > MAX_ROWS * cols:
+        raise _invalid(name, f"an array of shape {shape}", f"at most {MAX_ROWS} rows of {cols} per call")
     a = real(name, value, f"an array of shape (N, {cols})")
     single = a.ndim <= 1
     if a.ndim == 0 and cols == 1:
@@ -122,7 +123,7 @@ def _rules(rules: Any) -> list[tuple[list[int], list[int], float, bool]]:
 def _resolution(value: Any) -> str:
     """``resolution`` as the core takes it: "exact" or a point count."""
     if isinstance(value, str):
-        return value
+        return text("resolution", value, ("exact",))
     return str(integer("resolution", value, 1, 1_000_000))
 
 
@@ -136,6 +137,25 @@ def _no_rule_fired(value: Any, n_outputs: int) -> list[str]:
         else:
             out.append(repr(number("no_rule_fired", v)))
     return out
+
+
+#: The core's largest surface side (``fuzzy::MAX_SURFACE_SIDE``), grid points per input.
+MAX_SURFACE_SIDE = 4001
+
+
+def _grid(resolution: Any) -> tuple[int, int]:
+    """``Fis.surface``'s ``resolution`` (None, an int, or (nx, ny)) as two point counts;
+    the core checks them against its cap."""
+    if resolution is None:
+        side = int(_core.DEFAULT_SURFACE_SIDE)
+        return side, side
+    if isinstance(resolution, (tuple, list)) and len(resolution) == 2:
+        nx = integer("resolution[0]", resolution[0], 2, MAX_SURFACE_SIDE)
+        return nx, integer("resolution[1]", resolution[1], 2, MAX_SURFACE_SIDE)
+    if isinstance(resolution, (tuple, list)):
+        raise _invalid("resolution", _what(resolution), "an int or (nx, ny)")
+    side = integer("resolution", resolution, 2, MAX_SURFACE_SIDE)
+    return side, side
 
 
 def _fis_from_parts(parts: tuple[Any, ...]) -> Fis:
@@ -153,7 +173,7 @@ class Fis:
     _core_fis: _core.Fis
 
     def __init__(self, fis_text: str) -> None:
-        self._core_fis = _core.Fis(fis_text)
+        self._core_fis = _core.Fis(text("fis_text", fis_text))
 
     @classmethod
     def _wrap(cls, core: _core.Fis) -> Fis:
@@ -335,7 +355,8 @@ class Fis:
     def membership(self, variable: str, x: ArrayLike) -> FloatArray:
         """Memberships of every set of the variable named ``variable`` at ``x`` (its
         units): shape (n_sets, N)."""
-        xs = np.ascontiguousarray(real("x", x, "a real number or an array of them").reshape(-1))
+        variable = text("variable", variable)
+        xs = vector("x", np.reshape(x, -1) if np.ndim(x) > 1 else x)[0]
         for output, vs in ((False, self.inputs), (True, self.outputs)):
             for i, v in enumerate(vs):
                 if v.name == variable:
@@ -370,8 +391,8 @@ class Fis:
         return Fis._wrap(
             self._core_fis.with_options(
                 _resolution(r),
-                self.sampling if sampling is None else str(sampling),
-                self.out_of_range if out_of_range is None else str(out_of_range),
+                self.sampling if sampling is None else text("sampling", sampling, ("points", "midpoint")),
+                self.out_of_range if out_of_range is None else text("out_of_range", out_of_range, ("saturate", "raw")),
                 list(d),
             )
         )
@@ -390,10 +411,8 @@ class Fis:
         Surface
             With ``max_error`` measured against this system's exact inference.
         """
-        if resolution is None:
-            resolution = int(_core.DEFAULT_SURFACE_SIDE)
-        nx, ny = (resolution, resolution) if isinstance(resolution, int) else resolution
-        return Surface._wrap(self._core_fis.surface(int(nx), int(ny), method))
+        nx, ny = _grid(resolution)
+        return Surface._wrap(self._core_fis.surface(nx, ny, text("method", method, ("bilinear", "bicubic"))))
 
     def to_fis(self) -> str:
         """MATLAB ``.fis`` text (fuzzylite's names for the sets and methods MATLAB lacks)."""
@@ -432,7 +451,7 @@ class Fis:
         InvalidParameterError
             Another extension, or what the format cannot express (a name, a rule).
         """
-        p = Path(path)
+        p = output_file("path", path)
         ext = p.suffix.lower().lstrip(".")
         if ext not in FORMATS:
             raise _invalid("path", str(p), "a file name ending in .fis, .fcl or .fll")
@@ -550,23 +569,30 @@ class Surface:
         if v.ndim != 3:
             raise _invalid("values", f"an array of shape {v.shape}", "shape (ny, nx, n_outputs)")
         ny, nx, no = v.shape
-        xr, yr = d["x_range"], d["y_range"]
+        xr = values("x_range", d["x_range"], 2, "(lo, hi)")
+        yr = values("y_range", d["y_range"], 2, "(lo, hi)")
         return cls._wrap(
             _core.Surface(
-                (number("x_range[0]", xr[0]), number("x_range[1]", xr[1])),
-                (number("y_range[0]", yr[0]), number("y_range[1]", yr[1])),
+                xr,
+                yr,
                 nx,
                 ny,
                 no,
-                str(d["method"]),
+                text("method", str(d["method"]) if isinstance(d["method"], np.ndarray) else d["method"]),
                 [float(x) for x in v.reshape(-1)],
                 [float(e) for e in real("max_error", d["max_error"], "one error per output").reshape(-1)],
             )
         )
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write to ``path`` as a numpy ``.npz`` archive."""
-        with open(path, "wb") as fh:
+        """Write to ``path`` as a numpy ``.npz`` archive.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A file in an existing, writable folder.
+        """
+        with open(output_file("path", path), "wb") as fh:
             np.savez(fh, **self.to_dict())
 
     @classmethod
@@ -580,13 +606,14 @@ class Surface:
         InvalidParameterError
             An archive without a part :meth:`from_dict` needs.
         """
+        p = input_file("path", path)
         try:
-            with np.load(path, allow_pickle=False) as z:
+            with np.load(p, allow_pickle=False) as z:
                 parts = {k: z[k] for k in z.files}
-        except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
-            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError)):
-                raise
-            err = ParseError(f"{path}: not a surface archive written by Surface.save ({exc})")
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+            # numpy's own message would suggest allow_pickle=True, unsafe on a user's file.
+            why = "it holds pickled objects" if "pickle" in str(exc) else type(exc).__name__
+            err = ParseError(f"{p}: not a surface archive written by Surface.save ({why})")
             err.line = 0
             raise err from None
         if "method" in parts:
@@ -639,18 +666,16 @@ def load(
     InvalidParameterError
         A file over 16 MiB, an unknown format, or a system that does not validate.
     """
-    p = Path(path)
-    data = read_at_most(p)
-    if len(data) > MAX_TEXT_BYTES:
-        raise _invalid("path", str(p), "a file of at most 16 MiB")
-    text = data.decode("utf-8", errors="replace")
+    p, body = read_text("path", path, lenient=True)
+    if format is not None:
+        text("format", format, FORMATS)
     fmt = format or (p.suffix.lower().lstrip(".") if p.suffix.lower().lstrip(".") in FORMATS else None)
-    fmt = fmt or _core.Fis.sniff(text)
+    fmt = fmt or _core.Fis.sniff(body)
     if fmt not in FORMATS:
         raise _invalid("path", str(p), "a .fis, .fcl or .fll file (by extension or content)")
     d = no_rule_fired if isinstance(no_rule_fired, str) else repr(number("no_rule_fired", no_rule_fired))
     try:
-        return Fis._wrap(_core.Fis.read(text, str(fmt), str(dialect), d))
+        return Fis._wrap(_core.Fis.read(body, str(fmt), text("dialect", dialect), d))
     except ParseError as exc:
         err = ParseError(f"{p}: {exc}")
         err.line = getattr(exc, "line", 0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .. import _core
+from .._arrays import text
 from ..fuzzy import Fis
 
 #: Table 2, row EC = NM, column E = NS: printed "PM" among NB/NM/NS neighbours, almost
@@ -25,4 +26,4 @@ def fis(variant: str = "printed") -> Fis:
         Table 2 as printed (default) or with the suspected typo (row NM, column NS: PM)
         read as NM — see :data:`TYPO`.
     """
-    return Fis._wrap(_core.Fis.paper(variant))
+    return Fis._wrap(_core.Fis.paper(text("variant", variant, ("printed", "corrected"))))

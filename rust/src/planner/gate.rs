@@ -115,7 +115,8 @@ impl GatePath {
         for k in 0..3 {
             let length = finite("segment length", norm(legs[k]))?;
             segments[k] = GateSegment {
-                motion: Motion::new(profile, length, durations[k])?,
+                motion: Motion::new(profile, length, durations[k])
+                    .map_err(|e| e.renamed(&[("duration", names[k])]))?,
                 direction: unit(legs[k]),
                 start_time: starts[k],
             };

@@ -2,7 +2,7 @@
 //! duration, sized from the duration, a peak velocity, a peak acceleration, or both limits.
 
 use super::profile::Profile;
-use crate::error::{finite, positive, Result};
+use crate::error::{finite, positive, Error, Result};
 
 /// A rest-to-rest motion of signed `distance` (mm) in `duration` (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,11 +17,42 @@ impl Motion {
     pub fn new(profile: Profile, distance: f64, duration: f64) -> Result<Self> {
         finite("distance", distance)?;
         positive("duration", duration, "s")?;
-        Ok(Motion {
+        let motion = Motion {
             profile,
             distance,
             duration,
-        })
+        };
+        // S/T³ overflows long before S or T does (1e308 mm, or T = 1e-300 s).
+        if motion.peaks_finite() {
+            return Ok(motion);
+        }
+        let allowed = "a value whose peak velocity, acceleration and jerk are finite";
+        let at_one_second = Motion {
+            duration: 1.0,
+            ..motion
+        };
+        if at_one_second.peaks_finite() {
+            Err(Error::invalid(
+                "duration",
+                duration,
+                format!("{allowed} (s)"),
+            ))
+        } else {
+            Err(Error::invalid(
+                "distance",
+                distance,
+                format!("{allowed} (mm)"),
+            ))
+        }
+    }
+
+    fn peaks_finite(&self) -> bool {
+        let peaks = [
+            self.peak_velocity(),
+            self.peak_acceleration(),
+            self.peak_jerk(),
+        ];
+        peaks.iter().all(|p| p.is_finite())
     }
 
     /// The shortest motion whose peak speed is `v_max` (mm/s): T = V̂·|S|/v_max

@@ -14,6 +14,19 @@ use crate::kinematics::{
     SpatialPrp3, Transmission,
 };
 
+/// The core's name of a pose argument against the Python method's.
+const POSITION: &[(&str, &str)] = &[("pose", "position")];
+const RATES: &[(&str, &str)] = &[
+    ("pose", "position"),
+    ("pose_dot", "velocity"),
+    ("pose_ddot", "acceleration"),
+];
+
+/// `work`'s errors named as the Python caller typed them.
+fn named<T>(names: &[(&str, &str)], work: impl FnOnce() -> crate::Result<T>) -> crate::Result<T> {
+    work().map_err(|e| e.renamed(names))
+}
+
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
 
@@ -185,13 +198,15 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr2<'py>> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let k = self.kin();
         let check = SignalCheck::new();
         let q = run(py, || {
-            let mut q = vec![0.0; pose.len()];
-            batch::inverse(k, pose, &mut q, &check)?;
-            Ok(q)
+            named(POSITION, || {
+                let mut q = vec![0.0; pose.len()];
+                batch::inverse(k, pose, &mut q, &check)?;
+                Ok(q)
+            })
         })?;
         matrix(py, q, 3)
     }
@@ -219,19 +234,21 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr2<'py>> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let k = self.kin();
         let check = SignalCheck::new();
         let j = run(py, || {
-            let mut j = vec![0.0; 3 * pose.len()];
-            batch::map_rows(pose, &mut j, 9, &check, "pose", |p, o| {
-                let m = k.jacobian(p)?;
-                for r in 0..3 {
-                    o[3 * r..3 * r + 3].copy_from_slice(&m[r]);
-                }
-                Ok(())
-            })?;
-            Ok(j)
+            named(POSITION, || {
+                let mut j = vec![0.0; 3 * pose.len()];
+                batch::map_rows(pose, &mut j, 9, &check, "pose", |p, o| {
+                    let m = k.jacobian(p)?;
+                    for r in 0..3 {
+                        o[3 * r..3 * r + 3].copy_from_slice(&m[r]);
+                    }
+                    Ok(())
+                })?;
+                Ok(j)
+            })
         })?;
         matrix(py, j, 9)
     }
@@ -242,29 +259,31 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(Arr2<'py>, Arr2<'py>)> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let model = &self.model;
         let check = SignalCheck::new();
         let (jx, jq) = run(py, || {
-            let mut both = vec![0.0; 4 * pose.len()];
-            batch::map_rows(pose, &mut both, 12, &check, "pose", |p, o| {
-                let (jx, jq) = match model {
-                    Model::Spatial(r) => r.constraint_jacobians(p)?,
-                    Model::Planar(r) => r.constraint_jacobians(p)?,
-                };
-                for r in 0..3 {
-                    o[3 * r..3 * r + 3].copy_from_slice(&jx[r]);
+            named(POSITION, || {
+                let mut both = vec![0.0; 4 * pose.len()];
+                batch::map_rows(pose, &mut both, 12, &check, "pose", |p, o| {
+                    let (jx, jq) = match model {
+                        Model::Spatial(r) => r.constraint_jacobians(p)?,
+                        Model::Planar(r) => r.constraint_jacobians(p)?,
+                    };
+                    for r in 0..3 {
+                        o[3 * r..3 * r + 3].copy_from_slice(&jx[r]);
+                    }
+                    o[9..12].copy_from_slice(&jq);
+                    Ok(())
+                })?;
+                let mut jx = Vec::with_capacity(3 * pose.len());
+                let mut jq = Vec::with_capacity(pose.len());
+                for row in both.chunks_exact(12) {
+                    jx.extend_from_slice(&row[..9]);
+                    jq.extend_from_slice(&row[9..]);
                 }
-                o[9..12].copy_from_slice(&jq);
-                Ok(())
-            })?;
-            let mut jx = Vec::with_capacity(3 * pose.len());
-            let mut jq = Vec::with_capacity(pose.len());
-            for row in both.chunks_exact(12) {
-                jx.extend_from_slice(&row[..9]);
-                jq.extend_from_slice(&row[9..]);
-            }
-            Ok((jx, jq))
+                Ok((jx, jq))
+            })
         })?;
         Ok((matrix(py, jx, 9)?, matrix(py, jq, 3)?))
     }
@@ -275,16 +294,18 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr1<'py>> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let k = self.kin();
         let check = SignalCheck::new();
         let c = run(py, || {
-            let mut c = vec![0.0; pose.len() / 3];
-            batch::map_rows(pose, &mut c, 1, &check, "pose", |p, o| {
-                o[0] = k.condition(p)?;
-                Ok(())
-            })?;
-            Ok(c)
+            named(POSITION, || {
+                let mut c = vec![0.0; pose.len() / 3];
+                batch::map_rows(pose, &mut c, 1, &check, "pose", |p, o| {
+                    o[0] = k.condition(p)?;
+                    Ok(())
+                })?;
+                Ok(c)
+            })
         })?;
         Ok(vector(py, c))
     }
@@ -295,20 +316,22 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(Arr1<'py>, Arr1<'py>)> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let k = self.kin();
         let check = SignalCheck::new();
         let (s, p) = run(py, || {
-            let mut both = vec![0.0; 2 * pose.len() / 3];
-            batch::map_rows(pose, &mut both, 2, &check, "pose", |p, o| {
-                let s = k.singularity(p)?;
-                o[0] = s.serial;
-                o[1] = s.parallel;
-                Ok(())
-            })?;
-            let s = both.iter().step_by(2).copied().collect::<Vec<_>>();
-            let p = both.iter().skip(1).step_by(2).copied().collect::<Vec<_>>();
-            Ok((s, p))
+            named(POSITION, || {
+                let mut both = vec![0.0; 2 * pose.len() / 3];
+                batch::map_rows(pose, &mut both, 2, &check, "pose", |p, o| {
+                    let s = k.singularity(p)?;
+                    o[0] = s.serial;
+                    o[1] = s.parallel;
+                    Ok(())
+                })?;
+                let s = both.iter().step_by(2).copied().collect::<Vec<_>>();
+                let p = both.iter().skip(1).step_by(2).copied().collect::<Vec<_>>();
+                Ok((s, p))
+            })
         })?;
         Ok((vector(py, s), vector(py, p)))
     }
@@ -320,7 +343,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr2<'py>> {
-        let pose = rows2(&pose, "pose")?;
+        let pose = rows2(&pose, "position")?;
         let k = self.kin();
         let check = SignalCheck::new();
         let out = run(py, || {
@@ -352,10 +375,12 @@ impl PyRobot {
         let k = self.kin();
         let check = SignalCheck::new();
         let (q, qd, qdd) = run(py, || {
-            let n = pose.len();
-            let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            batch::joint_rates(k, t, pose, pd, pdd, &mut q, &mut qd, &mut qdd, &check)?;
-            Ok((q, qd, qdd))
+            named(RATES, || {
+                let n = pose.len();
+                let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                batch::joint_rates(k, t, pose, pd, pdd, &mut q, &mut qd, &mut qdd, &check)?;
+                Ok((q, qd, qdd))
+            })
         })?;
         Ok((matrix(py, q, 3)?, matrix(py, qd, 3)?, matrix(py, qdd, 3)?))
     }
