@@ -240,7 +240,7 @@ def test_bad_arrays_raise_value_errors() -> None:
     robot = prp3.paper.robot()
     with pytest.raises(prp3.InvalidParameterError) as info:
         robot.inverse([[0, 0, -450], [0, np.nan, -450]])
-    assert info.value.parameter == "pose[1][1]"
+    assert info.value.parameter == "position[1][1]"  # the argument the user typed
     with pytest.raises(ValueError):
         robot.inverse(np.zeros((3, 4)))
     with pytest.raises(prp3.InvalidParameterError) as info:
@@ -312,7 +312,7 @@ def test_large_batches_name_the_global_row() -> None:
     p[150_001, 1] = np.inf
     with pytest.raises(prp3.InvalidParameterError) as info:
         robot.inverse(p)
-    assert info.value.parameter == "pose[150001][1]"
+    assert info.value.parameter == "position[150001][1]"
     p[150_001, 1] = 900.0
     with pytest.raises(prp3.UnreachablePoseError) as err:
         robot.joint_rates(p, 0 * p, 0 * p, t=np.arange(200_000) * 1e-6)

@@ -239,8 +239,13 @@ def test_scenario_file(tmp_path: Path) -> None:
         sweep.load_scenario(f)
     # Not text, or too big to be a scenario (read no further than the limit).
     f.write_bytes(b"study = \xff\n")
-    with pytest.raises(prp3.InvalidParameterError, match="valid TOML"):
+    with pytest.raises(prp3.ParseError, match="line 1: not UTF-8") as err:
         sweep.load_scenario(f)
+    assert err.value.line == 1
+    f.write_text('study = "gate"\nseed = [\n')
+    with pytest.raises(prp3.ParseError, match="valid TOML") as err:
+        sweep.load_scenario(f)
+    assert err.value.line == 3
     with f.open("wb") as fh:
         fh.truncate(17 << 20)
     with pytest.raises(prp3.InvalidParameterError, match="16 MiB"):
@@ -506,7 +511,7 @@ def test_cli_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     code, _, err = _cli(
         "--study", "gate", "--samples", "5", "--scheduler", "tcp://127.0.0.1:9", cwd=tmp_path, capsys=capsys
     )
-    assert code == 1 and "cannot reach" in err
+    assert code == 2 and "cannot reach" in err  # a Prp3Error: one line, exit 2
     assert time.monotonic() - start < 30
     code, out, _ = _cli("--list-parameters", cwd=tmp_path, capsys=capsys)
     assert code == 0 and "plant.b1" in out

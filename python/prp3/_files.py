@@ -6,6 +6,8 @@ gigabytes must not be read into memory to the end."""
 from __future__ import annotations
 
 import os
+import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -105,3 +107,25 @@ def read_text(name: str, value: Any, limit: int = MAX_TEXT_BYTES, lenient: bool 
         err = ParseError(f"{p}: line {line}: not UTF-8 text (byte {exc.start})")
         err.line = line
         raise err from None
+
+
+def read_toml(name: str, value: Any) -> tuple[Path, dict[str, Any]]:
+    """An existing TOML file (a preset, a scenario) as a dict; malformed TOML, text that
+    is not UTF-8 and nesting too deep for the reader are a ParseError with the line."""
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib  # type: ignore[import-not-found, unused-ignore]
+    p, body = read_text(name, value)
+    try:
+        return p, tomllib.loads(body)
+    except tomllib.TOMLDecodeError as exc:
+        found = re.search(r"line (\d+)", str(exc))
+        last = body.count("\n") + 1  # "at end of document" names no line
+        line, why = (int(found[1]) if found else last), str(exc)
+    except RecursionError:
+        # tomllib recurses once per nesting level: [[[[...]]]] a few thousand deep is enough.
+        line, why = 0, "nested too deeply"
+    err = ParseError(f"{p}: not valid TOML ({why})")
+    err.line = line
+    raise err

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .. import paper
+from .._files import output_dir
 from ..kinematics import SpatialPRP3
 
 PRESETS = {"paper": paper.gate_path, "adept": paper.adept_gate_path}
@@ -36,10 +37,14 @@ def run(args: argparse.Namespace) -> int:
 
     if not 2 <= args.samples <= 10_000_000:
         raise UsageError(f"--samples = {args.samples}: allowed 2 to 10000000")
+    out = output_dir("--out", args.out)
+    if not args.no_plots:
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
     robot = SpatialPRP3(**{**paper.robot().params, "transmission_deg_per_mm": args.transmission})
     path = PRESETS[args.preset]()
     jt = robot.joint_trajectory(path.sample(n=args.samples))
-    out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     k = jt.transmission_deg_per_mm
     table = np.column_stack([jt.t, jt.q, jt.q_dot, jt.q_ddot, jt.motor_angle])

@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import paper
+from .. import _core, paper
+from .._files import output_dir
 from ..planner import GatePath
 
 PRESETS = {"paper": paper.gate_path, "adept": paper.adept_gate_path}
@@ -28,12 +29,16 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from . import UsageError
 
-    if args.samples < 2:
-        raise UsageError(f"--samples = {args.samples}: allowed 2 or more")
+    if not 2 <= args.samples <= _core.MAX_SAMPLES:
+        raise UsageError(f"--samples = {args.samples}: allowed 2 to {_core.MAX_SAMPLES}")
+    out = output_dir("--out", args.out)
+    if not args.no_plots:
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
     path: GatePath = PRESETS[args.preset]()
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     traj = path.sample(n=args.samples)
+    out.mkdir(parents=True, exist_ok=True)
     table = np.column_stack([traj.t, traj.position, traj.velocity, traj.acceleration])
     header = "t_s,x_mm,y_mm,z_mm,vx_mm_s,vy_mm_s,vz_mm_s,ax_mm_s2,ay_mm_s2,az_mm_s2"
     np.savetxt(out / "trajectory.csv", table, delimiter=",", header=header, comments="", fmt="%.17g")

@@ -8,13 +8,13 @@ spread there is refused)."""
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .. import __version__, _json
+from .._files import output_dir
 
 
 def add_parser(sub: Any) -> None:
@@ -105,13 +105,23 @@ def _settings(args: argparse.Namespace) -> tuple[Any, list[Any], int, int]:
 
 def run(args: argparse.Namespace) -> int:
     from .. import sweep
+    from ..sweep.execute import check
+    from . import interrupted_status
 
     study, spreads, samples, seed = _settings(args)
     if args.list_parameters:
         for p in study.parameters:
             print(f"{p.name:<28} {p.nominal!r:>14} {p.unit:<8} {p.description}")
         return 0
-    out: Path = args.out
+    # Everything is checked before --out is created: a refused run leaves nothing.
+    out = output_dir("--out", args.out)
+    check(
+        study, spreads, samples, seed, threads=args.threads, chunk_size=args.chunk_size, checkpoint=out / "checkpoint"
+    )
+    if not args.no_plots:
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
     out.mkdir(parents=True, exist_ok=True)
     print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, {samples} samples, seed {seed}")
     for p in spreads:
@@ -148,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
         "summary": summary.to_dict(),
         "elapsed_s": elapsed,
     }
-    (out / "summary.json").write_text(json.dumps(meta, indent=1, default=float))
+    # NaN (a metric undefined over the samples) is null: strict readers refuse NaN.
+    (out / "summary.json").write_text(_json.dumps(meta))
     written = ["results.csv", "failures.csv", "summary.json"]
     if not args.no_plots and len(result.samples):
         for kind in ("distributions", "paired"):
@@ -162,5 +173,5 @@ def run(args: argparse.Namespace) -> int:
             f"interrupted: {len(result.samples)} of {samples} samples done and saved in "
             f"{out / 'checkpoint'}; rerun the same command to resume"
         )
-        return 130
+        return interrupted_status()
     return 0

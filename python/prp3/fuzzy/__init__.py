@@ -21,14 +21,26 @@ import math
 import os
 import zipfile
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._arrays import MAX_ROWS, FloatArray, _invalid, _what, capped, integer, number, real, shape_of, text, values, vector
+from .._arrays import (
+    MAX_ROWS,
+    FloatArray,
+    _invalid,
+    _what,
+    capped,
+    integer,
+    number,
+    real,
+    shape_of,
+    text,
+    values,
+    vector,
+)
 from .._files import input_file, output_file, read_text
 from ..errors import InvalidParameterError, ParseError
 
@@ -569,12 +581,12 @@ class Surface:
         if v.ndim != 3:
             raise _invalid("values", f"an array of shape {v.shape}", "shape (ny, nx, n_outputs)")
         ny, nx, no = v.shape
-        xr = values("x_range", d["x_range"], 2, "(lo, hi)")
-        yr = values("y_range", d["y_range"], 2, "(lo, hi)")
+        x0, x1 = values("x_range", d["x_range"], 2, "(lo, hi)")
+        y0, y1 = values("y_range", d["y_range"], 2, "(lo, hi)")
         return cls._wrap(
             _core.Surface(
-                xr,
-                yr,
+                (x0, x1),
+                (y0, y1),
                 nx,
                 ny,
                 no,

@@ -10,8 +10,10 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import Prp3Error
 
-class OutputError(ValueError):
+
+class OutputError(Prp3Error, ValueError):
     """The output folder cannot be used (exists and is not empty, or is not writable)."""
 
 
@@ -30,6 +32,39 @@ def check_target(out: Path, force: bool) -> None:
         raise OutputError(f"--out {out}: {probe} is not writable")
 
 
+#: The file that marks a staging folder as prp3's; it holds the writing process's id.
+MARKER = ".prp3-staging"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+def sweep_stale(out: Path) -> list[Path]:
+    """Remove the staging folders ``.OUT.XXXXXXXX`` beside ``out`` that an earlier run
+    killed by SIGKILL left: only those marked as prp3's whose process is gone."""
+    removed: list[Path] = []
+    parent = out.resolve().parent
+    if not parent.is_dir():
+        return removed
+    for stage in parent.glob(f".{out.name}.*"):
+        marker = stage / MARKER
+        try:
+            pid = int(marker.read_text().strip())
+        except (OSError, ValueError):
+            continue  # not prp3's (or not readable): left alone
+        if pid != os.getpid() and not _alive(pid):
+            shutil.rmtree(stage, ignore_errors=True)
+            removed.append(stage)
+    return removed
+
+
 @contextmanager
 def staged(out: Path, force: bool) -> Iterator[Path]:
     """Yield a staging folder; on success replace ``out`` with it, on failure remove it."""
@@ -37,8 +72,10 @@ def staged(out: Path, force: bool) -> Iterator[Path]:
     parent = out.resolve().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
+        sweep_stale(out)
         stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
         stage.chmod(0o755)
+        (stage / MARKER).write_text(str(os.getpid()))
     except OSError as exc:
         raise OutputError(f"--out {out}: cannot create it ({exc.strerror})") from exc
     try:
@@ -46,6 +83,7 @@ def staged(out: Path, force: bool) -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
+    (stage / MARKER).unlink()
     if out.exists():
         shutil.rmtree(out)
     os.replace(stage, out)

@@ -9,20 +9,15 @@ keys, and values out of range, are refused with the offending name.
 from __future__ import annotations
 
 import copy
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .._files import MAX_TEXT_BYTES, read_at_most
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib  # type: ignore[import-not-found, unused-ignore]
+from .._files import read_toml
+from ..errors import Prp3Error
 
 
-class PresetError(ValueError):
+class PresetError(Prp3Error, ValueError):
     """A preset that cannot be used: unknown name, unknown key, or a value out of range."""
 
 
@@ -104,23 +99,19 @@ _PATH_KEYS = set(PAPER["path"])
 
 def load(name_or_path: str) -> Preset:
     """A built-in preset by name (``paper``, ``adept``) or a TOML file."""
+    if not isinstance(name_or_path, (str, Path)):
+        raise PresetError(f"--preset = a {type(name_or_path).__name__}: allowed a preset name or a .toml file path")
     if name_or_path in BUILTIN:
-        return BUILTIN[name_or_path]()
+        return BUILTIN[str(name_or_path)]()
     path = Path(name_or_path)
     if path.suffix != ".toml" or not path.is_file():
         raise PresetError(
             f"--preset {name_or_path!r}: not a built-in preset ({', '.join(sorted(BUILTIN))}) "
             "nor an existing .toml file"
         )
-    raw = read_at_most(path)
-    if len(raw) > MAX_TEXT_BYTES:
-        raise PresetError(f"--preset {path}: larger than 16 MiB")
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise PresetError(f"--preset {path}: not valid TOML ({exc})") from exc
+    _, data = read_toml("--preset", path)
     base_name = data.pop("base", "paper")
-    if base_name not in BUILTIN:
+    if not isinstance(base_name, str) or base_name not in BUILTIN:
         raise PresetError(f"{path}: base = {base_name!r}: allowed {sorted(BUILTIN)}")
     for sec, values in data.items():
         if sec not in PAPER:

@@ -51,11 +51,16 @@ def _digest(payload: dict[str, Any]) -> str:
 def _write_atomic(path: Path, payload: dict[str, Any]) -> None:
     doc = dict(payload, sha256=_digest(payload))
     tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w") as fh:
-        json.dump(doc, fh)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        with tmp.open("w") as fh:
+            json.dump(doc, fh, allow_nan=False)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        # A full disk or a signal mid-write: no half file is left to be read back.
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _read_verified(path: Path) -> dict[str, Any]:

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from .._arrays import integer
+from .._arrays import _invalid, _what, integer
+from .._files import output_dir
 from ..errors import Prp3Error
 from .checkpoint import Checkpoint, Chunk, describe
 from .result import Failure, SweepResult
@@ -39,6 +40,49 @@ def _evaluate(study_args: Any, perturbation_args: Any, seed: int, samples: list[
     """One chunk, in whatever process runs it (module-level so executors can pickle it)."""
     s, drawn, metrics, failures, _ = _core.sweep_run(study_args, perturbation_args, seed, samples, threads)
     return s, drawn, metrics, failures
+
+
+def check(
+    study: Study,
+    perturbations: Iterable[Perturbation],
+    samples: int,
+    seed: int,
+    *,
+    threads: int | None = None,
+    chunk_size: int | None = None,
+    checkpoint: str | Path | None = None,
+) -> tuple[int, int, tuple[Perturbation, ...], int | None, int | None, Path | None]:
+    """Every argument of :func:`run` checked, before any work or file (the CLI calls it
+    before it creates ``--out``).
+
+    Returns
+    -------
+    tuple
+        (samples, seed, perturbations, threads, chunk_size, checkpoint folder), validated.
+
+    Raises
+    ------
+    InvalidParameterError
+        Naming the argument (or the perturbation's parameter) and what is allowed.
+    """
+    if not isinstance(study, Study):
+        raise _invalid("study", _what(study), "a prp3.sweep.Study")
+    if isinstance(perturbations, (str, Perturbation)) or not isinstance(perturbations, Iterable):
+        raise _invalid("perturbations", _what(perturbations), "a sequence of prp3.sweep.Perturbation")
+    perturbations = tuple(perturbations)
+    for i, p in enumerate(perturbations):
+        if not isinstance(p, Perturbation):
+            raise _invalid(f"perturbations[{i}]", _what(p), "a Perturbation (see prp3.sweep.parse_spread)")
+    total = integer("samples", samples, 1, int(_core.MAX_SWEEP_SAMPLES))
+    seed = integer("seed", seed, 0, 2**64 - 1)
+    if threads is not None:
+        threads = integer("threads", threads, 1, 1024)
+    if chunk_size is not None:
+        chunk_size = integer("chunk_size", chunk_size, 1, total)
+    folder = None if checkpoint is None else output_dir("checkpoint", checkpoint)
+    # The core checks names, distributions and the study on an empty run.
+    _core.sweep_run(study._core_args(), [p._core_args() for p in perturbations], seed, [], 1)
+    return total, seed, perturbations, threads, chunk_size, folder
 
 
 def run(
@@ -96,25 +140,18 @@ def run(
     SweepInterrupted
         On Ctrl-C, carrying the samples completed so far.
     """
-    total = integer("samples", samples, 1, int(_core.MAX_SWEEP_SAMPLES))
-    seed = integer("seed", seed, 0, 2**64 - 1)
+    args = check(study, perturbations, samples, seed, threads=threads, chunk_size=chunk_size, checkpoint=checkpoint)
+    total, seed, perturbations, threads, chunk_size, folder = args
     retries = integer("retries", retries, 0, 100)
-    perturbations = tuple(perturbations)
-    if threads is not None:
-        threads = integer("threads", threads, 1, 1024)
-    if chunk_size is not None:
-        chunk_size = integer("chunk_size", chunk_size, 1, total)
     study_args = study._core_args()
     pert_args = [p._core_args() for p in perturbations]
-    # Validate everything (names, distributions, study) before any work or file.
-    _core.sweep_run(study_args, pert_args, seed, [], 1)
     _, controllers, metric_names = study.describe()
 
     store = None
     chunks: list[Chunk] = []
-    if checkpoint is not None:
+    if folder is not None:
         store = Checkpoint(
-            checkpoint,
+            folder,
             fingerprint(study, perturbations, seed),
             describe(study, perturbations, seed),
         )

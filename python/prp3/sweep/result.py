@@ -4,6 +4,7 @@ summary, and CSV that reads back bit-exact."""
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,6 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._arrays import FloatArray, _invalid
+from .._files import output_file, read_text
+from ..errors import ParseError
 from .spec import Perturbation, Study
 
 if TYPE_CHECKING:
@@ -131,7 +134,7 @@ class SweepResult:
         """Write ``results.csv``-style rows; floats as ``repr`` (shortest round-trip, so
         ``float(text)`` gives back the same bits); NaN for a failed run. Failures go to
         :meth:`failures_csv`."""
-        p = Path(path)
+        p = output_file("path", path)
         n = len(self.samples)
         flat = self.metrics.reshape(n, -1)
         with p.open("w", newline="") as fh:
@@ -147,7 +150,7 @@ class SweepResult:
 
     def failures_csv(self, path: str | Path) -> Path:
         """Write the failures (sample, controller, kind, message)."""
-        p = Path(path)
+        p = output_file("path", path)
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["sample", "controller", "kind", "message"])
@@ -168,13 +171,49 @@ class SweepResult:
 
 
 def read_csv(path: str | Path) -> tuple[list[str], NDArray[np.int64], FloatArray]:
-    """Read a ``results.csv``: (columns, sample indices, values (n, columns − 1))."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
-    header, body = rows[0], rows[1:]
-    samples = np.array([int(r[0]) for r in body], dtype=np.int64)
-    values = np.array([[float(x) for x in r[1:]] for r in body], dtype=np.float64)
-    return header, samples, values.reshape(len(body), len(header) - 1)
+    """Read a ``results.csv``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A file written by :meth:`SweepResult.to_csv`.
+
+    Returns
+    -------
+    tuple
+        (columns, sample indices (n,), values (n, columns − 1)).
+
+    Raises
+    ------
+    ParseError
+        A file that is not such a table, with the line and what is wrong there.
+    """
+    p, body = read_text("path", path, limit=MAX_CSV_BYTES)
+    rows = list(csv.reader(io.StringIO(body, newline="")))
+    if not rows or not rows[0] or rows[0][0] != "sample":
+        raise _parse_error(p, 1, "expected the header row 'sample,...'")
+    header = rows[0]
+    samples, values = [], []
+    for line, r in enumerate(rows[1:], start=2):
+        if len(r) != len(header):
+            raise _parse_error(p, line, f"{len(r)} fields, the header has {len(header)}")
+        try:
+            samples.append(int(r[0]))
+            values.append([float(x) for x in r[1:]])
+        except ValueError as exc:
+            raise _parse_error(p, line, f"not a number ({exc})") from None
+    table = np.array(values, dtype=np.float64).reshape(len(values), len(header) - 1)
+    return header, np.array(samples, dtype=np.int64), table
+
+
+#: The largest results.csv :func:`read_csv` reads (a sweep of 10⁶ samples fits), bytes.
+MAX_CSV_BYTES = 1 << 30
+
+
+def _parse_error(path: Path, line: int, why: str) -> ParseError:
+    err = ParseError(f"{path}: line {line}: {why}")
+    err.line = line
+    return err
 
 
 def _index(names: tuple[str, ...], name: str, what: str) -> int:

@@ -7,15 +7,14 @@ import hashlib
 import json
 import math
 import re
-import sys
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .. import _core
-from .._arrays import _invalid, number, real
-from .._files import MAX_TEXT_BYTES, read_at_most
+from .._arrays import _invalid, _what, integer, number, real, text
+from .._files import read_toml
 
 __all__ = [
     "FAMILIES",
@@ -80,7 +79,9 @@ class Perturbation:
     weights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        p = self.parameter
+        p = text("parameter", self.parameter)
+        text(f"{p}.distribution", self.family)
+        text(f"{p}.mode", self.mode)
         args = real(f"{p}.args", self.args, "the distribution's numbers (reals)").reshape(-1)
         weights = real(f"{p}.weights", self.weights, "relative probabilities (reals)").reshape(-1)
         object.__setattr__(self, "args", tuple(float(a) for a in args))
@@ -158,7 +159,7 @@ _SPREAD = re.compile(
 )
 
 
-def parse_spread(text: str) -> Perturbation:
+def parse_spread(spread: str) -> Perturbation:
     """Parse the CLI's spread syntax.
 
     ``NAME=P%`` (uniform factor in [1 − P/100, 1 + P/100]), ``NAME=family(a, b, ...)``
@@ -167,11 +168,11 @@ def parse_spread(text: str) -> Perturbation:
     Examples: ``plant.gain=20%``, ``load.torque=uniform(0, 0.5)``,
     ``geometry.link+=normal(0, 0.2)``, ``plant.a3*=lognormal(0, 0.1)``.
     """
-    m = _SPREAD.match(text)
+    m = _SPREAD.match(text("spread", spread))
     if m is None:
         raise _invalid(
             "spread",
-            repr(text),
+            repr(spread),
             "NAME=P%, NAME=family(numbers), NAME*=family(...) or NAME+=family(...) with "
             f"family one of {', '.join(FAMILIES)}",
         )
@@ -184,7 +185,7 @@ def parse_spread(text: str) -> Perturbation:
         if not (math.isfinite(pct) and pct >= 0.0):
             raise _invalid(f"{name}.spread", f"{pct}%", "a finite percentage >= 0")
         if m["op"] != "=":
-            raise _invalid("spread", repr(text), "NAME=P% (a percentage is already a factor)")
+            raise _invalid("spread", repr(spread), "NAME=P% (a percentage is already a factor)")
         return uniform(name, 1.0 - pct / 100.0, 1.0 + pct / 100.0, "factor")
 
     def numbers(s: str | None, what: str) -> tuple[float, ...]:
@@ -197,6 +198,16 @@ def parse_spread(text: str) -> Perturbation:
 
     mode = {"=": "absolute", "*=": "factor", "+=": "offset"}[m["op"]]
     return Perturbation(name, m["fam"], numbers(m["args"], "args"), mode, numbers(m["weights"], "weights"))
+
+
+def _option(key: Any, value: Any) -> str:
+    """A study option's value as text: a string, a number or a boolean (TOML's
+    ``allow_unstable = true``), nothing else."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (str, int, float)):
+        return str(value)
+    raise _invalid(f"options[{key!r}]", _what(value), "a string, a number or a boolean")
 
 
 @dataclass(frozen=True)
@@ -222,10 +233,18 @@ class Study:
     options: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "controllers", tuple(str(c) for c in self.controllers))
+        text("study", self.study)
+        # A bare string is a sequence of letters: ("p", "i") was never what was meant.
+        if isinstance(self.controllers, str) or not isinstance(self.controllers, Iterable):
+            raise _invalid("controllers", _what(self.controllers), "a sequence of controller names")
+        controllers = tuple(text(f"controllers[{i}]", c) for i, c in enumerate(self.controllers))
+        object.__setattr__(self, "controllers", controllers)
+        for what in ("nominal", "options"):
+            if not isinstance(getattr(self, what), Mapping):
+                raise _invalid(what, _what(getattr(self, what)), "a mapping of parameter names")
         nominal = {str(k): number(f"nominal[{k!r}]", v) for k, v in dict(self.nominal).items()}
         object.__setattr__(self, "nominal", nominal)
-        object.__setattr__(self, "options", {str(k): str(v) for k, v in dict(self.options).items()})
+        object.__setattr__(self, "options", {str(k): _option(k, v) for k, v in dict(self.options).items()})
 
     def _core_args(self) -> tuple[str, list[str], list[tuple[str, float]], list[tuple[str, str]]]:
         return (
@@ -297,39 +316,27 @@ def load_scenario(path: str | Path) -> tuple[Study, list[Perturbation], dict[str
     ``"load.torque" = "uniform(0, 0.5)"``, ``"geometry.link" = "+=normal(0, 0.2)"``).
     Returns (study, perturbations, other settings: samples, seed).
     """
-    if sys.version_info >= (3, 11):
-        import tomllib
-    else:  # pragma: no cover - Python 3.10
-        import tomli as tomllib  # type: ignore[import-not-found]
-    p = Path(path)
-    try:
-        raw = read_at_most(p)
-    except OSError as exc:
-        raise _invalid("scenario", str(p), f"a readable TOML file ({exc.strerror})") from None
-    if len(raw) > MAX_TEXT_BYTES:
-        raise _invalid("scenario", str(p), "a TOML file of at most 16 MiB")
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise _invalid("scenario", str(p), f"valid TOML ({exc})") from None
+    _, data = read_toml("scenario", path)
     known = {"study", "controllers", "samples", "seed", "options", "nominal", "spread"}
     extra = sorted(set(data) - known)
     if extra:
         raise _invalid("scenario key", ", ".join(extra), ", ".join(sorted(known)))
     from .defaults import DEFAULT_CONTROLLERS
 
-    study_name = str(data.get("study", "servo"))
+    study_name = text("study", data.get("study", "servo"))
     controllers = data.get("controllers", DEFAULT_CONTROLLERS.get(study_name, ()))
-    study = Study(
-        study_name,
-        tuple(controllers),
-        dict(data.get("nominal", {})),
-        {k: str(v) for k, v in data.get("options", {}).items()},
-    )
+    for key in ("options", "nominal", "spread"):
+        if not isinstance(data.get(key, {}), dict):
+            raise _invalid(key, _what(data[key]), f"a table [{key}]")
+    study = Study(study_name, controllers, data.get("nominal", {}), data.get("options", {}))
     perturbations = []
-    for name, spec in data.get("spread", {}).items():
-        text = str(spec)
-        sep = "" if text[:2] in ("*=", "+=") else "="
-        perturbations.append(parse_spread(f"{name}{sep}{text}"))
-    settings = {k: data[k] for k in ("samples", "seed") if k in data}
+    for name, spec in data["spread"].items() if "spread" in data else ():
+        spread = text(f"spread.{name}", spec)
+        sep = "" if spread[:2] in ("*=", "+=") else "="
+        perturbations.append(parse_spread(f"{name}{sep}{spread}"))
+    settings: dict[str, Any] = {}
+    if "samples" in data:
+        settings["samples"] = integer("samples", data["samples"], 1, int(_core.MAX_SWEEP_SAMPLES))
+    if "seed" in data:
+        settings["seed"] = integer("seed", data["seed"], 0, 2**64 - 1)
     return study, perturbations, settings
