@@ -97,6 +97,8 @@ _RULE = "(antecedent, consequent, weight, and)"
 def _variables(name: str, variables: Any) -> list[tuple[str, tuple[float, float], list[Any]]]:
     """``Fis.build``'s variables as the core takes them; a malformed one is named by its
     index (``inputs[1]``), a bad number by its place in it."""
+    if not isinstance(variables, (list, tuple)):
+        raise _invalid(name, _what(variables), f"a list of {_VARIABLE}")
     out = []
     for i, v in enumerate(variables):
         at = f"{name}[{i}]"
@@ -116,6 +118,8 @@ def _variables(name: str, variables: Any) -> list[tuple[str, tuple[float, float]
 
 def _rules(rules: Any) -> list[tuple[list[int], list[int], float, bool]]:
     """``Fis.build``'s rules as the core takes them; a malformed one is named by its index."""
+    if not isinstance(rules, (list, tuple)):
+        raise _invalid("rules", _what(rules), f"a list of {_RULE}")
     out = []
     for i, rule in enumerate(rules):
         try:

@@ -22,6 +22,21 @@ def require_matplotlib() -> Any:
     return plt
 
 
+def axes_list(name: str, axes: Any, count: int) -> list[Any]:
+    """``axes`` (one matplotlib Axes or a sequence of them) as a list of at least
+    ``count``; anything else is an InvalidParameterError naming ``name``."""
+    import numpy as np
+
+    from .._arrays import _invalid, _what
+
+    if isinstance(axes, (str, bytes)):
+        raise _invalid(name, _what(axes), f"{count} matplotlib Axes")
+    flat = list(np.atleast_1d(np.asarray(axes, dtype=object)).reshape(-1))
+    if len(flat) < count or not all(hasattr(a, "figure") and hasattr(a, "plot") for a in flat):
+        raise _invalid(name, _what(axes), f"{count} matplotlib Axes")
+    return flat
+
+
 def _interactive() -> bool:
     import sys
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from . import require_matplotlib
+from . import axes_list, require_matplotlib
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -32,6 +32,7 @@ def membership_figure(fis: Fis, n: int = 601, axes: Any = None, title: str = "Fi
         fig, axes = plt.subplots(len(variables), 1, figsize=(6.4, 2.0 * len(variables)))
         axes = np.atleast_1d(axes)
     else:
+        axes = axes_list("axes", axes, len(variables))
         fig = axes[0].figure
     for ax, v in zip(axes, variables, strict=False):
         x = np.linspace(v.range[0], v.range[1], n)
@@ -66,6 +67,7 @@ def surface_figure(
         fig = plt.figure(figsize=(5.0 * len(outs), 4.4))
         axes = [fig.add_subplot(1, len(outs), k + 1, projection="3d") for k in range(len(outs))]
     else:
+        axes = axes_list("axes", axes, len(outs))
         fig = axes[0].figure
     for k, (ax, v) in enumerate(zip(axes, outs, strict=False)):
         ax.plot_surface(xx, yy, z[:, k].reshape(n, n), cmap="viridis", linewidth=0)

@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import require_matplotlib
+from .._arrays import number
+from . import axes_list, require_matplotlib
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -24,6 +25,7 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
     if axes is None:
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 7.0))
     else:
+        axes = axes_list("axes", axes, 3)
         fig = axes[0].figure
     k = jt.transmission_deg_per_mm if motor else 1.0
     unit = "deg" if motor else "mm"
@@ -58,7 +60,9 @@ def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.4, 5.2))
     else:
+        ax = axes_list("ax", ax, 1)[0]
         fig = ax.figure
+    max_condition = number("max_condition", max_condition)
     cond = np.where(ws.reachable, np.minimum(ws.condition, max_condition), np.nan)
     mesh = ax.pcolormesh(ws.u, ws.v, cond, shading="auto", cmap="viridis")
     fig.colorbar(mesh, ax=ax, label=f"condition number of J (clipped at {max_condition:g})")

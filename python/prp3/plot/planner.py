@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import require_matplotlib
+from . import axes_list, require_matplotlib
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -19,6 +19,7 @@ def _fig_ax(ax: Any, **kw: Any) -> tuple[Figure, Any]:
     if ax is None:
         fig, ax = plt.subplots(**kw)
         return fig, ax
+    ax = axes_list("ax", ax, 1)[0]
     figure: Figure = ax.figure
     return figure, ax
 
@@ -29,6 +30,7 @@ def profile_figure(motion: PointToPoint, n: int = 501, axes: Any = None) -> Figu
     plt = require_matplotlib()
     if axes is None:
         _, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 6.4))
+    axes = axes_list("axes", axes, 3)
     fig: Figure = axes[0].figure
     t = np.linspace(0.0, motion.duration, n)
     s = motion.sample(t)

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import require_matplotlib
+from . import axes_list, require_matplotlib
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -26,9 +26,7 @@ def _grid(n: int, axes: Any) -> tuple[Figure, list[Any]]:
         for extra in flat[n:]:
             extra.set_visible(False)
         return fig, flat[:n]
-    flat = list(np.atleast_1d(axes).reshape(-1))
-    if len(flat) < n:
-        raise ValueError(f"invalid axes = {len(flat)} axes: allowed at least {n}")
+    flat = axes_list("ax", axes, n)
     return flat[0].figure, flat[:n]
 
 

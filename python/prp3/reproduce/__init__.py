@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from .._files import output_dir
 from .output import OutputError, staged
 from .preset import BUILTIN, Preset, PresetError, load
 from .report import Written, write
@@ -37,13 +38,46 @@ def run(
     plots: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> tuple[Outcome, Written]:
-    """Run the whole study of ``preset`` and write its files to ``out`` (refused when
-    ``out`` is not empty unless ``force``; nothing is left behind on failure)."""
+    """Run the whole study of ``preset`` and write its files to ``out``.
+
+    Parameters
+    ----------
+    preset : str or Preset
+        A built-in preset name (``"paper"``, ``"adept"``), a TOML file, or a Preset.
+    out : str or path-like
+        The output folder: refused when it is a file, or not empty unless ``force``.
+        Files are staged beside it and moved in at the end: nothing is left half-written.
+    fmt : {"png", "svg"}
+        Figure format.
+    force : bool
+        Replace a non-empty ``out``.
+    readings : bool
+        Also run the study of the paper's ambiguous readings.
+    plots : bool
+        Write the figures (needs matplotlib, imported before any work).
+    progress : callable, optional
+        Called with a line of text at each phase.
+
+    Returns
+    -------
+    tuple
+        (Outcome, Written).
+
+    Raises
+    ------
+    PresetError, OutputError, InvalidParameterError, ParseError
+        Naming the preset key, the folder or the parameter.
+    """
     say = progress or (lambda _: None)
-    p = load(preset) if isinstance(preset, str) else preset
-    if fmt not in ("png", "svg"):
+    p = preset if isinstance(preset, Preset) else load(preset)
+    if not isinstance(fmt, str) or fmt not in ("png", "svg"):
         raise PresetError(f"format = {fmt!r}: allowed 'png' or 'svg'")
-    with staged(Path(out), force) as stage:
+    target = output_dir("out", out)
+    if plots:
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
+    with staged(target, bool(force)) as stage:
         say(f"planning and simulating preset '{p.name}'")
         outcome = run_preset(p, keep=True, progress=say)
         studied = run_readings(p, progress=say) if readings else {}

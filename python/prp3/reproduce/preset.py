@@ -72,9 +72,27 @@ class Preset:
         return self.sections["simulation"]
 
     def with_overrides(self, name: str, overrides: dict[str, dict[str, Any]]) -> Preset:
-        """A copy with ``overrides`` (section → key → value) applied."""
+        """A copy with ``overrides`` (section → key → value) applied.
+
+        Parameters
+        ----------
+        name : str
+            The new preset's name.
+        overrides : dict of str to dict
+            Per section, the keys to replace.
+
+        Returns
+        -------
+        Preset
+        """
+        if not isinstance(name, str):
+            raise PresetError(f"name = a {type(name).__name__}: allowed a string")
+        if not isinstance(overrides, dict):
+            raise PresetError(f"overrides = a {type(overrides).__name__}: allowed a dict of sections")
         sections = copy.deepcopy(self.sections)
         for sec, values in overrides.items():
+            if not isinstance(values, dict):
+                raise PresetError(f"overrides[{sec!r}] = a {type(values).__name__}: allowed a dict of keys")
             if sec not in sections:
                 raise PresetError(f"unknown preset section [{sec}]: allowed {sorted(sections)}")
             sections[sec].update(copy.deepcopy(values))

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import paper
-from .._arrays import FloatArray
+from .._arrays import FloatArray, integer, text
 from ..errors import DivergenceError, Prp3Error
 from ..kinematics import JointTrajectory, SpatialPRP3
 from ..planner import GatePath, Trajectory
@@ -141,12 +141,43 @@ class Outcome:
     runs: dict[tuple[int, str], Run] = field(default_factory=dict)
 
     def metric(self, leg: int, controller: str, key: str) -> float:
+        """Metric ``key`` of ``leg`` (1–3) under ``controller`` ("pi", "fuzzy_pi"), or
+        NaN where that run failed or was not made; ``"improvement_pct"`` compares the two.
+
+        Parameters
+        ----------
+        leg : int
+            1, 2 or 3.
+        controller : str
+            ``"pi"`` or ``"fuzzy_pi"``.
+        key : str
+            A key of ``ServoResponse.metrics()`` or ``"improvement_pct"``.
+
+        Returns
+        -------
+        float
+        """
+        integer("leg", leg, 1, 3)
+        text("controller", controller, ("pi", "fuzzy_pi"))
+        text("key", key)
         run = self.runs.get((leg, controller))
         if run is None or not run.ok:
             return math.nan
         if key == "improvement_pct":
             return improvement_pct(self.runs[(leg, "pi")], self.runs[(leg, "fuzzy_pi")])
         return float(run.metrics.get(key, math.nan))
+
+
+def _preset(name: str, value: Any) -> Preset:
+    if not isinstance(value, Preset):
+        raise PresetError(f"{name} = a {type(value).__name__}: allowed a prp3.reproduce.Preset (see load)")
+    return value
+
+
+def _sequence(name: str, value: Any) -> tuple[Any, ...]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)):
+        raise PresetError(f"{name} = {value!r}: allowed a tuple or list")
+    return tuple(value)
 
 
 def run_preset(
@@ -160,10 +191,15 @@ def run_preset(
     """Simulate ``legs`` (default the preset's ``simulation.joints``) under ``controllers``.
 
     The simulations release the GIL, so ``workers`` threads run them in parallel."""
-    legs = tuple(preset.simulation.get("joints", (1, 2, 3)) if legs is None else legs)
+    _preset("preset", preset)
+    legs = tuple(preset.simulation.get("joints", (1, 2, 3)) if legs is None else _sequence("legs", legs))
     for leg in legs:
-        if leg not in (1, 2, 3):
-            raise PresetError(f"simulation.joints: {leg}: allowed 1, 2, 3")
+        if isinstance(leg, bool) or leg not in (1, 2, 3):
+            raise PresetError(f"simulation.joints: {leg!r}: allowed 1, 2, 3")
+    for c in _sequence("controllers", controllers):
+        if c not in ("pi", "fuzzy_pi"):
+            raise PresetError(f"controllers: {c!r}: allowed 'pi', 'fuzzy_pi'")
+    workers = integer("workers", workers, 1, 64)
     ref = reference(preset)
     cascades = {c: build_cascade(preset, c) for c in controllers}
     outcome = Outcome(preset, ref)
@@ -279,8 +315,12 @@ def run_readings(
 ) -> dict[str, Outcome | str]:
     """Each reading on legs 3 and 1 (the paper's simulated joints). A reading whose
     parameters the installed prp3 refuses is reported with the reason."""
+    _preset("base", base)
+    workers = integer("workers", workers, 1, 64)
     out: dict[str, Outcome | str] = {}
-    for r in readings:
+    for r in _sequence("readings", readings):
+        if not isinstance(r, Reading):
+            raise PresetError(f"readings: a {type(r).__name__}: allowed prp3.reproduce.Reading entries")
         try:
             preset = base.with_overrides(f"{base.name}+{r.key}", r.overrides)
             out[r.key] = run_preset(preset, (3, 1), r.controllers, progress=progress, workers=workers)

@@ -7,6 +7,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from .._arrays import _invalid, number, text
 from ..errors import Prp3Error
 
 __all__ = ["SchedulerError", "dask_executor"]
@@ -27,6 +28,10 @@ def dask_executor(address: str, timeout: float = 5.0) -> Iterator[Any]:
     timeout : float
         Seconds to wait for the connection before :class:`SchedulerError`.
     """
+    text("address", address)
+    timeout = number("timeout", timeout)
+    if not (timeout > 0 and timeout < 1e6):
+        raise _invalid("timeout", timeout, "finite and > 0 s")
     try:
         import distributed
     except ImportError as exc:

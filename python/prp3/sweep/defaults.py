@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._arrays import text
 from .spec import Perturbation, Study, parse_spread
 
 __all__ = ["DEFAULT_CONTROLLERS", "default_spreads", "default_study"]
@@ -44,11 +45,11 @@ SERVO_SPREADS = (
 
 
 def default_study(name: str = "servo") -> Study:
-    """The default study of ``name`` with its default controllers."""
-    return Study(name, DEFAULT_CONTROLLERS[name])
+    """The default study of ``name`` (``"servo"`` or ``"gate"``) with its default controllers."""
+    return Study(name, DEFAULT_CONTROLLERS[text("name", name, tuple(DEFAULT_CONTROLLERS))])
 
 
 def default_spreads(name: str = "servo") -> list[Perturbation]:
     """The default perturbations of study ``name``."""
     table = {"gate": GATE_SPREADS, "servo": SERVO_SPREADS}
-    return [parse_spread(s) for s in table[name]]
+    return [parse_spread(s) for s in table[text("name", name, tuple(table))]]

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._arrays import FloatArray, _invalid
+from .._arrays import FloatArray, _invalid, text, vector
 from .._files import output_file, read_text
 from ..errors import ParseError
 from .spec import Perturbation, Study
@@ -86,14 +86,16 @@ class SweepResult:
 
     def failed(self, controller: str | None = None) -> NDArray[np.bool_]:
         """Mask of samples whose run of ``controller`` (any controller if None) failed."""
+        if controller is not None:
+            _index(self.controllers, text("controller", controller), "controller")
         bad = {f.sample for f in self.failures if controller is None or f.controller == controller}
         return np.isin(self.samples, np.fromiter(bad, dtype=np.int64, count=len(bad)))
 
     def summary(self, baseline: str | None = None, contender: str | None = None) -> Summary:
         """Paired comparison of ``contender`` against ``baseline`` (default: the last
         controller against the first) on every metric, over the samples where both ran."""
-        baseline = baseline or self.controllers[0]
-        contender = contender or self.controllers[-1]
+        baseline = self.controllers[0] if baseline is None else text("baseline", baseline)
+        contender = self.controllers[-1] if contender is None else text("contender", contender)
         stats = {}
         for name in self.metric_names:
             b, c = self.metric(baseline, name), self.metric(contender, name)
@@ -253,6 +255,12 @@ class PairedStats:
 
     @classmethod
     def of(cls, baseline: FloatArray, contender: FloatArray) -> PairedStats:
+        """Paired statistics of ``contender`` against ``baseline``, two (n,) arrays of one
+        metric over the same samples (NaN where a run failed: those pairs are left out)."""
+        baseline, _ = vector("baseline", baseline)
+        contender, _ = vector("contender", contender)
+        if baseline.shape != contender.shape:
+            raise _invalid("contender", f"{contender.size} values", f"one per baseline value ({baseline.size})")
         ok = np.isfinite(baseline) & np.isfinite(contender)
         b, c = baseline[ok], contender[ok]
         if b.size == 0:

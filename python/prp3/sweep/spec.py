@@ -106,13 +106,14 @@ class Perturbation:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Perturbation:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict` (a missing key or a malformed number is named)."""
+        _keys("d", d, ("parameter", "family", "args", "mode", "weights"))
         return cls(
             d["parameter"],
             d["family"],
-            tuple(float.fromhex(a) for a in d["args"]),
+            _hex_floats("args", d["args"]),
             d["mode"],
-            tuple(float.fromhex(w) for w in d["weights"]),
+            _hex_floats("weights", d["weights"]),
         )
 
     def __str__(self) -> str:
@@ -200,6 +201,23 @@ def parse_spread(spread: str) -> Perturbation:
     return Perturbation(name, m["fam"], numbers(m["args"], "args"), mode, numbers(m["weights"], "weights"))
 
 
+def _keys(name: str, d: Any, keys: tuple[str, ...]) -> None:
+    """``d`` is a mapping holding every one of ``keys``; else the first missing is named."""
+    if not isinstance(d, Mapping):
+        raise _invalid(name, _what(d), f"a mapping with keys {', '.join(keys)}")
+    for k in keys:
+        if k not in d:
+            raise _invalid(k, "missing", f"a key of {', '.join(keys)}")
+
+
+def _hex_floats(name: str, values: Any) -> tuple[float, ...]:
+    """Floats written by ``float.hex``, read back exactly; anything else is named."""
+    try:
+        return tuple(float.fromhex(v) for v in values)
+    except (TypeError, ValueError):
+        raise _invalid(name, _what(values), "floats as float.hex text") from None
+
+
 def _option(key: Any, value: Any) -> str:
     """A study option's value as text: a string, a number or a boolean (TOML's
     ``allow_unstable = true``), nothing else."""
@@ -280,13 +298,12 @@ class Study:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Study:
-        """Inverse of :meth:`to_dict`."""
-        return cls(
-            d["study"],
-            tuple(d["controllers"]),
-            {k: float.fromhex(v) for k, v in d["nominal"].items()},
-            dict(d["options"]),
-        )
+        """Inverse of :meth:`to_dict` (a missing key or a malformed number is named)."""
+        _keys("d", d, ("study", "controllers", "nominal", "options"))
+        if not isinstance(d["nominal"], Mapping):
+            raise _invalid("nominal", _what(d["nominal"]), "a mapping of names to hex floats")
+        nominal = {k: _hex_floats(f"nominal[{k!r}]", [v])[0] for k, v in d["nominal"].items()}
+        return cls(d["study"], d["controllers"], nominal, d["options"])
 
     def __hash__(self) -> int:
         return hash(json.dumps(self.to_dict(), sort_keys=True))
