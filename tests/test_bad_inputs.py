@@ -42,6 +42,8 @@ MODULES = [
 HUGE = 10**12  # rows: terabytes if anything copied them
 GATE = {"start": (305.0, 0.0, -450.0), "end": (-305.0, 0.0, -450.0)}
 TRI = ("a", "trimf", [0.0, 0.5, 1.0])
+RULE = [([1], [1], 1.0, True)]
+U = [("u", (0, 1), [TRI])]
 ALLOWED = (Prp3Error, TypeError, ValueError)
 
 
@@ -116,6 +118,10 @@ def result() -> sweep.SweepResult:
 @functools.cache
 def outcome() -> reproduce.Outcome:
     return reproduce.run_preset(reproduce.load("paper"), (3,), ("pi",))
+
+
+def measures() -> prp3.SingularityMeasures:
+    return prp3.paper.robot().singularity([0, 0, -450])
 
 
 def planar() -> prp3.PlanarPRP3:
@@ -208,8 +214,8 @@ CASES: dict[str, list[Case]] = {
         (lambda: prp3.paper.robot().workspace_slice(n=10**6), "n"),
         (lambda: prp3.paper.robot().workspace_slice(u_range=5.0), "u_range"),
     ],
-    K + "SingularityMeasures.serial_singular": [(lambda: prp3.paper.robot().singularity([0, 0, -450]).serial_singular("x"), "tol")],
-    K + "SingularityMeasures.parallel_singular": [(lambda: prp3.paper.robot().singularity([0, 0, -450]).parallel_singular(None), "tol")],
+    K + "SingularityMeasures.serial_singular": [(lambda: measures().serial_singular("x"), "tol")],
+    K + "SingularityMeasures.parallel_singular": [(lambda: measures().parallel_singular(None), "tol")],
     K + "JointTrajectory.plot": [(lambda: joints().plot(axes=[1, 2, 3]), "axes")],
     K + "WorkspaceSlice.plot": [
         (lambda: ws().plot(ax="here"), "ax"),
@@ -218,10 +224,19 @@ CASES: dict[str, list[Case]] = {
     # fuzzy
     F + "Fis": [(lambda: prp3.fuzzy.Fis(None), "fis_text"), (lambda: prp3.fuzzy.Fis(b"[System]"), "fis_text")],
     F + "Fis.build": [
-        (lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI, TRI])], [("u", (0, 1), [TRI])], [([1], [1], 1.0, True)]), "set name"),
-        (lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI])], [("e", (0, 1), [TRI])], [([1], [1], 1.0, True)]), "variable name"),
+        (
+            lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI, TRI])], U, RULE),
+            "set name",
+        ),
+        (
+            lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI])], [("e", (0, 1), [TRI])], RULE),
+            "variable name",
+        ),
         (lambda: prp3.fuzzy.Fis.build(None, [], []), "inputs"),
-        (lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI])], [("u", (0, 1), [TRI])], [([1], [1], 1.0, True)], resolution=-1), "resolution"),
+        (
+            lambda: prp3.fuzzy.Fis.build([("e", (0, 1), [TRI])], U, RULE, resolution=-1),
+            "resolution",
+        ),
     ],
     F + "Fis.evaluate": [
         (lambda: fis().evaluate(huge(0.0, 0.0)), "inputs"),
@@ -252,15 +267,24 @@ CASES: dict[str, list[Case]] = {
         (lambda: fis().save("x.txt"), "path"),
     ],
     F + "Fis.plot": [(lambda: fis().plot(kind="3d"), "kind"), (lambda: fis().plot(axes="one"), "axes")],
-    F + "Surface.evaluate": [(lambda: surface().evaluate(huge(0.0, 0.0)), "inputs"), (lambda: surface().evaluate([1.0]), "inputs")],
+    F + "Surface.evaluate": [
+        (lambda: surface().evaluate(huge(0.0, 0.0)), "inputs"),
+        (lambda: surface().evaluate([1.0]), "inputs"),
+    ],
     F + "Surface.from_dict": [
         (lambda: prp3.fuzzy.Surface.from_dict({}), "x_range"),
         (lambda: prp3.fuzzy.Surface.from_dict(None), "d"),
         (lambda: prp3.fuzzy.Surface.from_dict({**surface().to_dict(), "x_range": 3.0}), "x_range"),
         (lambda: prp3.fuzzy.Surface.from_dict({**surface().to_dict(), "values": np.zeros(4)}), "values"),
     ],
-    F + "Surface.save": [(lambda: surface().save("/nonexistent-prp3/s.npz"), "path"), (lambda: surface().save(3), "path")],
-    F + "Surface.load": [(lambda: prp3.fuzzy.Surface.load("/nonexistent-prp3.npz"), "path"), (lambda: prp3.fuzzy.Surface.load(None), "path")],
+    F + "Surface.save": [
+        (lambda: surface().save("/nonexistent-prp3/s.npz"), "path"),
+        (lambda: surface().save(3), "path"),
+    ],
+    F + "Surface.load": [
+        (lambda: prp3.fuzzy.Surface.load("/nonexistent-prp3.npz"), "path"),
+        (lambda: prp3.fuzzy.Surface.load(None), "path"),
+    ],
     F + "load": [
         (lambda: prp3.fuzzy.load(None), "path"),
         (lambda: prp3.fuzzy.load("/"), "path"),
@@ -277,7 +301,10 @@ CASES: dict[str, list[Case]] = {
         (lambda: sweep.Study(None, ("pi",)), "study"),
         (lambda: sweep.Study("servo", ("pi",), options={"joints": [1, 3]}), "options['joints']"),
     ],
-    S + "spec.Study.from_dict": [(lambda: sweep.Study.from_dict({"study": "servo"}), "controllers"), (lambda: sweep.Study.from_dict(3), "d")],
+    S + "spec.Study.from_dict": [
+        (lambda: sweep.Study.from_dict({"study": "servo"}), "controllers"),
+        (lambda: sweep.Study.from_dict(3), "d"),
+    ],
     S + "spec.Perturbation": [
         (lambda: sweep.Perturbation(None, "uniform", (0, 1)), "parameter"),
         (lambda: sweep.Perturbation("plant.gain", "uniform", "ab"), "plant.gain.args"),
