@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._arrays import FloatArray, _invalid, _what, integer, number, real, rows, text, values, vector
+from ._arrays import FloatArray, _invalid, _what, finite, integer, number, real, rows, text, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -474,10 +474,10 @@ class Robot:
         iu, iv = letters.index(plane[0]), letters.index(plane[1])
         fixed = 3 - iu - iv
         extent = "(first, last) in pose units"
-        u0, u1 = values("u_range", u_range, 2, extent)
-        v0, v1 = values("v_range", v_range, 2, extent)
+        u0, u1 = finite("u_range", np.array(values("u_range", u_range, 2, extent)))
+        v0, v1 = finite("v_range", np.array(values("v_range", v_range, 2, extent)))
         u, v = np.linspace(u0, u1, n), np.linspace(v0, v1, n)
-        at = number("at", at)
+        at = float(finite("at", np.array(number("at", at))))
         uu, vv = np.meshgrid(u, v)
         pose = np.empty((uu.size, 3))
         pose[:, iu], pose[:, iv], pose[:, fixed] = uu.ravel(), vv.ravel(), at

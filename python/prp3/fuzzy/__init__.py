@@ -372,7 +372,7 @@ class Fis:
         """Memberships of every set of the variable named ``variable`` at ``x`` (its
         units): shape (n_sets, N)."""
         variable = text("variable", variable)
-        xs = vector("x", np.reshape(x, -1) if np.ndim(x) > 1 else x)[0]
+        xs = vector("x", np.reshape(x, -1) if np.ndim(x) > 1 else x, finite_only=True)[0]
         for output, vs in ((False, self.inputs), (True, self.outputs)):
             for i, v in enumerate(vs):
                 if v.name == variable:
