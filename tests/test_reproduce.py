@@ -36,7 +36,12 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]
     proc = cli("--out", "out", cwd=root)
     assert proc.returncode == 0, proc.stderr
     out = root / "out"
-    return out, json.loads((out / "metrics.json").read_text())
+    # Strict: NaN or Infinity literals are not JSON (jq and JSON.parse refuse them).
+    return out, json.loads((out / "metrics.json").read_text(), parse_constant=_refuse)
+
+
+def _refuse(constant: str) -> Any:
+    raise ValueError(f"metrics.json holds {constant}, which is not JSON")
 
 
 def test_files_exist(run: tuple[Path, dict[str, Any]]) -> None:

@@ -515,3 +515,14 @@ def test_cli_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert time.monotonic() - start < 30
     code, out, _ = _cli("--list-parameters", cwd=tmp_path, capsys=capsys)
     assert code == 0 and "plant.b1" in out
+
+
+def test_a_result_without_samples_writes_its_files(tmp_path: Path) -> None:
+    # A sweep interrupted before its first chunk: the CLI still writes results.csv.
+    import dataclasses
+
+    r = sweep.run(sweep.default_study("gate"), [], 1)
+    empty = dataclasses.replace(r, samples=r.samples[:0], drawn=r.drawn[:0], metrics=r.metrics[:0])
+    header, samples, values = sweep.read_csv(empty.to_csv(tmp_path / "r.csv"))
+    assert header == r.columns() and samples.shape == (0,) and values.shape == (0, len(header) - 1)
+    assert "no sample" in str(empty.summary())

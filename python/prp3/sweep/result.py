@@ -138,7 +138,7 @@ class SweepResult:
         :meth:`failures_csv`."""
         p = output_file("path", path)
         n = len(self.samples)
-        flat = self.metrics.reshape(n, -1)
+        flat = self.metrics.reshape(n, len(self.controllers) * len(self.metric_names))  # n may be 0
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(self.columns())

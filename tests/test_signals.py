@@ -1,0 +1,140 @@
+"""Ctrl-C (SIGINT) and SIGTERM at random moments of ``prp3 reproduce`` and ``prp3 sweep``:
+exit 130 or 143, one line and no traceback or interpreter abort, nothing half-written (no
+staging folder left, ``--out`` complete or absent), and a sweep that resumes to the same
+result. Seeded and bounded: a fixed number of runs, each under a timeout; no timing is
+asserted. The signal is sent once the command has printed its first line (the
+interpreter's own start-up, before prp3 runs, is not prp3's to handle)."""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from prp3.reproduce.output import MARKER, sweep_stale
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+
+ROUNDS = 6
+STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "prp3", *args],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+def _interrupt(args: list[str], cwd: Path, sig: signal.Signals, delay: float) -> tuple[int, str]:
+    proc = _start(args, cwd)
+    assert proc.stdout is not None
+    first = proc.stdout.readline()  # prp3 is running (its handlers are in place)
+    time.sleep(delay)
+    proc.send_signal(sig)
+    try:
+        rest, _ = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    return proc.returncode, first + rest
+
+
+def _clean(output: str) -> None:
+    for bad in ("Traceback", "Fatal Python error", "Aborted", "PanicException"):
+        assert bad not in output, output
+
+
+def _strict_json(path: Path) -> None:
+    def refuse(constant: str) -> None:
+        raise ValueError(constant)
+
+    json.loads(path.read_text(), parse_constant=refuse)
+
+
+def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
+    rng = random.Random(23)
+    for k in range(ROUNDS):
+        sig = rng.choice([signal.SIGINT, signal.SIGTERM])
+        cwd = tmp_path / f"r{k}"
+        cwd.mkdir()
+        code, output = _interrupt(["reproduce", "--no-readings", "--out", "o"], cwd, sig, rng.uniform(0.0, 3.0))
+        _clean(output)
+        assert code in (0, STATUS[sig]), (k, sig, code, output)
+        assert not list(cwd.glob(".o.*")), f"staging folder left after {sig.name}"
+        if code == 0:  # finished before the signal: complete
+            _strict_json(cwd / "o" / "metrics.json")
+            assert (cwd / "o" / "report.html").is_file()
+        else:
+            assert not (cwd / "o").exists()
+
+
+def test_signals_during_a_sweep_keep_a_resumable_checkpoint(tmp_path: Path) -> None:
+    rng = random.Random(24)
+    args = ["sweep", "--samples", "24", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
+    reference = tmp_path / "ref"
+    reference.mkdir()
+    done = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=reference, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    for k in range(ROUNDS // 2):
+        sig = rng.choice([signal.SIGINT, signal.SIGTERM])
+        cwd = tmp_path / f"s{k}"
+        cwd.mkdir()
+        code, output = _interrupt(args, cwd, sig, rng.uniform(0.0, 4.0))
+        _clean(output)
+        assert code in (0, STATUS[sig]), (k, sig, code, output)
+        assert not list((cwd / "o" / "checkpoint").glob("*.tmp")), "half-written chunk"
+        resumed = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=cwd, capture_output=True, text=True)
+        assert resumed.returncode == 0, resumed.stderr
+        # Every sample, bit for bit as the uninterrupted run (results.csv holds repr floats).
+        assert (cwd / "o" / "results.csv").read_text() == (reference / "o" / "results.csv").read_text()
+
+
+def test_stale_staging_folders_are_swept_only_when_marked_and_dead(tmp_path: Path) -> None:
+    out = tmp_path / "o"
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    stale = tmp_path / ".o.killed01"
+    stale.mkdir()
+    (stale / MARKER).write_text(dead.stdout.strip())  # its process has exited
+    live = tmp_path / ".o.running1"
+    live.mkdir()
+    (live / MARKER).write_text(str(os.getppid()))  # a live process: a concurrent run
+    foreign = tmp_path / ".o.someones"
+    foreign.mkdir()  # no marker: not prp3's
+    assert sweep_stale(out) == [stale]
+    assert not stale.exists() and live.exists() and foreign.exists()
+
+
+def test_a_run_killed_by_sigkill_leaves_a_folder_the_next_run_removes(tmp_path: Path) -> None:
+    proc = _start(["reproduce", "--no-readings", "--out", "o"], tmp_path)
+    assert proc.stdout is not None
+    proc.stdout.readline()
+    for _ in range(200):  # the staging folder appears once the study starts
+        if list(tmp_path.glob(".o.*")):
+            break
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait(timeout=60)
+    left = list(tmp_path.glob(".o.*"))
+    assert left and (left[0] / MARKER).is_file()
+    again = subprocess.run(
+        [sys.executable, "-m", "prp3", "reproduce", "--no-readings", "--quiet", "--out", "o"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
+    assert again.returncode == 0, again.stderr
+    assert not list(tmp_path.glob(".o.*"))
