@@ -85,11 +85,15 @@ pub fn watched<T: Send>(
     std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel::<()>();
         let (pool, worker_cancel) = (&pool, &worker_cancel);
-        let handle = s.spawn(move || {
-            let out = pool.install(|| work(worker_cancel, pool.current_num_threads()));
-            let _ = tx.send(());
-            out
-        });
+        // Builder, not `s.spawn`: out of threads or memory is an error here, not a panic.
+        let handle = std::thread::Builder::new()
+            .name(format!("prp3-{name}-work"))
+            .spawn_scoped(s, move || {
+                let out = pool.install(|| work(worker_cancel, pool.current_num_threads()));
+                let _ = tx.send(());
+                out
+            })
+            .map_err(|e| crate::Error::Io(format!("cannot start the {name} threads: {e}")))?;
         loop {
             match rx.recv_timeout(Duration::from_millis(50)) {
                 Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
@@ -100,9 +104,10 @@ pub fn watched<T: Send>(
                 }
             }
         }
-        handle.join()
+        handle
+            .join()
+            .map_err(|_| crate::Error::Io(format!("internal error: a {name} thread panicked")))
     })
-    .map_err(|_| crate::Error::Io(format!("internal error: a {name} thread panicked")))
 }
 
 #[cfg(test)]

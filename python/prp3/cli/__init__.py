@@ -92,6 +92,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt:
             print(f"prp3 {args.command}: interrupted", file=sys.stderr)
             return interrupted_status()
+        except MemoryError as exc:
+            if args.debug:
+                traceback.print_exc()
+            print(f"prp3 {args.command}: error: out of memory ({_one_line(exc)})", file=sys.stderr)
+            return 2
         except (UsageError, Prp3Error, OSError, ValueError, ImportError) as exc:
             if args.debug:
                 traceback.print_exc()

@@ -8,6 +8,7 @@ spread there is refused)."""
 from __future__ import annotations
 
 import argparse
+import errno
 import time
 from contextlib import nullcontext
 from pathlib import Path
@@ -15,6 +16,11 @@ from typing import Any
 
 from .. import __version__, _json
 from .._files import output_dir
+from ..errors import Prp3Error
+
+
+#: A full disk, a quota, a file too large, a read-only or failing disk.
+_WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)
 
 
 def add_parser(sub: Any) -> None:
@@ -144,6 +150,15 @@ def run(args: argparse.Namespace) -> int:
             )
         except sweep.SweepInterrupted as exc:
             result, interrupted = exc.result, True
+        except (MemoryError, OSError) as exc:
+            # Out of memory or disk: every finished chunk is already in the checkpoint.
+            if isinstance(exc, OSError) and exc.errno not in _WRITE_ERRORS:
+                raise
+            why = "out of memory" if isinstance(exc, MemoryError) else "cannot write"
+            raise Prp3Error(
+                f"{why} ({' '.join(str(exc).split())}); the finished samples are saved in "
+                f"{out / 'checkpoint'}: rerun the same command to resume"
+            ) from exc
     elapsed = time.perf_counter() - start
     result.to_csv(out / "results.csv")
     result.failures_csv(out / "failures.csv")

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import os
 import zipfile
+from pathlib import Path
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -624,9 +625,10 @@ class Surface:
         """
         p = input_file("path", path)
         try:
-            with np.load(p, allow_pickle=False) as z:
-                parts = {k: z[k] for k in z.files}
-        except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+            parts = _npz_parts(p)
+        except Exception as exc:  # noqa: BLE001 - zipfile and numpy raise a dozen kinds on a bad file
+            if isinstance(exc, (FileNotFoundError, PermissionError)):
+                raise
             # numpy's own message would suggest allow_pickle=True, unsafe on a user's file.
             why = "it holds pickled objects" if "pickle" in str(exc) else type(exc).__name__
             err = ParseError(f"{p}: not a surface archive written by Surface.save ({why})")
@@ -642,6 +644,27 @@ class Surface:
     def __repr__(self) -> str:
         nx, ny, no = self.shape
         return f"Surface({nx}×{ny}, outputs={no}, method={self.method!r}, max_error={list(self.max_error)})"
+
+
+#: The most bytes one part of a surface archive may declare (a 4001² grid of 8 outputs).
+MAX_SURFACE_PART_BYTES = MAX_SURFACE_SIDE**2 * 8 * 8
+
+
+def _npz_parts(path: Path) -> dict[str, Any]:
+    """The arrays of an ``.npz`` archive, each header read first: a part that declares
+    more than :data:`MAX_SURFACE_PART_BYTES` is refused before numpy allocates for it
+    (a header is a few bytes; the shape it states is not checked against the data)."""
+    with zipfile.ZipFile(path) as zf:
+        for name in zf.namelist():
+            with zf.open(name) as fh:
+                fmt = np.lib.format
+                version = fmt.read_magic(fh)
+                header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+                shape, _, dtype = header(fh)
+            if math.prod(shape) * dtype.itemsize > MAX_SURFACE_PART_BYTES:
+                raise ValueError(f"part {name} declares {shape} of {dtype}, over the size of any surface")
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
 
 
 def _surface_from_dict(d: dict[str, Any]) -> Surface:

@@ -105,7 +105,7 @@ class Checkpoint:
                 drawn = np.array([float.fromhex(x) for x in doc["drawn"]]).reshape(n, p)
                 metrics = np.array([float.fromhex(x) for x in doc["metrics"]]).reshape(n, q)
                 failures = [(int(a), int(b), str(c), str(d)) for a, b, c, d in doc["failures"]]
-            except (KeyError, ValueError, TypeError) as exc:
+            except (KeyError, ValueError, TypeError, OverflowError, AttributeError) as exc:
                 raise _error(path, f"malformed chunk ({exc})") from None
             if samples.shape != (n,):
                 raise _error(path, "malformed chunk (sample count)")
