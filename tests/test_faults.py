@@ -54,24 +54,28 @@ def _resumes_to(cwd: Path, reference: str) -> None:
 
 
 def test_a_sweep_out_of_memory_stops_clearly_and_resumes(tmp_path: Path, reference: str) -> None:
+    half = [a if a != "8192" else "4096" for a in ARGS]
     failed = 0
-    for mib in (12, 10, 8, 6, 4):  # around what the sweep's threads need to start
+    for mib in (24, 12, 8, 6, 4):  # around what the sweep's threads need to start
         cwd = tmp_path / f"m{mib}"
         cwd.mkdir()
+        first = _prp3(half, cwd)  # finished samples, before memory runs out
+        assert first.returncode == 0, first.stderr
+        kept = sorted(p.read_bytes() for p in (cwd / "o" / "checkpoint").glob("chunk-*.json"))
         run = subprocess.run(
             [sys.executable, "-c", LIMITED, str(mib), *ARGS], cwd=cwd, capture_output=True, text=True, timeout=600
         )
         assert "Traceback" not in run.stderr, run.stderr
         if run.returncode != 0:
             failed += 1
-            # prp3's own line (a MemoryError in Python, threads that cannot start), or the
-            # Rust runtime's, which aborts the process: Rust cannot catch a failed allocation.
-            clear = ("out of memory", "cannot start the", "memory allocation of")
+            # prp3's own line: the room a sweep call asks for first, a MemoryError in
+            # Python, threads that cannot start. (Rust aborts on a failed allocation.)
             lines = run.stderr.strip().splitlines()
-            assert any(c in x for x in lines for c in clear), run.stderr
-            assert run.returncode == 2 or "memory allocation of" in run.stderr, run.stderr
-        if (cwd / "o" / "checkpoint").is_dir():
-            _resumes_to(cwd, reference)
+            assert run.returncode == 2 and len(lines) == 1, run.stderr
+            assert "out of memory" in lines[0] or "cannot start the" in lines[0], lines[0]
+        now = sorted(p.read_bytes() for p in (cwd / "o" / "checkpoint").glob("chunk-*.json"))
+        assert all(k in now for k in kept), "a finished chunk was lost"
+        _resumes_to(cwd, reference)
     if not failed:
         pytest.skip("the address-space limit never stopped the sweep on this machine")
 

@@ -129,6 +129,37 @@ fn bad_input_is_refused_with_the_parameter_named() {
 }
 
 #[test]
+fn a_motion_whose_peaks_overflow_is_refused_naming_the_culprit() {
+    use prp3::Error;
+    let name = |e: Error| match e {
+        Error::InvalidParameter { name, .. } => name,
+        other => panic!("unexpected {other:?}"),
+    };
+    // S/T³ is infinite though S and T are finite: the duration is at fault...
+    for p in [Profile::Quintic, Profile::Septic] {
+        assert_eq!(name(Motion::new(p, 10.0, 1e-300).unwrap_err()), "duration");
+        assert_eq!(name(Motion::new(p, 10.0, 1e-103).unwrap_err()), "duration");
+        // ...or the distance, whose peak speed overflows in any duration of 1 s or more.
+        assert_eq!(name(Motion::new(p, 1e308, 1.0).unwrap_err()), "distance");
+        assert_eq!(name(Motion::new(p, -1e308, 2.0).unwrap_err()), "distance");
+    }
+    // Just inside: every peak finite, and the motion is kept.
+    let m = Motion::new(Profile::Quintic, 10.0, 1e-100).unwrap();
+    assert!(m.peak_jerk().is_finite() && m.peak_jerk() > 1e300);
+    // A gate path names its segment's duration.
+    let e = GatePath::new(
+        Profile::Quintic,
+        [0.0; 3],
+        [1.0, 0.0, 0.0],
+        1.0,
+        1.0,
+        [0.1, 1e-300, 0.1],
+        [0.0; 2],
+    );
+    assert_eq!(name(e.unwrap_err()), "durations[1] (traverse)");
+}
+
+#[test]
 fn paper_preset_timing_and_implied_peaks() {
     let g = prp3::paper::gate_path().unwrap();
     assert!(close(g.duration(), 0.3, 1e-14));

@@ -5,6 +5,7 @@
 
 use pyo3::prelude::*;
 
+pub mod alloc;
 pub mod arrays;
 pub mod errors;
 pub mod fuzzy;

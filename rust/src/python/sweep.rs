@@ -6,6 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
+use super::alloc::{headroom, SWEEP_WORKING_BYTES};
 use super::errors::{run, SignalCheck};
 use crate::sweep::{self, Distribution, Mode, Perturbation, Plan, StudySpec};
 
@@ -95,6 +96,14 @@ fn sweep_run<'py>(
             })
             .collect::<crate::Result<Vec<_>>>()?;
         let plan = Plan::new(scenario.as_ref(), seed, perturbations)?;
+        // Room for the results (drawn values and metrics, a few copies) and the threads'
+        // work, asked for first: a failed allocation later would abort the process.
+        let per_sample = 8 * (plan.perturbations().len() + 64);
+        let results = samples.len().saturating_mul(per_sample).saturating_mul(4);
+        headroom(
+            "this sweep call",
+            results.saturating_add(SWEEP_WORKING_BYTES),
+        )?;
         let mut report = |done: usize| -> bool {
             match &progress {
                 None => true,
