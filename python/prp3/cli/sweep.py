@@ -18,7 +18,6 @@ from .. import __version__, _json
 from .._files import output_dir
 from ..errors import Prp3Error
 
-
 #: A full disk, a quota, a file too large, a read-only or failing disk.
 _WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)
 

@@ -20,8 +20,8 @@ from __future__ import annotations
 import math
 import os
 import zipfile
-from pathlib import Path
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
