@@ -16,6 +16,8 @@ from __future__ import annotations
 import functools
 import importlib
 import inspect
+import io
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -50,6 +52,28 @@ ALLOWED = (Prp3Error, TypeError, ValueError)
 def huge(*row: float) -> np.ndarray:
     """A broadcast view of HUGE rows: no memory until something copies it."""
     return np.broadcast_to(np.array(row if row else 0.0), (HUGE, *np.shape(row if len(row) > 1 else ())))
+
+
+@functools.cache
+def _scratch() -> Path:
+    return Path(tempfile.mkdtemp(prefix="prp3-bad-inputs-"))
+
+
+def a_file(name: str, data: bytes) -> Path:
+    """``data`` in a scratch file named ``name`` (outside the test's working folder)."""
+    path = _scratch() / name
+    path.write_bytes(data)
+    return path
+
+
+PAPER_FIS = (Path(prp3.__file__).parent / "data" / "paper_fuzzy_pi.fis").read_text()
+
+
+def duplicate_set(text: str, fmt: str) -> str:
+    """The paper's system in ``fmt`` with its first input's set NM renamed NB."""
+    marks = {"fis": ("'NM'", "'NB'"), "fcl": ("TERM NM", "TERM NB"), "fll": ("term: NM", "term: NB")}
+    old, new = marks[fmt]
+    return text.replace(old, new, 1)
 
 
 def public_callables() -> dict[str, Callable[..., Any]]:
@@ -118,6 +142,12 @@ def result() -> sweep.SweepResult:
 @functools.cache
 def outcome() -> reproduce.Outcome:
     return reproduce.run_preset(reproduce.load("paper"), (3,), ("pi",))
+
+
+def _pickled_npz() -> bytes:
+    buf = io.BytesIO()
+    np.savez(buf, values=np.array([{"not": "numbers"}], dtype=object))
+    return buf.getvalue()
 
 
 def measures() -> prp3.SingularityMeasures:
@@ -282,6 +312,8 @@ CASES: dict[str, list[Case]] = {
         (lambda: surface().save(3), "path"),
     ],
     F + "Surface.load": [
+        (lambda: prp3.fuzzy.Surface.load(a_file("junk.npz", bytes(range(256)) * 8)), "junk.npz"),
+        (lambda: prp3.fuzzy.Surface.load(a_file("pickled.npz", _pickled_npz())), "pickled objects"),
         (lambda: prp3.fuzzy.Surface.load("/nonexistent-prp3.npz"), "path"),
         (lambda: prp3.fuzzy.Surface.load(None), "path"),
     ],
@@ -290,6 +322,11 @@ CASES: dict[str, list[Case]] = {
         (lambda: prp3.fuzzy.load("/"), "path"),
         (lambda: prp3.fuzzy.load("/nonexistent-prp3.fis"), "path"),
         (lambda: prp3.fuzzy.load(prp3.fuzzy.__file__, format="xls"), "format"),
+        # Duplicate set names: every reader refuses them (a binding would be silently lost).
+        (lambda: prp3.fuzzy.load(a_file("dup.fis", duplicate_set(PAPER_FIS, "fis").encode())), "two sets named"),
+        (lambda: prp3.fuzzy.load(a_file("dup.fcl", duplicate_set(fis().to_fcl(), "fcl").encode())), "two terms"),
+        (lambda: prp3.fuzzy.load(a_file("dup.fll", duplicate_set(fis().to_fll(), "fll").encode())), "two terms"),
+        (lambda: prp3.fuzzy.load(a_file("bin.fis", bytes(range(256)) * 4)), "bin.fis"),
     ],
     # paper presets
     "prp3.paper.fuzzy.fis": [(lambda: prp3.paper.fis(None), "variant"), (lambda: prp3.paper.fis("typo"), "variant")],
@@ -346,6 +383,8 @@ CASES: dict[str, list[Case]] = {
         (lambda: sweep.run(sweep.Study("gate", ("quintic",), options={"x": "1"}), [], 2), "x"),
     ],
     S + "result.read_csv": [
+        (lambda: sweep.read_csv(a_file("binary.csv", b"sample,x\n0,\x89PNG\xff\n")), "binary.csv"),
+        (lambda: sweep.read_csv(a_file("ragged.csv", b"sample,x\n0,1.5\n1\n")), "line 3"),
         (lambda: sweep.read_csv(None), "path"),
         (lambda: sweep.read_csv("/"), "path"),
         (lambda: sweep.read_csv(Path(prp3.__file__).parent / "_core.pyi"), "_core.pyi"),
