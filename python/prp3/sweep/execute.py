@@ -176,24 +176,9 @@ def run(
     try:
         if executor is None:
             size = chunk_size or 256
-            for k in range(0, len(todo), size):
-                part = todo[k : k + size]
-                base = bar.done
-                s, drawn, metrics, failures, interrupted = _core.sweep_run(
-                    study_args,
-                    pert_args,
-                    seed,
-                    part,
-                    threads or 0,
-                    (lambda d, base=base: bar.set(base + d)) if bar.active else None,
-                )
-                chunk = (s, drawn, metrics, failures)
-                chunks.append(chunk)
-                if store is not None:
-                    store.save(chunk)
-                bar.set(base + len(s))
-                if interrupted:
-                    raise SweepInterrupted(finish())
+            parts = [todo[k : k + size] for k in range(0, len(todo), size)]
+            if _run_here(parts, study_args, pert_args, seed, threads or 0, chunks, store, bar):
+                raise SweepInterrupted(finish())
         else:
             size = chunk_size or max(1, -(-total // 64))
             parts = [todo[k : k + size] for k in range(0, len(todo), size)]
@@ -205,6 +190,38 @@ def run(
     finally:
         bar.close()
     return finish()
+
+
+def _run_here(
+    parts: Sequence[list[int]],
+    study_args: Any,
+    pert_args: Any,
+    seed: int,
+    threads: int,
+    chunks: list[Chunk],
+    store: Checkpoint | None,
+    bar: _Bar,
+) -> bool:
+    """Evaluate ``parts`` in this process, each saved as it completes; True when a
+    Ctrl-C stopped one (its completed samples are kept)."""
+    for part in parts:
+        base = bar.done
+        s, drawn, metrics, failures, interrupted = _core.sweep_run(
+            study_args,
+            pert_args,
+            seed,
+            part,
+            threads,
+            (lambda d, base=base: bar.set(base + d)) if bar.active else None,
+        )
+        chunk = (s, drawn, metrics, failures)
+        chunks.append(chunk)
+        if store is not None:
+            store.save(chunk)
+        bar.set(base + len(s))
+        if interrupted:
+            return True
+    return False
 
 
 def _run_on(
