@@ -385,6 +385,7 @@ CASES: dict[str, list[Case]] = {
     S + "result.read_csv": [
         (lambda: sweep.read_csv(a_file("binary.csv", b"sample,x\n0,\x89PNG\xff\n")), "binary.csv"),
         (lambda: sweep.read_csv(a_file("ragged.csv", b"sample,x\n0,1.5\n1\n")), "line 3"),
+        (lambda: sweep.read_csv(a_file("index.csv", b"sample,x\n99999999999999999999,1.5\n")), "line 2"),
         (lambda: sweep.read_csv(None), "path"),
         (lambda: sweep.read_csv("/"), "path"),
         (lambda: sweep.read_csv(Path(prp3.__file__).parent / "_core.pyi"), "_core.pyi"),

@@ -204,6 +204,8 @@ def read_csv(path: str | Path) -> tuple[list[str], NDArray[np.int64], FloatArray
             values.append([float(x) for x in r[1:]])
         except ValueError as exc:
             raise _parse_error(p, line, f"not a number ({exc})") from None
+        if not 0 <= samples[-1] < 2**63:
+            raise _parse_error(p, line, f"sample index {r[0]} out of [0, 2**63)")
     table = np.array(values, dtype=np.float64).reshape(len(values), len(header) - 1)
     return header, np.array(samples, dtype=np.int64), table
 
