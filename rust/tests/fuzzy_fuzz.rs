@@ -3,7 +3,7 @@
 //! `Parse`/`InvalidParameter` error — never a panic, a case over 1 s, or an allocation
 //! over 1 GiB (a counting allocator below watches every request).
 //!
-//! A proptest runner with a fixed seed. CI runs `PRP3_FUZZ_CASES` (default 30 000)
+//! A proptest runner with a fixed seed. CI runs `PRP3_FUZZ_CASES` (default 100 000)
 //! mutated inputs per reader; the long run is `PRP3_FUZZ_CASES=1000000 cargo test --test
 //! fuzzy_fuzz --release` (README, "Development").
 
@@ -48,7 +48,7 @@ fn cases() -> u32 {
     std::env::var("PRP3_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(30_000)
+        .unwrap_or(100_000)
 }
 
 fn seeds(ext: &str) -> Vec<String> {
