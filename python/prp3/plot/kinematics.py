@@ -3,7 +3,7 @@ workspace slice (reachable region coloured by the Jacobian's condition number)."
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -49,7 +49,7 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
         title += f" (motor, {jt.transmission_deg_per_mm:g} deg/mm)"
     axes[0].set_title(title)
     fig.tight_layout()
-    return fig
+    return cast("Figure", fig)  # mypy reads the assignment from an Axes as Any
 
 
 def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 20.0) -> Figure:
@@ -73,4 +73,4 @@ def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 
     name, _, unit = ws.fixed[0].partition(" (")
     ax.set_title(f"Workspace slice at {name} = {ws.fixed[1]:g} {unit.rstrip(')')}".rstrip())
     ax.set_aspect("equal" if "deg" not in "".join(ws.axes) else "auto")
-    return fig
+    return cast("Figure", fig)
