@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -74,11 +75,10 @@ def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
         _clean(output)
         assert code in (0, STATUS[sig]), (k, sig, code, output)
         assert not list(cwd.glob(".o.*")), f"staging folder left after {sig.name}"
-        if code == 0:  # finished before the signal: complete
+        # Absent, or complete (the signal came after the files were moved into place).
+        if code == 0 or (cwd / "o").exists():
             _strict_json(cwd / "o" / "metrics.json")
             assert (cwd / "o" / "report.html").is_file()
-        else:
-            assert not (cwd / "o").exists()
 
 
 def test_signals_during_a_sweep_keep_a_resumable_checkpoint(tmp_path: Path) -> None:
@@ -138,3 +138,21 @@ def test_a_run_killed_by_sigkill_leaves_a_folder_the_next_run_removes(tmp_path: 
     )
     assert again.returncode == 0, again.stderr
     assert not list(tmp_path.glob(".o.*"))
+
+
+def test_the_move_into_place_holds_a_signal_until_it_is_done(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from prp3.reproduce import output
+
+    out = tmp_path / "o"
+    real_replace = os.replace
+
+    def replace_after_a_signal(src: Any, dst: Any) -> None:
+        signal.raise_signal(signal.SIGINT)  # Ctrl-C in mid-move: held, then raised
+        real_replace(src, dst)
+
+    with pytest.raises(KeyboardInterrupt):
+        with output.staged(out, force=False) as stage:
+            (stage / "report.html").write_text("done")
+            monkeypatch.setattr(os, "replace", replace_after_a_signal)
+    assert (out / "report.html").read_text() == "done"  # the move finished first
+    assert not list(tmp_path.glob(".o.*")) and not (out / MARKER).exists()

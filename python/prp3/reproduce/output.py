@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -83,7 +84,31 @@ def staged(out: Path, force: bool) -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
-    (stage / MARKER).unlink()
-    if out.exists():
-        shutil.rmtree(out)
-    os.replace(stage, out)
+    with _signals_deferred():  # the move into place is not to be cut in half
+        (stage / MARKER).unlink()
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(stage, out)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block is done, then act on the first one."""
+    caught: list[signal.Signals] = []
+    kinds = (signal.SIGINT, signal.SIGTERM)
+    try:
+        old = {k: signal.signal(k, lambda signum, frame: caught.append(signal.Signals(signum))) for k in kinds}
+    except ValueError:  # not the main thread: signals go to the main thread anyway
+        yield
+        return
+    try:
+        yield
+    finally:
+        for k, handler in old.items():
+            signal.signal(k, handler)
+    if caught:
+        handler = old[caught[0]]
+        if callable(handler):
+            handler(caught[0], None)
+        elif handler == signal.SIG_DFL:
+            signal.raise_signal(caught[0])
