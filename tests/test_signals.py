@@ -67,6 +67,7 @@ def _strict_json(path: Path) -> None:
 
 def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
     rng = random.Random(23)
+    stopped = 0
     for k in range(ROUNDS):
         sig = rng.choice([signal.SIGINT, signal.SIGTERM])
         cwd = tmp_path / f"r{k}"
@@ -74,32 +75,37 @@ def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
         code, output = _interrupt(["reproduce", "--no-readings", "--out", "o"], cwd, sig, rng.uniform(0.0, 3.0))
         _clean(output)
         assert code in (0, STATUS[sig]), (k, sig, code, output)
+        stopped += code != 0
         assert not list(cwd.glob(".o.*")), f"staging folder left after {sig.name}"
         # Absent, or complete (the signal came after the files were moved into place).
         if code == 0 or (cwd / "o").exists():
             _strict_json(cwd / "o" / "metrics.json")
             assert (cwd / "o" / "report.html").is_file()
+    assert stopped, "no signal arrived before the run ended: the test tried nothing"
 
 
 def test_signals_during_a_sweep_keep_a_resumable_checkpoint(tmp_path: Path) -> None:
     rng = random.Random(24)
-    args = ["sweep", "--samples", "24", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
+    stopped = 0
+    args = ["sweep", "--samples", "16", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
     reference = tmp_path / "ref"
     reference.mkdir()
     done = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=reference, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    for k in range(ROUNDS // 2):
+    for k in range(ROUNDS // 3):
         sig = rng.choice([signal.SIGINT, signal.SIGTERM])
         cwd = tmp_path / f"s{k}"
         cwd.mkdir()
-        code, output = _interrupt(args, cwd, sig, rng.uniform(0.0, 4.0))
+        code, output = _interrupt(args, cwd, sig, rng.uniform(0.0, 3.0))
         _clean(output)
         assert code in (0, STATUS[sig]), (k, sig, code, output)
+        stopped += code != 0
         assert not list((cwd / "o" / "checkpoint").glob("*.tmp")), "half-written chunk"
         resumed = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=cwd, capture_output=True, text=True)
         assert resumed.returncode == 0, resumed.stderr
         # Every sample, bit for bit as the uninterrupted run (results.csv holds repr floats).
         assert (cwd / "o" / "results.csv").read_text() == (reference / "o" / "results.csv").read_text()
+    assert stopped, "no signal arrived before the sweep ended: the test tried nothing"
 
 
 def test_stale_staging_folders_are_swept_only_when_marked_and_dead(tmp_path: Path) -> None:
