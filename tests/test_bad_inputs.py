@@ -173,8 +173,14 @@ CASES: dict[str, list[Case]] = {
         (lambda: prp3.Quintic(10.0, 1e-300), "duration"),
         (lambda: prp3.Septic(10.0, "1"), "duration"),
     ],
-    P + "PointToPoint.from_peak_velocity": [(lambda: prp3.Quintic.from_peak_velocity(10.0, [1, 2]), "v_max")],
-    P + "PointToPoint.from_peak_acceleration": [(lambda: prp3.Quintic.from_peak_acceleration(10.0, -1.0), "a_max")],
+    P + "PointToPoint.from_peak_velocity": [
+        (lambda: prp3.Quintic.from_peak_velocity(10.0, [1, 2]), "v_max"),
+        (lambda: prp3.Quintic.from_peak_velocity(10.0, 1e-320), "v_max"),  # its duration overflows
+    ],
+    P + "PointToPoint.from_peak_acceleration": [
+        (lambda: prp3.Quintic.from_peak_acceleration(10.0, -1.0), "a_max"),
+        (lambda: prp3.Septic.from_peak_acceleration(10.0, 1e-320), "a_max"),
+    ],
     P + "PointToPoint.from_limits": [(lambda: prp3.Septic.from_limits(10.0, 1.0, None), "a_max")],
     P + "PointToPoint.sample": [
         (lambda: prp3.Quintic(10, 1).sample(np.broadcast_to(0.1, HUGE)), "t"),
@@ -190,6 +196,7 @@ CASES: dict[str, list[Case]] = {
     ],
     P + "GatePath.from_limits": [
         (lambda: prp3.GatePath.from_limits(**GATE, v_max="fast", a_max=1e3), "v_max"),
+        (lambda: prp3.GatePath.from_limits(**GATE, v_max=1e-320, a_max=1e3), "v_max"),
         (lambda: prp3.GatePath.from_limits(**GATE, v_max=100.0, a_max=1e3, profile="cubic"), "profile"),
     ],
     P + "GatePath.peaks": [

@@ -157,6 +157,24 @@ fn a_motion_whose_peaks_overflow_is_refused_naming_the_culprit() {
         [0.0; 2],
     );
     assert_eq!(name(e.unwrap_err()), "durations[1] (traverse)");
+    // Sized by a limit, the limit is named, not the duration it gave.
+    let v = Motion::from_peak_velocity(Profile::Quintic, 10.0, 1e-320).unwrap_err();
+    assert_eq!(name(v), "v_max");
+    let a = Motion::from_peak_acceleration(Profile::Septic, 10.0, 1e-320).unwrap_err();
+    assert_eq!(name(a), "a_max");
+    let tiny = Motion::from_peak_velocity(Profile::Quintic, 1e-320, 1e308).unwrap_err();
+    assert_eq!(name(tiny), "v_max");
+    let e = GatePath::from_limits(
+        Profile::Quintic,
+        [0.0; 3],
+        [1.0, 0.0, 0.0],
+        1.0,
+        1.0,
+        [1e-320; 3],
+        [1.0; 3],
+        0.5,
+    );
+    assert_eq!(name(e.unwrap_err()), "v_max, a_max");
 }
 
 #[test]

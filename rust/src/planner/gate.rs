@@ -179,6 +179,14 @@ impl GatePath {
                     t = t.max((profile.peak_acceleration() * d / a_max[ax]).sqrt());
                 }
             }
+            if !t.is_finite() {
+                // A limit so small the time overflows: name the limits, not a duration.
+                return Err(Error::invalid(
+                    "v_max, a_max",
+                    format!("{v_max:?} mm/s, {a_max:?} mm/s^2"),
+                    format!("limits that move segment {k} in a finite time"),
+                ));
+            }
             durations[k] = if t > 0.0 { t } else { 1e-3 };
         }
         let build = |scale: f64| {

@@ -62,11 +62,9 @@ impl Motion {
         finite("distance", distance)?;
         positive("v_max", v_max, "mm/s")?;
         nonzero_distance(distance)?;
-        Self::new(
-            profile,
-            distance,
-            profile.peak_velocity() * distance.abs() / v_max,
-        )
+        let duration = profile.peak_velocity() * distance.abs() / v_max;
+        sized_by("v_max", v_max, "mm/s", duration)?;
+        Self::new(profile, distance, duration)
     }
 
     /// The shortest motion whose peak |acceleration| is `a_max` (mm/s²):
@@ -75,11 +73,9 @@ impl Motion {
         finite("distance", distance)?;
         positive("a_max", a_max, "mm/s^2")?;
         nonzero_distance(distance)?;
-        Self::new(
-            profile,
-            distance,
-            (profile.peak_acceleration() * distance.abs() / a_max).sqrt(),
-        )
+        let duration = (profile.peak_acceleration() * distance.abs() / a_max).sqrt();
+        sized_by("a_max", a_max, "mm/s^2", duration)?;
+        Self::new(profile, distance, duration)
     }
 
     /// The shortest motion that respects both limits: the longer of the two durations.
@@ -157,4 +153,18 @@ fn nonzero_distance(distance: f64) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// A duration computed from a limit must be finite and > 0: when it is not, the limit
+/// (1e-320 mm/s, or 1e308 for a tiny distance) is what the user must change.
+fn sized_by(name: &str, limit: f64, unit: &str, duration: f64) -> Result<()> {
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            limit,
+            format!("a limit giving a finite duration > 0 s for this distance ({unit})"),
+        ))
+    }
 }
