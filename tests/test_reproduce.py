@@ -32,7 +32,12 @@ def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 @pytest.fixture(scope="module")
 def run(reproduced: Path) -> tuple[Path, dict[str, Any]]:
-    return reproduced, json.loads((reproduced / "metrics.json").read_text())
+    # Strict: NaN or Infinity literals are not JSON (jq and JSON.parse refuse them).
+    return reproduced, json.loads((reproduced / "metrics.json").read_text(), parse_constant=_refuse)
+
+
+def _refuse(constant: str) -> Any:
+    raise ValueError(f"metrics.json holds {constant}, which is not JSON")
 
 
 def test_files_exist(run: tuple[Path, dict[str, Any]]) -> None:

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core, _interop
-from ._arrays import FloatArray, _invalid, integer, number, real, rows, values, vector
+from ._arrays import FloatArray, _invalid, _what, finite, integer, number, real, rows, text, values, vector
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -173,11 +173,11 @@ class SingularityMeasures:
 
     def serial_singular(self, tol: float = 1e-6) -> Any:
         """True where the serial measure is below ``tol`` (J_q singular)."""
-        return np.asarray(self.serial) < tol
+        return np.asarray(self.serial) < number("tol", tol)
 
     def parallel_singular(self, tol: float = 1e-6) -> Any:
         """True where |parallel measure| is below ``tol`` (J_x singular)."""
-        return np.abs(self.parallel) < tol
+        return np.abs(self.parallel) < number("tol", tol)
 
     def __repr__(self) -> str:
         n = int(np.size(self.serial))
@@ -494,6 +494,9 @@ class Robot:
         JointTrajectory
             q, q̇, q̈ at the trajectory's times (closed form, no finite differences).
         """
+        parts = ("t", "position", "velocity", "acceleration")
+        if not all(hasattr(trajectory, k) for k in parts):
+            raise _invalid("trajectory", _what(trajectory), "a prp3.Trajectory (t, position, velocity, acceleration)")
         return self.joint_rates(trajectory.position, trajectory.velocity, trajectory.acceleration, t=trajectory.t)
 
     def workspace_slice(
@@ -523,16 +526,17 @@ class Robot:
             Arrays (n, n), rows along ``v``; NaN measures where out of reach.
         """
         letters = self._letters
+        plane = text("plane", plane)
         if len(plane) != 2 or plane[0] == plane[1] or any(c not in letters for c in plane):
             raise _invalid("plane", repr(plane), f"two different letters of {letters!r}")
         n = integer("n", n, 2, 2001)
         iu, iv = letters.index(plane[0]), letters.index(plane[1])
         fixed = 3 - iu - iv
         extent = "(first, last) in pose units"
-        u0, u1 = values("u_range", u_range, 2, extent)
-        v0, v1 = values("v_range", v_range, 2, extent)
+        u0, u1 = finite("u_range", np.array(values("u_range", u_range, 2, extent)))
+        v0, v1 = finite("v_range", np.array(values("v_range", v_range, 2, extent)))
         u, v = np.linspace(u0, u1, n), np.linspace(v0, v1, n)
-        at = number("at", at)
+        at = float(finite("at", np.array(number("at", at))))
         uu, vv = np.meshgrid(u, v)
         pose = np.empty((uu.size, 3))
         pose[:, iu], pose[:, iv], pose[:, fixed] = uu.ravel(), vv.ravel(), at
@@ -611,7 +615,7 @@ class SpatialPRP3(Robot):
             number("link_length", link_length),
             number("platform_radius", platform_radius),
             _triple("leg_angles_deg", leg_angles_deg),
-            str(branch),
+            text("branch", branch, ("carriages_above", "carriages_below")),
             _stroke(stroke),
             number("min_serial", min_serial),
             number("min_parallel", min_parallel),
@@ -667,7 +671,7 @@ class PlanarPRP3(Robot):
             _points("slot_points", slot_points),
             _triple("slot_angles_deg", slot_angles_deg),
             number("length_scale", length_scale),
-            str(mode),
+            text("mode", mode, ("positive", "negative")),
             _stroke(stroke),
             number("min_serial", min_serial),
             number("min_parallel", min_parallel),

@@ -8,14 +8,19 @@ spread there is refused)."""
 from __future__ import annotations
 
 import argparse
-import json
+import errno
 import time
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .. import __version__, _json
+from .._files import output_dir
+from ..errors import Prp3Error
 from ._options import plots, progress
+
+#: A full disk, a quota, a file too large, a read-only or failing disk.
+_WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)
 
 
 def add_parser(sub: Any) -> None:
@@ -106,13 +111,23 @@ def _settings(args: argparse.Namespace) -> tuple[Any, list[Any], int, int]:
 
 def run(args: argparse.Namespace) -> int:
     from .. import sweep
+    from ..sweep.execute import check
+    from . import interrupted_status
 
     study, spreads, samples, seed = _settings(args)
     if args.list_parameters:
         for p in study.parameters:
             print(f"{p.name:<28} {p.nominal!r:>14} {p.unit:<8} {p.description}")
         return 0
-    out: Path = args.out
+    # Everything is checked before --out is created: a refused run leaves nothing.
+    out = output_dir("--out", args.out)
+    check(
+        study, spreads, samples, seed, threads=args.threads, chunk_size=args.chunk_size, checkpoint=out / "checkpoint"
+    )
+    if not args.no_plots:
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
     out.mkdir(parents=True, exist_ok=True)
     draw = plots("sweep", args.no_plots)
     print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, {samples} samples, seed {seed}")
@@ -136,6 +151,15 @@ def run(args: argparse.Namespace) -> int:
             )
         except sweep.SweepInterrupted as exc:
             result, interrupted = exc.result, True
+        except (MemoryError, OSError) as exc:
+            # Out of memory or disk: every finished chunk is already in the checkpoint.
+            if isinstance(exc, OSError) and exc.errno not in _WRITE_ERRORS:
+                raise
+            why = "out of memory" if isinstance(exc, MemoryError) else "cannot write"
+            raise Prp3Error(
+                f"{why} ({' '.join(str(exc).split())}); the finished samples are saved in "
+                f"{out / 'checkpoint'}: rerun the same command to resume"
+            ) from exc
     elapsed = time.perf_counter() - start
     result.to_csv(out / "results.csv")
     result.failures_csv(out / "failures.csv")
@@ -150,7 +174,8 @@ def run(args: argparse.Namespace) -> int:
         "summary": summary.to_dict(),
         "elapsed_s": elapsed,
     }
-    (out / "summary.json").write_text(json.dumps(meta, indent=1, default=float))
+    # NaN (a metric undefined over the samples) is null: strict readers refuse NaN.
+    (out / "summary.json").write_text(_json.dumps(meta))
     written = ["results.csv", "failures.csv", "summary.json"]
     if draw and len(result.samples):
         for kind in ("distributions", "paired"):
@@ -164,5 +189,5 @@ def run(args: argparse.Namespace) -> int:
             f"interrupted: {len(result.samples)} of {samples} samples done and saved in "
             f"{out / 'checkpoint'}; rerun the same command to resume"
         )
-        return 130
+        return interrupted_status()
     return 0

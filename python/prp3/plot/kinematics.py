@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from . import require_matplotlib
+from .._arrays import number
+from . import axes_list, require_matplotlib
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -26,6 +27,7 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
     if axes is None:
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 7.0), layout="constrained")
     else:
+        axes = axes_list("axes", axes, 3)
         fig = axes[0].figure
     k = jt.transmission_deg_per_mm if motor else 1.0
     unit = "deg" if motor else "mm"
@@ -63,7 +65,7 @@ def joint_figure(jt: JointTrajectory, axes: Any = None, motor: bool = False) -> 
     if motor:
         title += f" (motor, {jt.transmission_deg_per_mm:g} deg/mm)"
     fig.suptitle(title)
-    return cast("Figure", fig)
+    return cast("Figure", fig)  # mypy reads the assignment from an Axes as Any
 
 
 def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 20.0) -> Figure:
@@ -74,7 +76,9 @@ def workspace_figure(ws: WorkspaceSlice, ax: Any = None, max_condition: float = 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.4, 5.2))
     else:
+        ax = axes_list("ax", ax, 1)[0]
         fig = ax.figure
+    max_condition = number("max_condition", max_condition)
     cond = np.where(ws.reachable, np.minimum(ws.condition, max_condition), np.nan)
     mesh = ax.pcolormesh(ws.u, ws.v, cond, shading="auto", cmap="viridis")
     fig.colorbar(mesh, ax=ax, label=f"condition number of J (clipped at {max_condition:g})")

@@ -4,6 +4,7 @@ summary, and CSV that reads back bit-exact."""
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._arrays import FloatArray, _invalid
+from .._arrays import FloatArray, _invalid, text, vector
+from .._files import output_file, read_text
+from ..errors import ParseError
 from .spec import Perturbation, Study
 
 if TYPE_CHECKING:
@@ -83,14 +86,16 @@ class SweepResult:
 
     def failed(self, controller: str | None = None) -> NDArray[np.bool_]:
         """Mask of samples whose run of ``controller`` (any controller if None) failed."""
+        if controller is not None:
+            _index(self.controllers, text("controller", controller), "controller")
         bad = {f.sample for f in self.failures if controller is None or f.controller == controller}
         return np.isin(self.samples, np.fromiter(bad, dtype=np.int64, count=len(bad)))
 
     def summary(self, baseline: str | None = None, contender: str | None = None) -> Summary:
         """Paired comparison of ``contender`` against ``baseline`` (default: the last
         controller against the first) on every metric, over the samples where both ran."""
-        baseline = baseline or self.controllers[0]
-        contender = contender or self.controllers[-1]
+        baseline = self.controllers[0] if baseline is None else text("baseline", baseline)
+        contender = self.controllers[-1] if contender is None else text("contender", contender)
         stats = {}
         for name in self.metric_names:
             b, c = self.metric(baseline, name), self.metric(contender, name)
@@ -150,9 +155,9 @@ class SweepResult:
         """Write ``results.csv``-style rows; floats as ``repr`` (shortest round-trip, so
         ``float(text)`` gives back the same bits); NaN for a failed run. Failures go to
         :meth:`failures_csv`."""
-        p = Path(path)
+        p = output_file("path", path)
         n = len(self.samples)
-        flat = self.metrics.reshape(n, -1)
+        flat = self.metrics.reshape(n, len(self.controllers) * len(self.metric_names))  # n may be 0
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(self.columns())
@@ -166,7 +171,7 @@ class SweepResult:
 
     def failures_csv(self, path: str | Path) -> Path:
         """Write the failures (sample, controller, kind, message)."""
-        p = Path(path)
+        p = output_file("path", path)
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["sample", "controller", "kind", "message"])
@@ -187,13 +192,51 @@ class SweepResult:
 
 
 def read_csv(path: str | Path) -> tuple[list[str], NDArray[np.int64], FloatArray]:
-    """Read a ``results.csv``: (columns, sample indices, values (n, columns − 1))."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
-    header, body = rows[0], rows[1:]
-    samples = np.array([int(r[0]) for r in body], dtype=np.int64)
-    values = np.array([[float(x) for x in r[1:]] for r in body], dtype=np.float64)
-    return header, samples, values.reshape(len(body), len(header) - 1)
+    """Read a ``results.csv``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A file written by :meth:`SweepResult.to_csv`.
+
+    Returns
+    -------
+    tuple
+        (columns, sample indices (n,), values (n, columns − 1)).
+
+    Raises
+    ------
+    ParseError
+        A file that is not such a table, with the line and what is wrong there.
+    """
+    p, body = read_text("path", path, limit=MAX_CSV_BYTES)
+    rows = list(csv.reader(io.StringIO(body, newline="")))
+    if not rows or not rows[0] or rows[0][0] != "sample":
+        raise _parse_error(p, 1, "expected the header row 'sample,...'")
+    header = rows[0]
+    samples, values = [], []
+    for line, r in enumerate(rows[1:], start=2):
+        if len(r) != len(header):
+            raise _parse_error(p, line, f"{len(r)} fields, the header has {len(header)}")
+        try:
+            samples.append(int(r[0]))
+            values.append([float(x) for x in r[1:]])
+        except ValueError as exc:
+            raise _parse_error(p, line, f"not a number ({exc})") from None
+        if not 0 <= samples[-1] < 2**63:
+            raise _parse_error(p, line, f"sample index {r[0]} out of [0, 2**63)")
+    table = np.array(values, dtype=np.float64).reshape(len(values), len(header) - 1)
+    return header, np.array(samples, dtype=np.int64), table
+
+
+#: The largest results.csv :func:`read_csv` reads (a sweep of 10⁶ samples fits), bytes.
+MAX_CSV_BYTES = 1 << 30
+
+
+def _parse_error(path: Path, line: int, why: str) -> ParseError:
+    err = ParseError(f"{path}: line {line}: {why}")
+    err.line = line
+    return err
 
 
 def _index(names: tuple[str, ...], name: str, what: str) -> int:
@@ -233,6 +276,12 @@ class PairedStats:
 
     @classmethod
     def of(cls, baseline: FloatArray, contender: FloatArray) -> PairedStats:
+        """Paired statistics of ``contender`` against ``baseline``, two (n,) arrays of one
+        metric over the same samples (NaN where a run failed: those pairs are left out)."""
+        baseline, _ = vector("baseline", baseline)
+        contender, _ = vector("contender", contender)
+        if baseline.shape != contender.shape:
+            raise _invalid("contender", f"{contender.size} values", f"one per baseline value ({baseline.size})")
         ok = np.isfinite(baseline) & np.isfinite(contender)
         b, c = baseline[ok], contender[ok]
         if b.size == 0:

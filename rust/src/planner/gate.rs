@@ -115,7 +115,8 @@ impl GatePath {
         for k in 0..3 {
             let length = finite("segment length", norm(legs[k]))?;
             segments[k] = GateSegment {
-                motion: Motion::new(profile, length, durations[k])?,
+                motion: Motion::new(profile, length, durations[k])
+                    .map_err(|e| e.renamed(&[("duration", names[k])]))?,
                 direction: unit(legs[k]),
                 start_time: starts[k],
             };
@@ -177,6 +178,14 @@ impl GatePath {
                     t = t.max(profile.peak_velocity() * d / v_max[ax]);
                     t = t.max((profile.peak_acceleration() * d / a_max[ax]).sqrt());
                 }
+            }
+            if !t.is_finite() {
+                // A limit so small the time overflows: name the limits, not a duration.
+                return Err(Error::invalid(
+                    "v_max, a_max",
+                    format!("{v_max:?} mm/s, {a_max:?} mm/s^2"),
+                    format!("limits that move segment {k} in a finite time"),
+                ));
             }
             durations[k] = if t > 0.0 { t } else { 1e-3 };
         }

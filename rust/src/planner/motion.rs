@@ -2,7 +2,7 @@
 //! duration, sized from the duration, a peak velocity, a peak acceleration, or both limits.
 
 use super::profile::Profile;
-use crate::error::{finite, positive, Result};
+use crate::error::{finite, positive, Error, Result};
 
 /// A rest-to-rest motion of signed `distance` (mm) in `duration` (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,11 +17,42 @@ impl Motion {
     pub fn new(profile: Profile, distance: f64, duration: f64) -> Result<Self> {
         finite("distance", distance)?;
         positive("duration", duration, "s")?;
-        Ok(Motion {
+        let motion = Motion {
             profile,
             distance,
             duration,
-        })
+        };
+        // S/T³ overflows long before S or T does (1e308 mm, or T = 1e-300 s).
+        if motion.peaks_finite() {
+            return Ok(motion);
+        }
+        let allowed = "a value whose peak velocity, acceleration and jerk are finite";
+        let at_one_second = Motion {
+            duration: 1.0,
+            ..motion
+        };
+        if at_one_second.peaks_finite() {
+            Err(Error::invalid(
+                "duration",
+                duration,
+                format!("{allowed} (s)"),
+            ))
+        } else {
+            Err(Error::invalid(
+                "distance",
+                distance,
+                format!("{allowed} (mm)"),
+            ))
+        }
+    }
+
+    fn peaks_finite(&self) -> bool {
+        let peaks = [
+            self.peak_velocity(),
+            self.peak_acceleration(),
+            self.peak_jerk(),
+        ];
+        peaks.iter().all(|p| p.is_finite())
     }
 
     /// The shortest motion whose peak speed is `v_max` (mm/s): T = V̂·|S|/v_max
@@ -31,11 +62,9 @@ impl Motion {
         finite("distance", distance)?;
         positive("v_max", v_max, "mm/s")?;
         nonzero_distance(distance)?;
-        Self::new(
-            profile,
-            distance,
-            profile.peak_velocity() * distance.abs() / v_max,
-        )
+        let duration = profile.peak_velocity() * distance.abs() / v_max;
+        sized_by("v_max", v_max, "mm/s", duration)?;
+        Self::new(profile, distance, duration)
     }
 
     /// The shortest motion whose peak |acceleration| is `a_max` (mm/s²):
@@ -44,11 +73,9 @@ impl Motion {
         finite("distance", distance)?;
         positive("a_max", a_max, "mm/s^2")?;
         nonzero_distance(distance)?;
-        Self::new(
-            profile,
-            distance,
-            (profile.peak_acceleration() * distance.abs() / a_max).sqrt(),
-        )
+        let duration = (profile.peak_acceleration() * distance.abs() / a_max).sqrt();
+        sized_by("a_max", a_max, "mm/s^2", duration)?;
+        Self::new(profile, distance, duration)
     }
 
     /// The shortest motion that respects both limits: the longer of the two durations.
@@ -126,4 +153,18 @@ fn nonzero_distance(distance: f64) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// A duration computed from a limit must be finite and > 0: when it is not, the limit
+/// (1e-320 mm/s, or 1e308 for a tiny distance) is what the user must change.
+fn sized_by(name: &str, limit: f64, unit: &str, duration: f64) -> Result<()> {
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            limit,
+            format!("a limit giving a finite duration > 0 s for this distance ({unit})"),
+        ))
+    }
 }
