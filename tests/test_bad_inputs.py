@@ -2,8 +2,8 @@
 
 The public API is enumerated (``prp3.__all__`` and each submodule's ``__all__``; for a
 class, its constructor and every public method taking an argument). Each entry must be in
-:data:`CASES` (calls with one bad argument, and the parameter the error must name), in
-:data:`EXEMPT` (with the reason), or in :data:`PENDING` (the servo rewrite owns it). A new
+:data:`CASES` (calls with one bad argument, and the parameter the error must name) or in
+:data:`EXEMPT` (with the reason). A new
 public callable without cases fails :func:`test_every_public_callable_has_bad_input_cases`.
 
 Every case must raise a prp3 error, a ``TypeError`` or a ``ValueError`` — never numpy's
@@ -18,6 +18,7 @@ import importlib
 import inspect
 import io
 import tempfile
+import typing
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -87,6 +88,8 @@ def public_callables() -> dict[str, Callable[..., Any]]:
                 continue
             if inspect.isclass(obj) and issubclass(obj, BaseException):
                 continue  # raised, not called with input
+            if typing.is_typeddict(obj):
+                continue  # a type for annotations (the cascade's keywords), never called
             out[f"{obj.__module__}.{obj.__qualname__}"] = obj
             if inspect.isclass(obj):
                 out.update(_methods(obj))
@@ -107,6 +110,17 @@ def _methods(cls: type) -> dict[str, Callable[..., Any]]:
         if params:  # a method taking no input has nothing to refuse
             out[f"{func.__module__}.{func.__qualname__}"] = f
     return out
+
+
+@functools.cache
+def pi() -> prp3.servo.Cascade:
+    return prp3.paper.cascade("pi")
+
+
+@functools.cache
+def response() -> prp3.servo.ServoResponse:
+    t = np.linspace(0.0, 0.01, 11)
+    return pi().simulate(t, 10.0 * t)
 
 
 @functools.cache
@@ -163,6 +177,7 @@ P = "prp3.planner."
 K = "prp3.kinematics."
 F = "prp3.fuzzy."
 S = "prp3.sweep."
+SV = "prp3.servo."
 R = "prp3.reproduce."
 
 CASES: dict[str, list[Case]] = {
@@ -335,6 +350,74 @@ CASES: dict[str, list[Case]] = {
         (lambda: prp3.fuzzy.load(a_file("dup.fll", duplicate_set(fis().to_fll(), "fll").encode())), "two terms"),
         (lambda: prp3.fuzzy.load(a_file("bin.fis", bytes(range(256)) * 4)), "bin.fis"),
     ],
+    # servo (names from the core's options table and the user's arguments)
+    SV + "Cascade": [
+        (lambda: prp3.servo.Cascade("pd"), "controller"),
+        (lambda: prp3.servo.Cascade(None), "controller"),  # type: ignore[arg-type]
+        (lambda: prp3.servo.Cascade("pi", speed_pk=40.0), "speed_pk"),  # type: ignore[call-arg]
+        (lambda: prp3.servo.Cascade("pi", step_s=-1e-5), "step_s"),
+        (lambda: prp3.servo.Cascade("pi", step_s="1e-5"), "step_s"),  # type: ignore[typeddict-item]
+        (lambda: prp3.servo.Cascade("pi", fuzzy_every=2.5), "fuzzy_every"),  # type: ignore[typeddict-item]
+        (lambda: prp3.servo.Cascade("pi", allow_unstable="yes"), "allow_unstable"),  # type: ignore[typeddict-item]
+        (lambda: prp3.servo.Cascade("pi", preset="matlab"), "preset"),  # type: ignore[typeddict-item]
+        (lambda: prp3.servo.Cascade("pi", plant=(1.0, 2.0)), "plant"),
+        (lambda: prp3.servo.Cascade("pi", plant_den=[float("nan"), 1.0, 0.0]), "plant_den"),
+        (lambda: prp3.servo.Cascade("pi", plant_num=huge()), "plant_num"),
+        (lambda: prp3.servo.Cascade("pi", plant_a=np.broadcast_to(0.0, (3, HUGE))), "plant_a"),
+    ],
+    SV + "Cascade.simulate": [
+        (lambda: pi().simulate(None, [0.0, 1.0]), "t"),  # type: ignore[arg-type]
+        (lambda: pi().simulate(huge(), huge()), "t"),
+        (lambda: pi().simulate([0.0, 0.01], [0.0, float("nan")]), "q_ref"),
+        (lambda: pi().simulate([0.0, 0.01], [0.0]), "q_ref"),
+        (lambda: pi().simulate([0.0, 0.01], [0.0, 1.0], q_dot_ref=[0.0]), "q_dot_ref"),
+        (lambda: pi().simulate([0.0, 0.01], [0.0, 1.0], [0.0, 0.0], q_ddot_ref="x"), "q_ddot_ref"),
+    ],
+    SV + "Cascade.simulate_leg": [
+        (lambda: pi().simulate_leg(4), "leg"),
+        (lambda: pi().simulate_leg("3"), "leg"),  # type: ignore[arg-type]
+        (lambda: pi().simulate_leg(3, record_step_s=0.0), "record_step_s"),
+        (lambda: pi().simulate_leg(3, record_step_s=float("inf")), "record_step_s"),
+    ],
+    SV + "Cascade.metrics_only": [
+        (lambda: pi().metrics_only([0.0, 0.01], [0.0]), "q_ref"),
+        (lambda: pi().metrics_only(None, [0.0, 1.0]), "t"),  # type: ignore[arg-type]
+    ],
+    SV + "Cascade.stability": [(lambda: pi().stability(over_range="no"), "over_range")],  # type: ignore[arg-type]
+    SV + "ServoResponse": [
+        (lambda: prp3.servo.ServoResponse(*[np.zeros(3)] * 9, np.zeros(2)), "ki"),
+    ],
+    SV + "ServoResponse.metrics": [
+        (lambda: response().metrics(band=0.0), "band"),
+        (lambda: response().metrics(band="wide"), "band"),  # type: ignore[arg-type]
+        (lambda: response().metrics(lag_max_s=-1.0), "lag_max_s"),
+        (lambda: response().metrics(lag_resolution_s=0.0), "lag_resolution_s"),
+    ],
+    SV + "ServoResponse.gain_swings": [
+        (lambda: response().gain_swings("kd"), "gain"),
+        (lambda: response().gain_swings(fraction=0.5), "fraction"),
+    ],
+    SV + "ServoResponse.plot": [(lambda: response().plot(kind="bode"), "kind")],
+    SV + "simulate_many": [
+        (lambda: prp3.servo.simulate_many(None, [0.0, 0.01], np.zeros((0, 2))), "cascades"),  # type: ignore[arg-type]
+        (lambda: prp3.servo.simulate_many([pi()] * 2, [0.0, 0.01], np.zeros((3, 2))), "q_ref"),
+        (lambda: prp3.servo.simulate_many([pi()] * 2, [0.0, 0.01], huge(0.0, 0.0)), "q_ref"),
+        (lambda: prp3.servo.simulate_many([pi(), "pi"], [0.0, 0.01], np.zeros((2, 2))), "cascades"),  # type: ignore[list-item]
+        (lambda: prp3.servo.simulate_many([pi()] * 2, [0.0, 0.01], np.zeros((2, 2)), threads=-1), "threads"),
+    ],
+    SV + "discretise": [
+        (lambda: prp3.servo.discretise([[0.0]], [[1.0]], 0.0), "dt"),
+        (lambda: prp3.servo.discretise([[0.0]], [[1.0]], 1e-3, method="euler"), "method"),
+        (lambda: prp3.servo.discretise([[0.0, 1.0]], [[1.0]], 1e-3), "a"),
+        (lambda: prp3.servo.discretise(huge(0.0, 0.0), [[1.0]], 1e-3), "a"),
+    ],
+    SV + "realise": [
+        (lambda: prp3.servo.realise([1.0], [0.0, 1.0]), "den[0]"),
+        (lambda: prp3.servo.realise([float("nan")], [1.0, 1.0]), "num[0]"),
+        (lambda: prp3.servo.realise(None, [1.0]), "num"),  # type: ignore[arg-type]
+    ],
+    "prp3.paper.servo.cascade": [(lambda: prp3.paper.cascade("fuzzy-pi", k_up=float("nan")), "k_up")],
+    "prp3.paper.servo.digital_drive": [(lambda: prp3.paper.digital_drive("pi", seed=-1), "seed")],
     # paper presets
     "prp3.paper.fuzzy.fis": [(lambda: prp3.paper.fis(None), "variant"), (lambda: prp3.paper.fis("typo"), "variant")],
     # sweep
@@ -448,6 +531,7 @@ EXEMPT: dict[str, str] = {
     "prp3.paper.planner.adept_gate_path": "takes no argument",
     "prp3.paper.kinematics.robot": "takes no argument",
     "prp3.paper.kinematics.planar_robot": "takes no argument",
+    "prp3.fuzzy.surface_cache_dir": "takes no argument",
 }
 #: Result records prp3 builds and returns (frozen dataclasses, no input of the user's).
 RECORDS = [
@@ -460,6 +544,7 @@ RECORDS = [
     "prp3.fuzzy.Set",
     "prp3.fuzzy.Variable",
     "prp3.fuzzy.Surface",
+    "prp3.servo.Stability",
     "prp3.sweep.spec.Parameter",
     "prp3.sweep.result.Failure",
     "prp3.sweep.result.PairedStats",
@@ -472,43 +557,14 @@ RECORDS = [
 ]
 EXEMPT.update({name: "a result record prp3 builds; its methods have their own cases" for name in RECORDS})
 
-#: The servo's callables: the servo rewrite (issue 20) owns them and names their
-#: arguments through its one options table; its owner adds their cases to CASES.
-PENDING: dict[str, str] = {
-    name: "pending: servo rewrite"
-    for name in (
-        "prp3.servo.Cascade",
-        "prp3.servo.Cascade.simulate",
-        "prp3.servo.Cascade.simulate_leg",
-        "prp3.servo.Cascade.metrics_only",
-        "prp3.servo.ServoResponse",
-        "prp3.servo.ServoResponse.metrics",
-        "prp3.servo.ServoResponse.gain_swings",
-        "prp3.servo.ServoResponse.plot",
-        "prp3.servo.simulate_many",
-        "prp3.servo.discretise",
-        "prp3.servo.realise",
-        "prp3.paper.servo.cascade",
-        "prp3.paper.servo.digital_drive",
-    )
-}
-
 
 def test_every_public_callable_has_bad_input_cases() -> None:
     found = public_callables()
-    missing = sorted(n for n in found if n not in CASES and n not in EXEMPT and n not in PENDING)
+    missing = sorted(n for n in found if n not in CASES and n not in EXEMPT)
     assert not missing, f"public callables without bad-input cases: {missing}"
     # The tables name only what exists: a renamed callable must move its cases along.
     stale = sorted(n for n in (*CASES, *EXEMPT) if n not in found)
     assert not stale, f"cases for callables that are not public: {stale}"
-
-
-def test_the_pending_servo_callables_are_still_public() -> None:
-    # Whatever the rewrite renames must be renamed here too, not silently dropped.
-    found = public_callables()
-    for name in PENDING:
-        if name not in found:
-            pytest.skip(f"{name} is no longer public: the servo owner updates PENDING")
 
 
 ALL_CASES = [(name, k, call, param) for name, cases in CASES.items() for k, (call, param) in enumerate(cases)]

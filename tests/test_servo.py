@@ -198,10 +198,13 @@ def test_gain_swings_count_a_square_wave_and_nothing_on_a_smooth_gain() -> None:
     # Gains that cannot be counted: non-finite, or not one per time.
     bad = smooth.copy()
     bad[7] = np.nan
-    for r in (response(bad), prp3.servo.ServoResponse(t, z, z, z, z, z, z, z, smooth[:-1], smooth)):
-        with pytest.raises(InvalidParameterError) as info:
-            r.gain_swings()
-        assert info.value.parameter == "kp"
+    with pytest.raises(InvalidParameterError) as info:
+        response(bad).gain_swings()
+    assert info.value.parameter == "kp"
+    # Not one gain per time: refused when the response is made.
+    with pytest.raises(InvalidParameterError) as info:
+        prp3.servo.ServoResponse(t, z, z, z, z, z, z, z, smooth[:-1], smooth)
+    assert info.value.parameter == "kp"
 
 
 def test_fuzzy_gains_chatter_at_the_inner_loop_frequency_from_mid_move() -> None:

@@ -1,5 +1,5 @@
 """``python -m prp3``: the same as the ``prp3`` console command."""
 
-from .cli import main
+from .cli import entry
 
-raise SystemExit(main())
+entry()

@@ -233,6 +233,8 @@ class Surface:
 def _panic_inside_run(message: str) -> None: ...
 
 # --- servo ---
+MAX_OPTION_ENTRIES: int
+
 @final
 class Cascade:
     def __new__(cls, controller: str, preset: str = "paper", options: dict[str, object] | None = None) -> Cascade: ...

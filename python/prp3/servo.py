@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core, _interop
-from ._arrays import FloatArray, _invalid, integer, number, real, vector
+from ._arrays import FloatArray, _invalid, capped, integer, number, real, vector
 from ._cascade_options import CascadeOptions
 
 if TYPE_CHECKING:
@@ -61,6 +61,8 @@ EXTRAS = {
 }
 
 
+#: Options that take a sequence (coefficients, a matrix), by every name they go by.
+_SEQUENCES = {n for o in OPTIONS if o["kind"] in ("reals", "matrix") for n in (o["name"], *o["aliases"])}
 #: Deprecated option names and the option each now is, from the table.
 _ALIASES = {alias: o["name"] for o in OPTIONS for alias in o.get("aliases", ())}
 _PACKAGE = os.path.dirname(os.path.abspath(__file__))
@@ -133,6 +135,12 @@ class ServoResponse:
     kp: FloatArray
     ki: FloatArray
     meta: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.t)
+        for name in _FIELDS[1:]:
+            if np.shape(getattr(self, name)) != n:
+                raise _invalid(name, f"shape {np.shape(getattr(self, name))}", f"one value per time, shape {n}")
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -291,6 +299,18 @@ def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
     return ServoResponse(**arrays, meta=meta)
 
 
+def _check_entries(name: str, value: Any) -> None:
+    """Refuse a sequence option of more entries than the core takes, before anything copies
+    it (a broadcast view can claim terabytes)."""
+    try:
+        shape = np.shape(value)
+    except ValueError:  # ragged: the core names what is wrong with it
+        return
+    cap = int(_core.MAX_OPTION_ENTRIES)
+    if any(n > cap for n in shape):
+        raise _invalid(name, f"shape {shape}", f"at most {cap} entries a row")
+
+
 def _plant_options(plant: Any) -> dict[str, Any]:
     """A python-control SISO continuous system as the table's plant options."""
     try:
@@ -348,6 +368,8 @@ class Cascade:
         if opts.get("plant") is not None:
             opts.update(_plant_options(opts.pop("plant")))
         opts.pop("plant", None)
+        for key in [k for k in opts if k in _SEQUENCES]:
+            _check_entries(key, opts[key])
         for key in [k for k in opts if k in _ALIASES]:
             if _ALIASES[key] in opts:
                 raise _invalid(key, "given with its new name", f"one of {key!r} and {_ALIASES[key]!r}")
@@ -491,6 +513,8 @@ class Cascade:
         with ``over_range`` also at the corners of the fuzzy gains' range (a conservative
         check). Continuous poles for the exact and trapezoidal methods, the sampled
         loop's spectral radius for the sampled one."""
+        if not isinstance(over_range, (bool, np.bool_)):
+            raise _invalid("over_range", repr(over_range), "True or False")
         return Stability(*self._core_cascade.stability(bool(over_range)))
 
     def max_stable_step(self) -> float | None:
@@ -591,6 +615,8 @@ def simulate_many(
     it. Speed figures: ``BENCHMARKS.md``, servo.
     """
     q_dot_ref, q_ddot_ref = _rates(q_dot_ref, q_ddot_ref, deprecated)
+    if isinstance(cascades, (str, bytes, Cascade)) or not isinstance(cascades, Sequence):
+        raise _invalid("cascades", f"a {type(cascades).__name__}", "a sequence of prp3.Cascade objects")
     cs = list(cascades)
     bad = [type(c).__name__ for c in cs if not isinstance(c, Cascade)]
     if bad:
@@ -634,6 +660,8 @@ def discretise(a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh") -> tu
     InvalidParameterError
         Names ``a``, ``b``, ``dt`` or ``method``.
     """
+    for name, value in (("a", a), ("b", b)):
+        capped(name, value, lead=2, cap=int(_core.MAX_OPTION_ENTRIES) ** 2)
     am = np.ascontiguousarray(np.atleast_2d(real("a", a, "a square matrix of reals")))
     bm = real("b", b, "a matrix of reals with as many rows as a")
     if bm.ndim == 1:

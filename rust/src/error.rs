@@ -101,25 +101,6 @@ impl Error {
     }
 }
 
-impl Error {
-    /// This error with its parameter `from` (or an entry of it, `from[k]`) named `to`:
-    /// the name the caller's user typed for what the core calls `from`.
-    pub fn renamed(self, from: &str, to: &str) -> Self {
-        match self {
-            Error::InvalidParameter {
-                name,
-                value,
-                allowed,
-            } if name == from || name.starts_with(&format!("{from}[")) => Error::InvalidParameter {
-                name: format!("{to}{}", &name[from.len()..]),
-                value,
-                allowed,
-            },
-            other => other,
-        }
-    }
-}
-
 /// A number's text in scientific notation when its plain form is long: Rust prints an
 /// f64 in full, so 1e300 came out as 301 digits in the message.
 fn compact(text: String) -> String {

@@ -88,23 +88,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     with _sigterm_as_interrupt():
         try:
-            return int(args.run(args) or 0)
-        except KeyboardInterrupt:
-            print(f"prp3 {args.command}: interrupted", file=sys.stderr)
-            return interrupted_status()
-        except MemoryError as exc:
-            if args.debug:
-                traceback.print_exc()
-            print(f"prp3 {args.command}: error: out of memory ({_one_line(exc)})", file=sys.stderr)
-            return 2
-        except (UsageError, Prp3Error, OSError, ValueError, ImportError) as exc:
-            if args.debug:
-                traceback.print_exc()
-            print(f"prp3 {args.command}: error: {_one_line(exc)}", file=sys.stderr)
-            return 2
-        except Exception as exc:
-            if args.debug:
-                traceback.print_exc()
-            hint = "" if args.debug else " (rerun with --debug for the traceback)"
-            print(f"prp3 {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)}{hint}", file=sys.stderr)
-            return 1
+            code = _run(args)
+        except KeyboardInterrupt:  # a signal in the instant between the run and the next line
+            code = interrupted_status()
+    return code
+
+
+def entry() -> None:
+    """The ``prp3`` command: :func:`main`, then exit with its status. Once the run is over
+    a late Ctrl-C or SIGTERM is ignored: it must not turn the status into a kill."""
+    try:
+        code = main()
+    except KeyboardInterrupt:
+        code = interrupted_status()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    sys.exit(code)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run the subcommand; every error a user can act on is one line and status 2."""
+    try:
+        return int(args.run(args) or 0)
+    except KeyboardInterrupt:
+        print(f"prp3 {args.command}: interrupted", file=sys.stderr)
+        return interrupted_status()
+    except MemoryError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"prp3 {args.command}: error: out of memory ({_one_line(exc)})", file=sys.stderr)
+        return 2
+    except (UsageError, Prp3Error, OSError, ValueError, ImportError) as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"prp3 {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        if args.debug:
+            traceback.print_exc()
+        hint = "" if args.debug else " (rerun with --debug for the traceback)"
+        print(f"prp3 {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)}{hint}", file=sys.stderr)
+        return 1

@@ -16,10 +16,14 @@ def has_matplotlib() -> bool:
 
 def plots(command: str, no_plots: bool) -> bool:
     """Whether ``command`` draws its figures: not under ``--no-plots``, and not without
-    matplotlib, which it then says in one line on stderr (the results are still written)."""
+    matplotlib, which it then says in one line on stderr (the results are still written).
+    When it draws, matplotlib is imported here, at the start."""
     if no_plots:
         return False
     if has_matplotlib():
+        from ..plot import require_matplotlib
+
+        require_matplotlib()  # now: Ctrl-C during a late import of it could abort Python
         return True
     print(
         f"prp3 {command}: matplotlib is not installed, writing the results without figures "

@@ -40,10 +40,7 @@ def run(args: argparse.Namespace) -> int:
     if not 2 <= args.samples <= 10_000_000:
         raise UsageError(f"--samples = {args.samples}: allowed 2 to 10000000")
     out = output_dir("--out", args.out)
-    if not args.no_plots:
-        from ..plot import require_matplotlib
-
-        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
+    draw = plots("joints", args.no_plots)  # matplotlib imported up front, when drawing
     robot = SpatialPRP3(**{**paper.robot().params, "transmission_deg_per_mm": args.transmission})
     path = PRESETS[args.preset]()
     jt = robot.joint_trajectory(path.sample(n=args.samples))
@@ -57,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     )
     np.savetxt(out / "joints.csv", table, delimiter=",", header=header, comments="", fmt="%.17g")
     written = ["joints.csv"]
-    if plots("joints", args.no_plots):
+    if draw:
         from ..plot.kinematics import joint_figure, workspace_figure
 
         joint_figure(jt).savefig(out / f"fig6.{args.format}", dpi=120)

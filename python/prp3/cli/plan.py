@@ -33,10 +33,7 @@ def run(args: argparse.Namespace) -> int:
     if not 2 <= args.samples <= _core.MAX_SAMPLES:
         raise UsageError(f"--samples = {args.samples}: allowed 2 to {_core.MAX_SAMPLES}")
     out = output_dir("--out", args.out)
-    if not args.no_plots:
-        from ..plot import require_matplotlib
-
-        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
+    draw = plots("plan", args.no_plots)  # matplotlib imported up front, when drawing
     path: GatePath = PRESETS[args.preset]()
     traj = path.sample(n=args.samples)
     out.mkdir(parents=True, exist_ok=True)
@@ -44,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     header = "t_s,x_mm,y_mm,z_mm,vx_mm_s,vy_mm_s,vz_mm_s,ax_mm_s2,ay_mm_s2,az_mm_s2"
     np.savetxt(out / "trajectory.csv", table, delimiter=",", header=header, comments="", fmt="%.17g")
     written = ["trajectory.csv"]
-    if plots("plan", args.no_plots):
+    if draw:
         from ..plot.planner import gate_figures
 
         for name, fig in gate_figures(path, n=args.samples).items():

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from .. import __version__
 from ._options import plots, progress
 
 
@@ -36,6 +37,8 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     draw = plots("reproduce", args.no_plots)
     show = progress(args.quiet)
+    if not args.quiet:
+        print(f"prp3 {__version__} reproduce: preset {args.preset!r} into {args.out}", file=sys.stderr, flush=True)
 
     def say(msg: str) -> None:
         if show:

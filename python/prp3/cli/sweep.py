@@ -124,12 +124,8 @@ def run(args: argparse.Namespace) -> int:
     check(
         study, spreads, samples, seed, threads=args.threads, chunk_size=args.chunk_size, checkpoint=out / "checkpoint"
     )
-    if not args.no_plots:
-        from ..plot import require_matplotlib
-
-        require_matplotlib()  # up front: Ctrl-C during a late import could abort Python
+    draw = plots("sweep", args.no_plots)  # matplotlib imported up front, when drawing
     out.mkdir(parents=True, exist_ok=True)
-    draw = plots("sweep", args.no_plots)
     print(f"prp3 {__version__} sweep: study {study.study} {study.controllers}, {samples} samples, seed {seed}")
     for p in spreads:
         print(f"  {p}")

@@ -388,6 +388,7 @@ fn paper_surface_table(
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCascade>()?;
+    m.add("MAX_OPTION_ENTRIES", options::MAX_ENTRIES)?;
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(servo_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(cascade_options, m)?)?;

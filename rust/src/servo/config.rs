@@ -36,15 +36,13 @@ impl PlantSpec {
     /// path from u (otherwise the speed loop would be an algebraic loop).
     pub fn realise(&self) -> Result<StateSpace> {
         self.realise_named().map_err(|e| {
-            [
+            e.renamed(&[
                 ("num", "plant_num"),
                 ("den", "plant_den"),
                 ("a", "plant_a"),
                 ("b", "plant_b"),
                 ("c", "plant_c"),
-            ]
-            .iter()
-            .fold(e, |e, (from, to)| e.renamed(from, to))
+            ])
         })
     }
 

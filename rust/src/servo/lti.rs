@@ -437,11 +437,11 @@ pub fn discretise_rows(
             ));
         }
     }
-    let method =
-        Discretisation::from_name(method).map_err(|e| e.renamed("discretisation", "method"))?;
+    let method = Discretisation::from_name(method)
+        .map_err(|e| e.renamed(&[("discretisation", "method")]))?;
     let am = DMatrix::from_row_slice(n, n, a);
     let bm = DMatrix::from_row_slice(n, m, b);
-    discretise(&am, &bm, dt, method).map_err(|e| e.renamed("step", "dt"))
+    discretise(&am, &bm, dt, method).map_err(|e| e.renamed(&[("step", "dt")]))
 }
 
 fn check_finite(m: &DMatrix<f64>) -> Result<()> {

@@ -85,6 +85,10 @@ impl Range {
     }
 }
 
+/// The most entries a sequence option (a polynomial, a matrix's rows) takes: far above
+/// any plant order the servo runs (1 to 8), and a cap checked before a copy.
+pub const MAX_ENTRIES: usize = 64;
+
 /// What an option takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
