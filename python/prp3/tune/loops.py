@@ -1,0 +1,181 @@
+"""The cascade's two loops as frequency responses and state matrices, built from the
+core's own plant realisation (:meth:`prp3.Cascade.plant`) and gains, in the structure of
+``rust/src/servo/model.rs``: speed error e = w_r − w, u = K_P e + K_I ∫e, speed
+w = C_w x; position error ε = r − θ, w_r = K_pp ε + K_pi ∫ε (+ k_v ṙ, outside both loops).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._arrays import FloatArray, _invalid
+from ..servo import Cascade
+
+ComplexArray = np.ndarray
+
+
+@dataclass(frozen=True)
+class LoopGains:
+    """The gains the loops are analysed at.
+
+    Attributes
+    ----------
+    kp, ki : float
+        Speed PI, u per deg/s and u per deg (the fuzzy PI's gains at rest).
+    kpp, kpi : float
+        Position PI, 1/s and 1/s².
+    linearised : bool
+        Whether ``kp``, ``ki`` are a fuzzy PI's gains at rest rather than a PI's.
+    """
+
+    kp: float
+    ki: float
+    kpp: float
+    kpi: float
+    linearised: bool
+
+
+def rest_gains(cascade: Cascade) -> LoopGains:
+    """The speed gains every run starts from: the PI's, or the fuzzy PI's at e = ec = 0.
+
+    Parameters
+    ----------
+    cascade : Cascade
+        The cascade.
+
+    Returns
+    -------
+    LoopGains
+        The gains of both loops.
+
+    Raises
+    ------
+    InvalidParameterError
+        A sampled cascade (its loop is a discrete multi-rate one; only the continuous
+        loop of the exact and trapezoidal methods is modelled here).
+    """
+    s = cascade.settings
+    if s["method"] == "sampled":
+        raise _invalid(
+            "method",
+            "'sampled'",
+            "'exact' or 'trapezoidal' (prp3.tune models the continuous loop; the sampled drive's "
+            "hold, delay and rates are not modelled)",
+        )
+    kpp, kpi = float(s["position_kp"]), float(s["position_ki"])
+    if cascade.controller != "fuzzy-pi":
+        return LoopGains(float(s["speed_kp"]), float(s["speed_ki"]), kpp, kpi, False)
+    # The run's first gains are the rest gains (e = ec = 0): read them off a two-step run
+    # on a constant reference, so the surface and the factor readings are the core's own.
+    # allow_unstable: an unstable loop still has margins to report.
+    probe = Cascade(cascade.controller, **dict(cascade.options, allow_unstable=True))
+    h = float(s["step_s"])
+    r = probe.simulate(np.array([0.0, 2.0 * h]), np.zeros(2))
+    return LoopGains(float(r.kp[0]), float(r.ki[0]), kpp, kpi, True)
+
+
+class Loops:
+    """Frequency responses and closed-loop matrices of a cascade's speed and position loops.
+
+    Parameters
+    ----------
+    cascade : Cascade
+        The cascade (exact or trapezoidal method).
+    gains : LoopGains, optional
+        Gains to analyse at (default: :func:`rest_gains`).
+    """
+
+    def __init__(self, cascade: Cascade, gains: LoopGains | None = None) -> None:
+        self.gains = rest_gains(cascade) if gains is None else gains
+        a, b, c, c_w = cascade.plant()
+        self.a = np.asarray(a, dtype=float)
+        self.b = np.asarray(b, dtype=float).reshape(-1)
+        self.c = np.asarray(c, dtype=float).reshape(-1)
+        self.c_w = np.asarray(c_w, dtype=float).reshape(-1)
+
+    def _resolvent_b(self, w: FloatArray) -> ComplexArray:
+        """(jωI − A)⁻¹ B for each ω, shape (len(w), n)."""
+        n = self.a.shape[0]
+        m = 1j * np.asarray(w, dtype=float)[:, None, None] * np.eye(n) - self.a
+        rhs = np.broadcast_to(self.b[:, None], (len(w), n, 1))
+        return np.linalg.solve(m, rhs)[:, :, 0]
+
+    def plant_speed(self, w: FloatArray) -> ComplexArray:
+        """G_w(jω) = C_w (jωI − A)⁻¹ B: u → motor speed, deg/s per u."""
+        return self._resolvent_b(w) @ self.c_w
+
+    def speed_open(self, w: FloatArray) -> ComplexArray:
+        """L_s(jω) = (K_P + K_I/jω) G_w(jω), the speed loop broken at e."""
+        s = 1j * np.asarray(w, dtype=float)
+        return (self.gains.kp + self.gains.ki / s) * self.plant_speed(w)
+
+    def speed_closed(self, w: FloatArray) -> ComplexArray:
+        """T_s(jω) = L_s / (1 + L_s): w_r → w."""
+        loop = self.speed_open(w)
+        return loop / (1.0 + loop)
+
+    def position_plant(self, w: FloatArray) -> ComplexArray:
+        """T_s(jω)/jω: w_r → θ with the speed loop closed (what the position PI drives)."""
+        return self.speed_closed(w) / (1j * np.asarray(w, dtype=float))
+
+    def position_open(self, w: FloatArray) -> ComplexArray:
+        """L_p(jω) = (K_pp + K_pi/jω) T_s(jω)/jω, the position loop broken at ε."""
+        s = 1j * np.asarray(w, dtype=float)
+        return (self.gains.kpp + self.gains.kpi / s) * self.position_plant(w)
+
+    def position_closed(self, w: FloatArray) -> ComplexArray:
+        """r → θ without feedforward: L_p / (1 + L_p)."""
+        loop = self.position_open(w)
+        return loop / (1.0 + loop)
+
+    def speed_matrix(self) -> FloatArray:
+        """The speed loop closed, state [x, ∫e], input w_r: its A matrix."""
+        n = self.a.shape[0]
+        g = self.gains
+        m = np.zeros((n + 1, n + 1))
+        m[:n, :n] = self.a - g.kp * np.outer(self.b, self.c_w)
+        m[:n, n] = g.ki * self.b
+        m[n, :n] = -self.c_w
+        return m
+
+    def speed_poles(self) -> np.ndarray:
+        """Poles of the speed loop closed: the speed matrix's, less each plant mode the speed
+        does not see (the angle's integrator, PBH test), which stays fixed and is no pole
+        of w_r → w."""
+        poles = list(np.linalg.eigvals(self.speed_matrix()))
+        lam, vec = np.linalg.eig(self.a)
+        scale = np.linalg.norm(self.c_w)
+        for i, mode in enumerate(lam):
+            v = vec[:, i]
+            if abs(self.c_w @ v) <= 1e-9 * scale * np.linalg.norm(v) and poles:
+                poles.pop(int(np.argmin([abs(p - mode) for p in poles])))
+        return np.array(poles)
+
+    def cascade_matrix(self) -> FloatArray:
+        """The whole cascade closed, state [x, ∫ε, ∫e] (``model::closed_loop``): its A matrix."""
+        n = self.a.shape[0]
+        g = self.gains
+        e_x = -(g.kpp * self.c + self.c_w)
+        m = np.zeros((n + 2, n + 2))
+        m[:n, :n] = self.a + g.kp * np.outer(self.b, e_x)
+        m[:n, n] = g.kp * g.kpi * self.b
+        m[:n, n + 1] = g.ki * self.b
+        m[n, :n] = -self.c
+        m[n + 1, :n] = e_x
+        m[n + 1, n] = g.kpi
+        return m
+
+    def frequency_range(self) -> tuple[float, float]:
+        """A span of ω (rad/s) wide enough to hold every crossover of both loops."""
+        marks = [abs(p) for p in np.linalg.eigvals(self.a) if abs(p) > 0.0]
+        marks += [abs(p) for p in np.linalg.eigvals(self.speed_matrix()) if abs(p) > 0.0]
+        marks += [abs(p) for p in np.linalg.eigvals(self.cascade_matrix()) if abs(p) > 0.0]
+        g = self.gains
+        for num, den in ((g.ki, g.kp), (g.kpi, g.kpp)):
+            if num != 0.0 and den != 0.0:
+                marks.append(abs(num / den))
+        finite = [m for m in marks if math.isfinite(m)] or [1.0]
+        return min(finite) * 1e-4, max(finite) * 1e4

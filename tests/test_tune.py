@@ -1,0 +1,189 @@
+"""prp3.tune: margins and PI design checked against python-control built independently
+from the plant's own coefficients; the optimiser on short, coarse runs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import prp3
+from prp3.errors import InvalidParameterError
+from prp3.tune import design_pi, margins
+
+control = pytest.importorskip("control")
+
+PAPER_NUM = [13.1345, 5.909]
+PAPER_DEN = [1.421e-9, 8.1821e-6, 3.7e-3, 1.3e-3, 0.0]
+# A resonant third-order motor as a state-space plant (three speed-loop gain crossovers).
+WN, ZETA, K = 300.0, 0.05, 40.0
+RESONANT = {
+    "plant_a": [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -(WN**2), -2.0 * ZETA * WN]],
+    "plant_b": [0.0, 0.0, K * WN**2],
+    "plant_c": [1.0, 0.0, 0.0],
+}
+
+CASES = {
+    "paper": (dict(), (PAPER_NUM, PAPER_DEN), (40.0, 3.0, 28.0, 1.8)),
+    "first-order": (
+        dict(plant_num=[50.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.5, speed_ki=20.0, position_kp=10.0, position_ki=2.0),
+        ([50.0], [0.01, 1.0, 0.0]),
+        (0.5, 20.0, 10.0, 2.0),
+    ),
+    "resonant": (
+        dict(RESONANT, speed_kp=0.002, speed_ki=0.5, position_kp=5.0, position_ki=1.0),
+        None,
+        (0.002, 0.5, 5.0, 1.0),
+    ),
+}
+
+
+def _reference_loops(name: str) -> tuple[object, object]:
+    """(L_s, L_p) by python-control from the plant as given (not the core's realisation)."""
+    _, tf, (kp, ki, kpp, kpi) = CASES[name]
+    if tf is None:
+        g = control.ss2tf(control.ss(RESONANT["plant_a"], np.reshape(RESONANT["plant_b"], (3, 1)), [RESONANT["plant_c"]], 0))
+    else:
+        g = control.tf(*tf)
+    g_w = control.minreal(g * control.tf([1.0, 0.0], [1.0]), verbose=False)
+    l_s = control.tf([kp, ki], [1.0, 0.0]) * g_w
+    l_p = control.tf([kpp, kpi], [1.0, 0.0]) * control.feedback(l_s, 1) * control.tf([1.0], [1.0, 0.0])
+    return l_s, l_p
+
+
+def _delay_margin(loop: object) -> float:
+    """Closed form: min over gain crossovers of PM (rad, in [0, 2π)) / ω."""
+    _, pm, _, _, wc, _ = control.stability_margins(loop, returnall=True)
+    return min(math.radians(p % 360.0) / w for p, w in zip(pm, wc))
+
+
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
+@pytest.mark.parametrize("name", list(CASES))
+def test_margins_match_python_control(name: str) -> None:
+    m = margins(prp3.paper.cascade("pi", **CASES[name][0]))
+    for ours, loop in zip((m.speed, m.position), _reference_loops(name)):
+        gm, pm, _, wpc, wgc, _ = control.stability_margins(loop)
+        assert ours.phase_margin_deg == pytest.approx(pm, rel=1e-7, abs=1e-9)
+        assert ours.crossover_rad_s == pytest.approx(wgc, rel=1e-7)
+        if math.isinf(gm):
+            assert math.isinf(ours.gain_margin) and math.isnan(ours.phase_crossover_rad_s)
+        else:
+            assert ours.gain_margin == pytest.approx(gm, rel=1e-6)
+            assert ours.phase_crossover_rad_s == pytest.approx(wpc, rel=1e-7)
+        assert ours.delay_margin_s == pytest.approx(_delay_margin(loop), rel=1e-6)
+        closed = control.feedback(loop, 1)
+        assert ours.bandwidth_rad_s == pytest.approx(control.bandwidth(closed), rel=1e-5)
+        assert sorted(ours.poles.real) == pytest.approx(sorted(control.poles(closed).real), rel=1e-6, abs=1e-6)
+        assert ours.stable
+
+
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
+@pytest.mark.parametrize("name", list(CASES))
+def test_bode_matches_python_control(name: str) -> None:
+    m = margins(prp3.paper.cascade("pi", **CASES[name][0]))
+    w = np.logspace(-2, 6, 50)
+    for ours, loop in zip((m.loops.speed_open, m.loops.position_open), _reference_loops(name)):
+        mag, phase, _ = control.frequency_response(loop, w)
+        np.testing.assert_allclose(np.abs(ours(w)), mag, rtol=1e-7)
+        np.testing.assert_allclose(np.angle(ours(w)), np.angle(np.exp(1j * phase)), atol=1e-7)
+
+
+def test_paper_claims() -> None:
+    """The issue's claims: the speed loop's 0.54° margin, a position-loop pole near −28 rad/s."""
+    m = margins(prp3.paper.cascade("pi"))
+    assert m.speed.phase_margin_deg == pytest.approx(0.54, abs=0.005)
+    assert m.speed.crossover_rad_s == pytest.approx(6.08e5, rel=1e-3)
+    real = sorted(p.real for p in m.position.poles if abs(p.imag) < 1e-9)
+    assert any(abs(r + 28.0) < 0.1 for r in real)
+    assert not m.linearised
+
+
+def test_fuzzy_pi_is_linearised_at_its_gains_at_rest() -> None:
+    fz = prp3.paper.cascade("fuzzy-pi")
+    m = margins(fz)
+    assert m.linearised and m.gains.linearised
+    r = fz.simulate(np.array([0.0, 1e-6]), np.zeros(2))
+    assert (m.gains.kp, m.gains.ki) == (r.kp[0], r.ki[0])
+    # Its rest K_P differs from K_P0 = 40 (ΔK_P(0, 0) ≠ 0): the margins are the PI's at that K_P.
+    same = margins(prp3.paper.cascade("pi", speed_kp=m.gains.kp, speed_ki=m.gains.ki))
+    assert m.speed.phase_margin_deg == pytest.approx(same.speed.phase_margin_deg, rel=1e-12)
+
+
+def test_feedforward_changes_no_margin() -> None:
+    a = margins(prp3.paper.cascade("pi"))
+    b = margins(prp3.paper.cascade("pi", velocity_feedforward=1.0))
+    assert a.speed.phase_margin_deg == b.speed.phase_margin_deg
+    assert a.position.phase_margin_deg == b.position.phase_margin_deg
+
+
+def test_sampled_method_is_refused() -> None:
+    with pytest.raises(InvalidParameterError) as err:
+        margins(prp3.paper.digital_drive("pi"))
+    assert err.value.parameter == "method"
+
+
+def test_unstable_loop_reports_zero_delay_margin() -> None:
+    m = margins(prp3.paper.cascade("pi", speed_kp=-1.0, allow_unstable=True))
+    assert not m.speed.stable and m.speed.delay_margin_s == 0.0
+
+
+def test_margins_plot(tmp_path: object) -> None:
+    pytest.importorskip("matplotlib")
+    fig = margins(prp3.paper.cascade("pi")).plot()
+    assert len(fig.axes) == 4
+
+
+def test_design_speed_then_position_meets_targets() -> None:
+    """Design the first-order plant's speed loop, then its position loop: the margins are the targets."""
+    base = prp3.paper.cascade("pi", plant_num=[50.0], plant_den=[0.01, 1.0, 0.0])
+    speed = design_pi(base, loop="speed", crossover_rad_s=500.0, phase_margin_deg=60.0)
+    pos = design_pi(speed.cascade(), loop="position", crossover_rad_s=50.0, phase_margin_deg=70.0)
+    tuned = pos.cascade()
+    assert tuned.settings["speed_kp"] == speed.kp and tuned.settings["position_ki"] == pos.ki
+    m = margins(tuned)
+    assert m.speed.crossover_rad_s == pytest.approx(500.0, rel=1e-9)
+    assert m.speed.phase_margin_deg == pytest.approx(60.0, rel=1e-9)
+    assert m.position.crossover_rad_s == pytest.approx(50.0, rel=1e-9)
+    assert m.position.phase_margin_deg == pytest.approx(70.0, rel=1e-9)
+    # python-control on the designed gains, from the plant's coefficients.
+    g_w = control.tf([50.0], [0.01, 1.0])
+    l_s = control.tf([speed.kp, speed.ki], [1.0, 0.0]) * g_w
+    l_p = control.tf([pos.kp, pos.ki], [1.0, 0.0]) * control.feedback(l_s, 1) * control.tf([1.0], [1.0, 0.0])
+    for loop, (wc, pm) in ((l_s, (500.0, 60.0)), (l_p, (50.0, 70.0))):
+        _, pm_ref, _, _, wc_ref, _ = control.stability_margins(loop)
+        assert (wc_ref, pm_ref) == pytest.approx((wc, pm), rel=1e-8)
+
+
+def test_design_on_the_paper_plant() -> None:
+    speed = design_pi(prp3.paper.cascade("pi"), "speed", crossover_rad_s=2000.0, phase_margin_deg=60.0)
+    m = margins(speed.cascade())
+    assert (m.speed.crossover_rad_s, m.speed.phase_margin_deg) == pytest.approx((2000.0, 60.0), rel=1e-9)
+    assert m.speed.stable and m.position.stable
+
+
+def test_design_refuses_an_unreachable_margin() -> None:
+    # G_w = 50/(0.01 s + 1) has phase −atan(10) ≈ −84.29° at 1000 rad/s; a PI adds
+    # (−90°, 0°), so the margin must lie in (5.7°, 95.7°).
+    base = prp3.paper.cascade("pi", plant_num=[50.0], plant_den=[0.01, 1.0, 0.0])
+    with pytest.raises(InvalidParameterError) as err:
+        design_pi(base, "speed", crossover_rad_s=1000.0, phase_margin_deg=120.0)
+    assert err.value.parameter == "phase_margin_deg" and "-84.2" in str(err.value)
+    ok = design_pi(base, "speed", crossover_rad_s=1000.0, phase_margin_deg=95.0)
+    assert ok.kp > 0 and ok.ki > 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        (dict(loop="torque"), "loop"),
+        (dict(crossover_rad_s=0.0), "crossover_rad_s"),
+        (dict(crossover_rad_s=math.nan), "crossover_rad_s"),
+        (dict(phase_margin_deg=180.0), "phase_margin_deg"),
+        (dict(phase_margin_deg="60"), "phase_margin_deg"),
+    ],
+)
+def test_design_bad_input(kwargs: dict[str, object], name: str) -> None:
+    with pytest.raises(InvalidParameterError) as err:
+        design_pi(prp3.paper.cascade("pi"), **kwargs)  # type: ignore[arg-type]
+    assert err.value.parameter == name
