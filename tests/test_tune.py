@@ -187,3 +187,127 @@ def test_design_bad_input(kwargs: dict[str, object], name: str) -> None:
     with pytest.raises(InvalidParameterError) as err:
         design_pi(prp3.paper.cascade("pi"), **kwargs)  # type: ignore[arg-type]
     assert err.value.parameter == name
+
+
+# --- optimise: short, coarse runs of the PI (exact method, cheap) ---
+
+from prp3.tune import Constraints, optimise, paper_reference  # noqa: E402
+from prp3.tune.objective import joint_cost  # noqa: E402
+
+COARSE = dict(record_step_s=5e-4, progress=False)
+PI_BOUNDS = {"speed_kp": (1.0, 100.0), "position_kp": (5.0, 200.0)}
+
+
+def test_iae_is_the_simulate_leg_integral() -> None:
+    """The objective "iae" is Σ over the joints of ∫|θ − r| dt of each joint's simulate_leg run."""
+    c = prp3.paper.cascade("pi")
+    legs = sum(joint_cost(c.simulate_leg(j, record_step_s=1e-4), {"iae": 1.0}) for j in (1, 3))
+    r = optimise(c, {"speed_kp": (39.0, 41.0)}, budget=1, polish=False, record_step_s=1e-4, progress=False)
+    assert r.baseline_cost == pytest.approx(legs, rel=1e-9)
+    # An independent IAE: trapezoid of the recorded error by numpy.
+    resp = c.simulate_leg(3, record_step_s=1e-4)
+    assert joint_cost(resp, {"iae": 1.0}) == pytest.approx(np.trapezoid(np.abs(resp.error), resp.t), rel=1e-12)
+
+
+def test_optimise_improves_and_is_deterministic() -> None:
+    a = optimise("pi", PI_BOUNDS, budget=60, seed=3, threads=1, **COARSE)
+    b = optimise("pi", PI_BOUNDS, budget=60, seed=3, threads=2, **COARSE)
+    assert a.best == b.best and a.cost == b.cost and [e.cost for e in a.history] == [e.cost for e in b.history]
+    assert a.feasible and a.cost < a.baseline_cost
+    assert a.evaluations - 1 <= 60
+    # The reported cost is the cost of the returned cascade, recomputed.
+    again = optimise(a.cascade(), {"speed_kp": (1.0, 100.0)}, budget=1, polish=False, **COARSE)
+    assert again.baseline_cost == a.cost
+    assert {"baseline", "de", "polish"} == {e.phase for e in a.history}
+
+
+def test_infeasible_candidates_are_recorded_not_raised() -> None:
+    # Negative speed gains are unstable; a margin floor rules out part of the rest.
+    r = optimise(
+        "pi",
+        {"speed_kp": (-50.0, 100.0)},
+        constraints={"min_phase_margin_deg": 0.5},
+        budget=30,
+        polish=False,
+        **COARSE,
+    )
+    reasons = {e.reason for e in r.history if not e.feasible}
+    assert "unstable at rest" in reasons
+    assert r.feasible and prp3.tune.margins(r.cascade()).speed.phase_margin_deg >= 0.5
+
+
+def test_u_limit_constraint() -> None:
+    free = optimise("pi", PI_BOUNDS, budget=20, polish=False, **COARSE)
+    peak = max(float(np.max(np.abs(free.cascade().simulate_leg(j, record_step_s=5e-4).u))) for j in (1, 3))
+    r = optimise("pi", PI_BOUNDS, constraints=Constraints(max_abs_u=peak / 2), budget=20, polish=False, **COARSE)
+    assert any(e.reason == "|u| limit" for e in r.history)
+
+
+def test_robust_mode_uses_common_plants() -> None:
+    from prp3.tune.plants import perturbed_plants
+
+    plants = perturbed_plants(prp3.paper.cascade("pi"), 4, seed=7)
+    assert plants == perturbed_plants(prp3.paper.cascade("pi"), 4, seed=7)
+    assert len({tuple(p["plant_den"]) for p in plants}) == 4
+    # Every factor within the spread: ±20 %.
+    for p in plants:
+        ratios = np.array(p["plant_den"][:4]) / np.array(PAPER_DEN[:4])
+        assert np.all((ratios >= 0.8) & (ratios <= 1.2))
+    worst = optimise("pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="worst", budget=10, polish=False, **COARSE)
+    mean = optimise("pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="mean", budget=10, polish=False, **COARSE)
+    assert worst.baseline_cost > mean.baseline_cost
+
+
+def test_checkpoint_resumes_to_the_same_result(tmp_path: object) -> None:
+    from pathlib import Path
+
+    path = Path(str(tmp_path)) / "ck.jsonl"
+    first = optimise("pi", PI_BOUNDS, budget=40, checkpoint=path, **COARSE)
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(lines[: len(lines) // 2]) + "\n")  # as if interrupted half-way
+    second = optimise("pi", PI_BOUNDS, budget=40, checkpoint=path, **COARSE)
+    assert second.best == first.best and second.cost == first.cost
+    with pytest.raises(prp3.sweep.CheckpointError):
+        optimise("pi", PI_BOUNDS, budget=41, checkpoint=path, **COARSE)
+
+
+def test_result_files(tmp_path: object) -> None:
+    import csv
+    from pathlib import Path
+
+    from prp3.reproduce.preset import load as load_preset
+
+    out = Path(str(tmp_path))
+    r = optimise("pi", PI_BOUNDS, budget=20, polish=False, **COARSE)
+    rows = list(csv.reader(r.to_csv(out / "h.csv").open()))
+    assert rows[0][:4] == ["evaluation", "phase", "speed_kp", "position_kp"] and len(rows) == r.evaluations + 1
+    preset = load_preset(str(r.to_preset(out / "tuned.toml")))
+    assert preset.servo["speed_kp"] == r.best["speed_kp"]
+    study, _, settings = prp3.sweep.load_scenario(r.to_scenario(out / "scenario.toml", samples=3))
+    assert study.nominal["gain.speed_kp"] == r.best["speed_kp"] and settings["samples"] == 3
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        (dict(parameters={"speed_kq": (1.0, 2.0)}), "parameters"),
+        (dict(parameters={"speed_kp": (2.0, 1.0)}), "parameters['speed_kp']"),
+        (dict(parameters={"k_e": (-1.0, 1.0)}), "parameters['k_e']"),
+        (dict(parameters={"method": (0.0, 1.0)}), "parameters"),
+        (dict(budget=0), "budget"),
+        (dict(objective="iaee"), "objective"),
+        (dict(statistic="median"), "statistic"),
+        (dict(constraints={"max_u": 1.0}), "constraints"),
+    ],
+)
+def test_optimise_bad_input(kwargs: dict[str, object], name: str) -> None:
+    args: dict[str, object] = dict(parameters={"speed_kp": (1.0, 2.0)}, budget=5, progress=False)
+    args.update(kwargs)
+    with pytest.raises(InvalidParameterError) as err:
+        optimise("pi", **args)  # type: ignore[arg-type]
+    assert err.value.parameter == name
+
+
+def test_paper_reference_shapes() -> None:
+    ref = paper_reference((1, 3), duration_s=0.3, record_step_s=1e-3)
+    assert ref.q.shape == (2, 301) and ref.joints == (1, 3)

@@ -17,9 +17,17 @@ from .design import PIDesign, design_pi
 from .loops import LoopGains
 from .margins import LoopMargins, Margins, margins
 from .objective import OBJECTIVES, Constraints, JointReference, paper_reference
+from .optimise import optimise
+from .plants import PLANT_SPREADS, perturbed_plants
+from .result import Evaluation, OptimiseResult
 
 __all__ = [
     "OBJECTIVES",
+    "PLANT_SPREADS",
+    "Evaluation",
+    "OptimiseResult",
+    "optimise",
+    "perturbed_plants",
     "Constraints",
     "JointReference",
     "LoopGains",

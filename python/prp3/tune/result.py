@@ -1,0 +1,165 @@
+"""The result of :func:`prp3.tune.optimise`: best parameters, costs, the history of every
+evaluation, and the tuned cascade as a cascade, a preset and a sweep scenario."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..servo import Cascade
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Evaluation", "OptimiseResult"]
+
+#: Cascade options and the sweep registry's names for them (``prp3 sweep --scenario``).
+SCENARIO_NAMES = {
+    "position_kp": "gain.position_kp",
+    "position_ki": "gain.position_ki",
+    "speed_kp": "gain.speed_kp",
+    "speed_ki": "gain.speed_ki",
+    "k_e": "fuzzy.k_e",
+    "k_ec": "fuzzy.k_ec",
+    "k_up": "fuzzy.k_up",
+    "k_ui": "fuzzy.k_ui",
+}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One costed candidate: its index, phase (``baseline``, ``de``, ``polish``), the
+    parameter values, cost, whether feasible and, if not, why."""
+
+    index: int
+    phase: str
+    values: tuple[float, ...]
+    cost: float
+    feasible: bool
+    reason: str = ""
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if math.isfinite(float(v)) else ("inf" if float(v) > 0 else "-inf")
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+@dataclass(frozen=True)
+class OptimiseResult:
+    """What :func:`prp3.tune.optimise` found.
+
+    Attributes
+    ----------
+    controller : str
+        ``"pi"`` or ``"fuzzy-pi"``.
+    best : dict
+        Parameter name → best value found.
+    cost : float
+        Its cost (objective units, ``docs/tuning.md``); the penalty if nothing feasible.
+    baseline_cost : float
+        The cost at the cascade's own values.
+    feasible : bool
+        Whether ``best`` meets every constraint.
+    history : tuple of Evaluation
+        Every evaluation, in order (the baseline first).
+    interrupted : bool
+        Whether Ctrl-C stopped the search (``best`` is the best so far).
+    base_options : dict
+        The options every candidate started from.
+    settings : dict
+        What was asked (objective, constraints, samples, seed, budget, ...).
+    """
+
+    controller: str
+    best: dict[str, float]
+    cost: float
+    baseline_cost: float
+    feasible: bool
+    history: tuple[Evaluation, ...]
+    interrupted: bool
+    base_options: dict[str, Any]
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The tuned parameters, in order."""
+        return tuple(self.best)
+
+    @property
+    def evaluations(self) -> int:
+        """Evaluations made (the baseline included)."""
+        return len(self.history)
+
+    def cascade(self) -> Cascade:
+        """The cascade with the best parameters."""
+        return Cascade(self.controller, **dict(self.base_options, **self.best))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the history (one row per evaluation, floats exact) and return the path."""
+        p = Path(path)
+        with p.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["evaluation", "phase", *self.names, "cost", "feasible", "reason"])
+            for e in self.history:
+                w.writerow([e.index, e.phase, *map(repr, e.values), repr(e.cost), int(e.feasible), e.reason])
+        return p
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (JSON-able) without the history."""
+        return {
+            "controller": self.controller,
+            "best": dict(self.best),
+            "cost": self.cost,
+            "baseline_cost": self.baseline_cost,
+            "feasible": self.feasible,
+            "evaluations": self.evaluations,
+            "interrupted": self.interrupted,
+            "settings": self.settings,
+        }
+
+    def _options_for_files(self) -> dict[str, Any]:
+        opts = {k: v for k, v in dict(self.base_options, **self.best).items() if k != "plant"}
+        return {k: v for k, v in opts.items() if isinstance(v, (bool, int, float, str, list, tuple))}
+
+    def to_preset(self, path: str | Path) -> Path:
+        """Write a TOML preset for ``prp3 reproduce --preset``: the tuned options under
+        ``[servo]`` for a PI (they then apply to both controllers, as any ``[servo]`` key)
+        or under ``[fuzzy]`` for a fuzzy PI. Returns the path."""
+        section = "fuzzy" if self.controller == "fuzzy-pi" else "servo"
+        lines = [f"# prp3 tune: {self.controller} tuned, cost {self.cost!r} (baseline {self.baseline_cost!r})", ""]
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in self._options_for_files().items() if k != "preset"]
+        p = Path(path)
+        p.write_text("\n".join(lines) + "\n")
+        return p
+
+    def to_scenario(self, path: str | Path, samples: int = 100, seed: int = 0) -> Path:
+        """Write a sweep scenario (``prp3 sweep --scenario``) whose nominal values are the
+        tuned gains (those the sweep's registry has); returns the path."""
+        lines = ['study = "servo"', f'controllers = ["{self.controller}"]', f"samples = {int(samples)}"]
+        lines += [f"seed = {int(seed)}", "", "[nominal]"]
+        lines += [f'"{SCENARIO_NAMES[k]}" = {v!r}' for k, v in self.best.items() if k in SCENARIO_NAMES]
+        p = Path(path)
+        p.write_text("\n".join(lines) + "\n")
+        return p
+
+    def plot(self) -> Figure:
+        """Convergence: every evaluation's cost and the best so far. Needs matplotlib."""
+        from .plot import convergence_figure
+
+        costs = np.array([e.cost for e in self.history])
+        ok = np.array([e.feasible for e in self.history])
+        return convergence_figure(costs, ok, f"prp3 tune: {self.controller}, {self.settings.get('objective')}")
