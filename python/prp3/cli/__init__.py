@@ -13,10 +13,10 @@ from types import ModuleType
 
 from .. import __version__
 from ..errors import Prp3Error
-from . import fuzzy, joints, plan, reproduce, sweep
+from . import fuzzy, joints, plan, reproduce, sweep, tune
 
 #: The subcommands, in the order ``--help`` lists them.
-COMMANDS: list[ModuleType] = [reproduce, plan, joints, sweep, fuzzy]
+COMMANDS: list[ModuleType] = [reproduce, plan, joints, sweep, fuzzy, tune]
 
 
 class UsageError(Exception):

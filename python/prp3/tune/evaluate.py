@@ -5,7 +5,9 @@ turned into a recorded penalty."""
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -112,7 +114,7 @@ class Evaluator:
                 return _infeasible("gain margin", c.min_gain_margin - loop.gain_margin)
         return None
 
-    def _run(self, cascades: list[Cascade]) -> list[list[ServoResponse] | Outcome]:
+    def _run(self, cascades: list[Cascade], threads: int | None) -> list[list[ServoResponse] | Outcome]:
         """Every joint of every cascade, batched; a failing batch is rerun one by one."""
         ref, k = self.reference, self.reference.q.shape[0]
         many = [c for c in cascades for _ in range(k)]
@@ -121,7 +123,7 @@ class Evaluator:
             return None if a is None else np.tile(a, (len(cascades), 1))
 
         try:
-            rs = simulate_many(many, ref.t, tile(ref.q), self.threads, tile(ref.q_dot), tile(ref.q_ddot))
+            rs = simulate_many(many, ref.t, tile(ref.q), threads, tile(ref.q_dot), tile(ref.q_ddot))
         except DivergenceError as exc:
             if len(cascades) == 1:
                 return [_infeasible(f"diverged at {getattr(exc, 'time', math.nan):.4g} s")]
@@ -130,8 +132,15 @@ class Evaluator:
                 return [_infeasible(f"run refused: {exc}")]
         else:
             return [rs[i * k : (i + 1) * k] for i in range(len(cascades))]
-        # The batch raises for its first failing cascade: find each one's own outcome.
-        return [r for c in cascades for r in self._run([c])]
+        # The batch raises for its first failing cascade: run each alone, side by side
+        # (each run releases the GIL and gives its batch bits, so the order is immaterial).
+        workers = self.threads or os.cpu_count() or 1
+        pool = ThreadPoolExecutor(max_workers=min(workers, len(cascades)))
+        try:
+            return list(pool.map(lambda c: self._run([c], 1)[0], cascades))
+        finally:
+            # On Ctrl-C the queued runs are dropped (the running ones end within a run).
+            pool.shutdown(wait=False, cancel_futures=True)
 
     def _score(self, runs: list[ServoResponse]) -> Outcome:
         c = self.constraints
@@ -162,7 +171,7 @@ class Evaluator:
                 if table[i][j] is None:
                     todo.append((i, j, cascade))
         if todo:
-            runs = self._run([c for _, _, c in todo])
+            runs = self._run([c for _, _, c in todo], self.threads)
             for (i, j, _), run in zip(todo, runs):
                 table[i][j] = run if isinstance(run, Outcome) else self._score(run)
         return [[o if o is not None else _infeasible("not run") for o in row] for row in table]
