@@ -27,7 +27,9 @@ RESONANT = {
 CASES = {
     "paper": (dict(), (PAPER_NUM, PAPER_DEN), (40.0, 3.0, 28.0, 1.8)),
     "first-order": (
-        dict(plant_num=[50.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.5, speed_ki=20.0, position_kp=10.0, position_ki=2.0),
+        dict(
+            plant_num=[50.0], plant_den=[0.01, 1.0, 0.0], speed_kp=0.5, speed_ki=20.0, position_kp=10.0, position_ki=2.0
+        ),
         ([50.0], [0.01, 1.0, 0.0]),
         (0.5, 20.0, 10.0, 2.0),
     ),
@@ -43,7 +45,9 @@ def _reference_loops(name: str) -> tuple[object, object]:
     """(L_s, L_p) by python-control from the plant as given (not the core's realisation)."""
     _, tf, (kp, ki, kpp, kpi) = CASES[name]
     if tf is None:
-        g = control.ss2tf(control.ss(RESONANT["plant_a"], np.reshape(RESONANT["plant_b"], (3, 1)), [RESONANT["plant_c"]], 0))
+        g = control.ss2tf(
+            control.ss(RESONANT["plant_a"], np.reshape(RESONANT["plant_b"], (3, 1)), [RESONANT["plant_c"]], 0)
+        )
     else:
         g = control.tf(*tf)
     g_w = control.minreal(g * control.tf([1.0, 0.0], [1.0]), verbose=False)
@@ -253,8 +257,12 @@ def test_robust_mode_uses_common_plants() -> None:
     for p in plants:
         ratios = np.array(p["plant_den"][:4]) / np.array(PAPER_DEN[:4])
         assert np.all((ratios >= 0.8) & (ratios <= 1.2))
-    worst = optimise("pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="worst", budget=10, polish=False, **COARSE)
-    mean = optimise("pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="mean", budget=10, polish=False, **COARSE)
+    worst = optimise(
+        "pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="worst", budget=10, polish=False, **COARSE
+    )
+    mean = optimise(
+        "pi", {"speed_kp": (20.0, 60.0)}, samples=4, seed=7, statistic="mean", budget=10, polish=False, **COARSE
+    )
     assert worst.baseline_cost > mean.baseline_cost
 
 
@@ -311,3 +319,21 @@ def test_optimise_bad_input(kwargs: dict[str, object], name: str) -> None:
 def test_paper_reference_shapes() -> None:
     ref = paper_reference((1, 3), duration_s=0.3, record_step_s=1e-3)
     assert ref.q.shape == (2, 301) and ref.joints == (1, 3)
+
+
+def test_ctrl_c_returns_the_best_so_far(monkeypatch: pytest.MonkeyPatch) -> None:
+    from prp3.tune.evaluate import Evaluator
+
+    real = Evaluator.costs
+    calls = {"n": 0}
+
+    def interrupted(self: Evaluator, xs: object) -> object:
+        calls["n"] += 1
+        if calls["n"] == 3:  # baseline, initial population, then Ctrl-C in generation 1
+            raise KeyboardInterrupt
+        return real(self, xs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Evaluator, "costs", interrupted)
+    r = optimise("pi", PI_BOUNDS, budget=200, **COARSE)
+    assert r.interrupted and r.evaluations == 1 + 20
+    assert r.cost == min(e.cost for e in r.history if e.phase == "de")

@@ -13,7 +13,7 @@ Units are mm, s and degrees unless a name says otherwise. Errors are classes of
 
 from __future__ import annotations
 
-from . import errors, fuzzy, paper, servo, sweep
+from . import errors, fuzzy, paper, servo, sweep, tune
 from ._core import __version__
 from .errors import (
     DivergenceError,
@@ -64,4 +64,5 @@ __all__ = [
     "fuzzy",
     "paper",
     "sweep",
+    "tune",
 ]

@@ -49,7 +49,8 @@ def add_parser(sub: Any) -> None:
         action="append",
         default=[],
         metavar="NAME=LOW:HIGH",
-        help="a float option and its range (repeatable; default: both PI loops' gains, or the fuzzy factors and K_P0, K_I0)",
+        help="a float option and its range (repeatable; default: both PI loops' gains, "
+        "or the fuzzy factors and K_P0, K_I0)",
     )
     p.add_argument("--objective", default="iae", help="iae|ise|itae|lag|max_error|effort, or weights: iae=1,lag=100")
     p.add_argument("--samples", type=int, default=0, help="perturbed plants (0: nominal)")
@@ -57,7 +58,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     p.add_argument("--budget", type=int, default=300, help="evaluations (default 300)")
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
-    p.add_argument("--min-phase-margin", type=float, default=None, metavar="DEG", help="both loops' phase margin at rest")
+    p.add_argument(
+        "--min-phase-margin", type=float, default=None, metavar="DEG", help="both loops' phase margin at rest"
+    )
     p.add_argument("--max-u", type=float, default=None, help="|u| limit over the runs")
     p.add_argument("--record-step", type=float, default=1e-4, help="grid of the runs, s (default 1e-4)")
     p.add_argument("--out", type=Path, default=Path("prp3-out/tune"), help="output folder")
@@ -144,9 +147,9 @@ def _json_safe(x: Any) -> Any:
 
 def summary(result: Any, legs: list[int]) -> dict[str, Any]:
     """summary.json's content: the result, and margins and metrics before and after."""
-    from ..servo import Cascade
+    from ..tune.loops import build
 
-    before = Cascade(result.controller, **result.base_options)
+    before = build(result.controller, result.base_options)
     after = result.cascade()
     d = result.to_dict()
     d["margins"] = {"before": _margins(before), "after": _margins(after)}
@@ -169,9 +172,9 @@ def _figures(result: Any, out: Path, fmt: str) -> None:
     except ValueError:
         pass  # a sampled cascade has no margins to plot
     fig, ax = plt.subplots(figsize=(8, 4))
-    from ..servo import Cascade
+    from ..tune.loops import build
 
-    for label, c in (("before", Cascade(result.controller, **result.base_options)), ("after", result.cascade())):
+    for label, c in (("before", build(result.controller, result.base_options)), ("after", result.cascade())):
         try:
             r = c.simulate_leg(3)
         except ArithmeticError:
@@ -187,13 +190,12 @@ def _figures(result: Any, out: Path, fmt: str) -> None:
 
 def tune_one(args: argparse.Namespace, controller: str, params: dict[str, Any], out: Path, samples: int) -> Any:
     """One optimisation of ``samples`` plants (0: nominal) into ``out`` (resumable), with its files."""
-    from .. import tune
-    from ..paper import cascade
+    from .. import paper, tune
 
     out.mkdir(parents=True, exist_ok=True)
     constraints = {"min_phase_margin_deg": args.min_phase_margin, "max_abs_u": args.max_u}
     result = tune.optimise(
-        cascade(controller),
+        paper.cascade(controller),  # type: ignore[arg-type]
         params,
         objective=_objective(args.objective),
         constraints=constraints,

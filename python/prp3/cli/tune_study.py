@@ -49,7 +49,10 @@ def _row(name: str, mode: str, what: str, result: Any, summary: dict[str, Any]) 
 
 
 def _table(rows: list[dict[str, Any]]) -> str:
-    head = "| case | mode | IAE (deg·s) | baseline | lag leg 3 (ms) | mean error leg 3 (deg) | speed PM (deg) | position PM (deg) | best |"
+    head = (
+        "| case | mode | IAE (deg·s) | baseline | lag leg 3 (ms) | mean error leg 3 (deg) "
+        "| speed PM (deg) | position PM (deg) | best |"
+    )
     lines = [head, "|" + "---|" * 9]
     for r in rows:
         best = ", ".join(f"{k} = {v:.4g}" for k, v in r["best"].items())

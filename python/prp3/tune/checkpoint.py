@@ -57,7 +57,11 @@ class Cache:
         except json.JSONDecodeError:
             raise _error(self.path, "not a prp3 tune checkpoint") from None
         if head.get("fingerprint") != self.fingerprint:
-            raise _error(self.path, "written by a different optimisation (settings, reference or prp3 version); remove it or use another --out")
+            raise _error(
+                self.path,
+                "written by a different optimisation (settings, reference or prp3 version); "
+                "remove it or use another --out",
+            )
         for line in lines[1:]:
             try:
                 d = json.loads(line)

@@ -6,14 +6,13 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from .._arrays import _invalid, number
 from ..errors import InvalidParameterError
 from ..servo import Cascade
-from .loops import Loops, rest_gains
+from .loops import Loops, build, rest_gains
 
 __all__ = ["PIDesign", "design_pi"]
 
@@ -54,8 +53,7 @@ class PIDesign:
 
     def cascade(self) -> Cascade:
         """The input cascade with these gains."""
-        opts: dict[str, Any] = dict(self.base.options, **self.options)
-        return Cascade(self.base.controller, **opts)
+        return build(self.base.controller, dict(self.base.options, **self.options))
 
 
 def _error(loop: str, wc: float, pm: float, phase: float) -> InvalidParameterError:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import DivergenceError, InvalidParameterError, UnstableLoopError
 from ..servo import Cascade, ServoResponse, simulate_many
+from .loops import build
 from .margins import margins
 from .objective import Constraints, JointReference, joint_cost
 
@@ -163,7 +164,7 @@ class Evaluator:
         for i, x in enumerate(xs):
             for j, plant in enumerate(self.plants):
                 try:
-                    cascade = Cascade(self.controller, **dict(self.options(x), **plant))
+                    cascade = build(self.controller, dict(self.options(x), **plant))
                 except InvalidParameterError as exc:
                     table[i][j] = _infeasible(f"invalid option: {exc}")
                     continue

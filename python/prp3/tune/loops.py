@@ -7,14 +7,22 @@ w = C_w x; position error ε = r − θ, w_r = K_pp ε + K_pi ∫ε (+ k_v ṙ, 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
 from .._arrays import FloatArray, _invalid
 from ..servo import Cascade
 
-ComplexArray = np.ndarray
+ComplexArray = Any
+
+
+def build(controller: str, options: Mapping[str, Any]) -> Cascade:
+    """``Cascade(controller, **options)`` for names and options known only at run time."""
+    opts: dict[str, Any] = dict(options)
+    return Cascade(cast(Any, controller), **opts)
 
 
 @dataclass(frozen=True)
@@ -71,7 +79,7 @@ def rest_gains(cascade: Cascade) -> LoopGains:
     # The run's first gains are the rest gains (e = ec = 0): read them off a two-step run
     # on a constant reference, so the surface and the factor readings are the core's own.
     # allow_unstable: an unstable loop still has margins to report.
-    probe = Cascade(cascade.controller, **dict(cascade.options, allow_unstable=True))
+    probe = build(cascade.controller, dict(cascade.options, allow_unstable=True))
     h = float(s["step_s"])
     r = probe.simulate(np.array([0.0, 2.0 * h]), np.zeros(2))
     return LoopGains(float(r.kp[0]), float(r.ki[0]), kpp, kpi, True)
@@ -95,6 +103,7 @@ class Loops:
         self.b = np.asarray(b, dtype=float).reshape(-1)
         self.c = np.asarray(c, dtype=float).reshape(-1)
         self.c_w = np.asarray(c_w, dtype=float).reshape(-1)
+        self._grid: dict[tuple[int, float, float, int], ComplexArray] = {}
 
     def _resolvent_b(self, w: FloatArray) -> ComplexArray:
         """(jωI − A)⁻¹ B for each ω, shape (len(w), n)."""
@@ -105,6 +114,13 @@ class Loops:
 
     def plant_speed(self, w: FloatArray) -> ComplexArray:
         """G_w(jω) = C_w (jωI − A)⁻¹ B: u → motor speed, deg/s per u."""
+        w = np.asarray(w, dtype=float)
+        if w.size > 8:
+            # The grids are evaluated by several loops: compute each once.
+            key = (w.size, float(w[0]), float(w[-1]), hash(w.tobytes()))
+            if key not in self._grid:
+                self._grid[key] = self._resolvent_b(w) @ self.c_w
+            return self._grid[key]
         return self._resolvent_b(w) @ self.c_w
 
     def speed_open(self, w: FloatArray) -> ComplexArray:

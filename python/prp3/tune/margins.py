@@ -139,18 +139,18 @@ class Margins:
 
 
 def _bisect(f: Callable[[float], float], lo: float, hi: float) -> float:
-    """A root of f in log ω between lo and hi (f changes sign there), to machine precision."""
-    flo = f(lo)
-    for _ in range(200):
-        mid = math.sqrt(lo * hi)
-        if mid <= lo or mid >= hi:
-            break
-        fm = f(mid)
-        if (fm < 0.0) == (flo < 0.0):
-            lo, flo = mid, fm
-        else:
-            hi = mid
-    return math.sqrt(lo * hi)
+    """A root of f between lo and hi (f changes sign there), by Brent's method in log ω."""
+    from scipy.optimize import brentq  # type: ignore[import-untyped, unused-ignore]
+
+    a, b = math.log(lo), math.log(hi)
+
+    def g(u: float) -> float:
+        return f(math.exp(u))
+
+    if (g(a) < 0.0) == (g(b) < 0.0):
+        return math.sqrt(lo * hi)  # exp(log ω) moved an end across a root sitting on it
+    root: float = brentq(g, a, b, xtol=1e-15, rtol=1e-15)
+    return float(math.exp(root))
 
 
 def _crossings(values: FloatArray, w: FloatArray, f: Callable[[float], float]) -> list[float]:
@@ -257,7 +257,5 @@ def margins(cascade: Cascade, gains: LoopGains | None = None) -> Margins:
     lo, hi = loops.frequency_range()
     w = np.logspace(math.log10(lo), math.log10(hi), int(POINTS_PER_DECADE * math.log10(hi / lo)) + 1)
     speed = loop_margins(loops.speed_open, loops.speed_closed, loops.speed_poles(), w)
-    position = loop_margins(
-        loops.position_open, loops.position_closed, np.linalg.eigvals(loops.cascade_matrix()), w
-    )
+    position = loop_margins(loops.position_open, loops.position_closed, np.linalg.eigvals(loops.cascade_matrix()), w)
     return Margins(speed, position, loops.gains, (lo, hi), loops)

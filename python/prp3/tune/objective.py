@@ -103,7 +103,9 @@ class JointReference:
         return h.hexdigest()
 
 
-def paper_reference(joints: Sequence[int] = (1, 3), duration_s: float = 0.3, record_step_s: float = 1e-4) -> JointReference:
+def paper_reference(
+    joints: Sequence[int] = (1, 3), duration_s: float = 0.3, record_step_s: float = 1e-4
+) -> JointReference:
     """Legs ``joints`` of the paper's gate path through the paper's robot, in motor degrees.
 
     Parameters

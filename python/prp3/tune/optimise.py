@@ -19,6 +19,7 @@ from ..errors import InvalidParameterError
 from ..servo import OPTIONS, Cascade
 from .checkpoint import Cache
 from .evaluate import Aggregate, Evaluator, Outcome
+from .loops import build
 from .objective import Constraints, JointReference, paper_reference, parse_objective, user_reference
 from .plants import PLANT_SPREADS, perturbed_plants
 from .result import Evaluation, OptimiseResult
@@ -37,7 +38,7 @@ def _base(controller: str | Cascade) -> Cascade:
         return controller
     if controller not in ("pi", "fuzzy-pi"):
         raise _invalid("controller", repr(controller), "'pi', 'fuzzy-pi' or a prp3.Cascade")
-    return Cascade(controller)
+    return build(controller, {})
 
 
 def _base_options(cascade: Cascade) -> dict[str, Any]:
@@ -66,9 +67,11 @@ def _bounds(cascade: Cascade, parameters: Mapping[str, Sequence[float]]) -> tupl
             raise _invalid(f"parameters[{name!r}]", f"({lo}, {hi})", "finite bounds with low < high")
         for end in (lo, hi):
             try:
-                Cascade(cascade.controller, **dict(_base_options(cascade), **{name: end}))
+                build(cascade.controller, dict(_base_options(cascade), **{name: end}))
             except InvalidParameterError as exc:
-                raise _invalid(f"parameters[{name!r}]", f"({lo}, {hi})", f"bounds inside the option's range ({exc})") from None
+                raise _invalid(
+                    f"parameters[{name!r}]", f"({lo}, {hi})", f"bounds inside the option's range ({exc})"
+                ) from None
         names.append(str(name))
         bounds.append((lo, hi))
     return names, bounds
@@ -83,7 +86,13 @@ def _statistic(value: str | float) -> Aggregate:
     return Aggregate(q)
 
 
-def _reference(reference: Sequence[ArrayLike] | None, joints: Sequence[int], cascade: Cascade, record_step_s: float, duration_s: float | None) -> JointReference:
+def _reference(
+    reference: Sequence[ArrayLike] | None,
+    joints: Sequence[int],
+    cascade: Cascade,
+    record_step_s: float,
+    duration_s: float | None,
+) -> JointReference:
     if reference is not None:
         return user_reference(reference)
     return paper_reference(joints, cascade.duration_s if duration_s is None else duration_s, record_step_s)
@@ -136,7 +145,9 @@ def _de_kwargs(seed: int) -> dict[str, Any]:
     return {key: seed}
 
 
-def _run_de(search: _Search, bounds: list[tuple[float, float]], x0: list[float] | None, seed: int, popsize: int, de_budget: int) -> np.ndarray:
+def _run_de(
+    search: _Search, bounds: list[tuple[float, float]], x0: list[float] | None, seed: int, popsize: int, de_budget: int
+) -> np.ndarray:
     """DE, every generation one batch; returns its best vector."""
     from scipy.optimize import differential_evolution
 
@@ -314,7 +325,7 @@ def _search(
 ) -> OptimiseResult:
     """Baseline, DE, polish; the best so far on Ctrl-C."""
     budget, seed, popsize = settings["budget"], settings["seed"], settings["popsize"]
-    x_base = tuple(float(Cascade(controller, **base).settings[n]) for n in names)
+    x_base = tuple(float(build(controller, base).settings[n]) for n in names)
     inside = all(lo <= v <= hi for v, (lo, hi) in zip(x_base, bounds))
     bar = _progress(progress, budget)
     search = _Search(evaluator, budget, cache, bar)

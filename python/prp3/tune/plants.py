@@ -42,7 +42,9 @@ def _draw(spreads: Sequence[str], samples: int, seed: int) -> tuple[list[str], A
     return list(result.parameters), result.drawn, nominal
 
 
-def perturbed_plants(cascade: Cascade, samples: int, seed: int, spreads: Iterable[str] = PLANT_SPREADS) -> list[dict[str, Any]]:
+def perturbed_plants(
+    cascade: Cascade, samples: int, seed: int, spreads: Iterable[str] = PLANT_SPREADS
+) -> list[dict[str, Any]]:
     """``samples`` perturbed copies of ``cascade``'s plant, as plant options.
 
     Parameters

@@ -4,7 +4,7 @@ convergence of an optimisation. matplotlib is imported only here, on first use."
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -56,7 +56,7 @@ def bode_figure(result: Margins, n: int = 2000) -> Figure:
         ax_ph.set_ylabel("∠L (deg)")
         ax_ph.set_xlabel("ω (rad/s)")
     fig.tight_layout()
-    return fig
+    return cast("Figure", fig)
 
 
 def convergence_figure(costs: Any, feasible: Any, title: str = "") -> Figure:
@@ -74,4 +74,4 @@ def convergence_figure(costs: Any, feasible: Any, title: str = "") -> Figure:
     ax.set_title(title)
     ax.legend()
     fig.tight_layout()
-    return fig
+    return cast("Figure", fig)

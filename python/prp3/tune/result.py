@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..servo import Cascade
+from .loops import build
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -105,7 +106,7 @@ class OptimiseResult:
 
     def cascade(self) -> Cascade:
         """The cascade with the best parameters."""
-        return Cascade(self.controller, **dict(self.base_options, **self.best))
+        return build(self.controller, dict(self.base_options, **self.best))
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the history (one row per evaluation, floats exact) and return the path."""

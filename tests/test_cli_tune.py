@@ -1,0 +1,70 @@
+"""``prp3 tune``: files written, a rerun resumes to the same result, bad input exits 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import prp3
+from prp3.cli import main
+
+FAST = ["--budget", "12", "--record-step", "5e-4", "--quiet", "--no-plots"]
+
+
+def test_tune_writes_its_files_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["tune", "--param", "speed_kp=1:100", "--param", "position_kp=5:200", "--out", str(tmp_path), *FAST]
+    assert main(args) == 0
+    for name in ("tuned.toml", "tuned-scenario.toml", "history.csv", "summary.json", "checkpoint.jsonl"):
+        assert (tmp_path / name).stat().st_size > 0
+    first = json.loads((tmp_path / "summary.json").read_text())
+    assert first["cost"] < first["baseline_cost"]
+    assert first["margins"]["before"]["speed"]["phase_margin_deg"] == pytest.approx(0.5425, abs=1e-4)
+    # The rerun replays the checkpoint: same best, same cost.
+    assert main(args) == 0
+    again = json.loads((tmp_path / "summary.json").read_text())
+    assert again["best"] == first["best"] and again["cost"] == first["cost"]
+    # The preset reproduces the cost.
+    tuned = prp3.paper.cascade("pi", **first["best"])
+    r = prp3.tune.optimise(
+        tuned, {"speed_kp": (1.0, 100.0)}, budget=1, polish=False, record_step_s=5e-4, progress=False
+    )
+    assert r.baseline_cost == first["cost"]
+    assert "best:" in capsys.readouterr().out
+
+
+def test_tune_figures(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    args = [
+        "tune",
+        "--param",
+        "speed_kp=10:60",
+        "--out",
+        str(tmp_path),
+        "--budget",
+        "6",
+        "--record-step",
+        "5e-4",
+        "--quiet",
+    ]
+    assert main(args) == 0
+    for name in ("convergence.png", "bode.png", "tracking.png"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ["--param", "speed_kq=1:2"],
+        ["--param", "speed_kp=2:1"],
+        ["--param", "speed_kp=1-2"],
+        ["--budget", "0"],
+        ["--objective", "iaee"],
+        ["--statistic", "median"],
+    ],
+)
+def test_tune_bad_input_exits_2(tmp_path: Path, bad: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["tune", "--out", str(tmp_path), "--quiet", "--no-plots", "--budget", "5", *bad]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("prp3 tune: error:")
