@@ -4,8 +4,10 @@ preset for ``prp3 reproduce --preset``), ``tuned-scenario.toml`` (for ``prp3 swe
 --scenario``), ``history.csv``, ``summary.json`` and figures to ``--out``.
 
 ``--study paper`` answers the paper's question instead: the PI (both loops), the fuzzy PI
-(its four factors and K_P0, K_I0) and the PI with velocity feedforward, each tuned under
-the same objective and budget, nominally and robustly (``docs/tuning.md``).
+(its four factors and K_P0, K_I0), the PI with velocity feedforward and the fuzzy PI with
+the position PI, each tuned under the same objective, constraints and budget, nominally
+and over ``--samples`` (default 32) perturbed plants; ``--param`` there overrides a range
+in every case that tunes it (``docs/tuning.md``).
 
 Rerunning the same command resumes from ``OUT/checkpoint.jsonl``."""
 

@@ -66,11 +66,14 @@ def _table(rows: list[dict[str, Any]]) -> str:
 
 def run_study(args: argparse.Namespace) -> int:
     """Tune every case nominally and robustly into ``OUT/<case>-<mode>/``; write the tables."""
-    from .tune import summary, tune_one
+    from .tune import _params, summary, tune_one
 
     samples = args.samples or STUDY_SAMPLES
+    # --param overrides a range in every case that tunes that option.
+    overrides = _params(args.param, "pi") if args.param else {}
     rows = []
     for name, (controller, params, what) in cases().items():
+        params = {k: overrides.get(k, v) for k, v in params.items()}
         for mode, n in (("nominal", 0), (f"robust ({samples} plants, {args.statistic})", samples)):
             out = args.out / f"{name}-{'nominal' if n == 0 else 'robust'}"
             result = tune_one(args, controller, params, out, n)
