@@ -133,8 +133,11 @@ class Evaluator:
                 return [_infeasible(f"run refused: {exc}")]
         else:
             return [rs[i * k : (i + 1) * k] for i in range(len(cascades))]
-        # The batch raises for its first failing cascade: run each alone, side by side
-        # (each run releases the GIL and gives its batch bits, so the order is immaterial).
+        # The batch raises for its first failing cascade: halve it down to the batch's
+        # width, then run each alone side by side (every run gives its batch bits).
+        if len(cascades) > 8:
+            mid = len(cascades) // 2
+            return self._run(cascades[:mid], threads) + self._run(cascades[mid:], threads)
         workers = self.threads or os.cpu_count() or 1
         pool = ThreadPoolExecutor(max_workers=min(workers, len(cascades)))
         try:
