@@ -346,8 +346,8 @@ def test_a_diverging_candidate_leaves_the_others_their_batch_costs() -> None:
 
     ref = paper_reference((1, 3), duration_s=0.3, record_step_s=5e-4)
     ev = Evaluator("pi", {}, ["divergence_bound_deg"], [{}], ref, {"iae": 1.0}, Constraints(), Aggregate("mean"))
-    # Leg 3 reaches -187.9 deg: a bound of 130 to 180 deg is left mid-move (leg 1 starts at -125).
-    xs = [(b,) for b in (1e4, 130.0, 2e4, 3e4, 150.0, 4e4, 5e4, 6e4, 7e4, 8e4, 9e4, 180.0)]
+    # Leg 3 reaches -187.9 deg: a bound of 130 to 160 deg is left mid-move (leg 1 starts at -125).
+    xs = [(b,) for b in (1e4, 130.0, 2e4, 3e4, 150.0, 4e4, 5e4, 6e4, 7e4, 8e4, 9e4, 160.0)]
     together = ev.costs(xs)
     alone = [ev.costs([x])[0] for x in xs]
     assert together == alone
