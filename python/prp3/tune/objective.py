@@ -180,9 +180,10 @@ class Constraints:
     min_gain_margin : float or None
         Both loops' gain margins at rest at least this (absolute).
     max_abs_u : float or None
-        |u| ≤ this throughout every run (plant input units).
+        |u| ≤ this throughout every run (plant input units), on the recording grid.
     kp_positive : bool
-        K_P > 0 throughout every run (the fuzzy PI's gain may cross zero).
+        K_P > 0 throughout every run (the fuzzy PI's gain may cross zero), on the
+        recording grid.
 
     Notes
     -----
