@@ -32,6 +32,22 @@ def test_tune_writes_its_files_and_resumes(tmp_path: Path, capsys: pytest.Captur
     )
     assert r.baseline_cost == first["cost"]
     assert "best:" in capsys.readouterr().out
+    # The scenario runs as a sweep, with the tuned gains as its nominal values.
+    sweep_out = tmp_path / "sweep"
+    code = main(
+        [
+            "sweep",
+            "--scenario",
+            str(tmp_path / "tuned-scenario.toml"),
+            "--samples",
+            "2",
+            "--out",
+            str(sweep_out),
+            "--no-plots",
+            "--quiet",
+        ]
+    )
+    assert code == 0 and (sweep_out / "summary.json").exists()
 
 
 def test_tune_figures(tmp_path: Path) -> None:

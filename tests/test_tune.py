@@ -353,3 +353,27 @@ def test_a_diverging_candidate_leaves_the_others_their_batch_costs() -> None:
     assert together == alone
     assert [o.feasible for o in together] == [b > 1000 for (b,) in xs]
     assert all(o.reason.startswith("diverged at") for o in together if not o.feasible)
+
+
+def test_each_objective_is_its_formula() -> None:
+    r = prp3.paper.cascade("pi").simulate_leg(3, record_step_s=1e-4)
+    e, t, u = r.output - r.reference, r.t, r.u
+    expected = {
+        "iae": np.trapezoid(np.abs(e), t),
+        "ise": np.trapezoid(e**2, t),
+        "itae": np.trapezoid(t * np.abs(e), t),
+        "max_error": np.max(np.abs(e)),
+        "effort": np.trapezoid(u**2, t),
+        "lag": r.metrics()["lag_s"],
+    }
+    for name, value in expected.items():
+        assert joint_cost(r, {name: 1.0}) == pytest.approx(value, rel=1e-12)
+    assert joint_cost(r, {"iae": 2.0, "lag": 100.0}) == pytest.approx(2 * expected["iae"] + 100 * expected["lag"])
+
+
+def test_quantile_statistic_lies_between_mean_and_worst() -> None:
+    args = dict(samples=5, seed=2, budget=1, polish=False, **COARSE)
+    costs = {
+        s: optimise("pi", {"speed_kp": (20.0, 60.0)}, statistic=s, **args).baseline_cost for s in ("mean", 0.9, "worst")
+    }
+    assert costs["mean"] < costs[0.9] <= costs["worst"]
