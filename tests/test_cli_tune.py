@@ -84,3 +84,10 @@ def test_tune_bad_input_exits_2(tmp_path: Path, bad: list[str], capsys: pytest.C
     assert main(["tune", "--out", str(tmp_path), "--quiet", "--no-plots", "--budget", "5", *bad]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("prp3 tune: error:")
+
+
+def test_tune_set_fixes_an_option(tmp_path: Path) -> None:
+    args = ["tune", "--param", "speed_kp=10:60", "--set", "position_kp=300", "--out", str(tmp_path), *FAST]
+    assert main(args) == 0
+    assert "position_kp = 300.0" in (tmp_path / "tuned.toml").read_text()
+    assert main(["tune", "--set", "position_kp", "--out", str(tmp_path / "b"), *FAST]) == 2

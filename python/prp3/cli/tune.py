@@ -54,6 +54,13 @@ def add_parser(sub: Any) -> None:
         help="a float option and its range (repeatable; default: both PI loops' gains, "
         "or the fuzzy factors and K_P0, K_I0)",
     )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="fix a float option of the starting cascade (repeatable), e.g. position_kp=300",
+    )
     p.add_argument("--objective", default="iae", help="iae|ise|itae|lag|max_error|effort, or weights: iae=1,lag=100")
     p.add_argument("--samples", type=int, default=0, help="perturbed plants (0: nominal)")
     p.add_argument("--statistic", default="mean", help="robust fold: mean, worst or a quantile in (0, 1)")
@@ -88,6 +95,21 @@ def _params(texts: list[str], controller: str) -> dict[str, tuple[float, float]]
             out[name.strip()] = (float(low), float(high))
         except ValueError:
             raise UsageError(f"--param {text!r}: expected NAME=LOW:HIGH") from None
+    return out
+
+
+def _fixed(texts: list[str]) -> dict[str, float]:
+    from . import UsageError
+
+    out: dict[str, float] = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise UsageError(f"--set {text!r}: expected NAME=VALUE (a number)") from None
     return out
 
 
@@ -197,7 +219,7 @@ def tune_one(args: argparse.Namespace, controller: str, params: dict[str, Any], 
     out.mkdir(parents=True, exist_ok=True)
     constraints = {"min_phase_margin_deg": args.min_phase_margin, "max_abs_u": args.max_u}
     result = tune.optimise(
-        paper.cascade(controller),  # type: ignore[arg-type]
+        paper.cascade(controller, **_fixed(args.set)),  # type: ignore[arg-type]
         params,
         objective=_objective(args.objective),
         constraints=constraints,
