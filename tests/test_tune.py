@@ -291,6 +291,9 @@ def test_result_files(tmp_path: object) -> None:
     assert rows[0][:4] == ["evaluation", "phase", "speed_kp", "position_kp"] and len(rows) == r.evaluations + 1
     preset = load_preset(str(r.to_preset(out / "tuned.toml")))
     assert preset.servo["speed_kp"] == r.best["speed_kp"]
+    from prp3.reproduce.study import build_cascade
+
+    assert build_cascade(preset, "pi").settings["position_kp"] == r.best["position_kp"]
     study, _, settings = prp3.sweep.load_scenario(r.to_scenario(out / "scenario.toml", samples=3))
     assert study.nominal["gain.speed_kp"] == r.best["speed_kp"] and settings["samples"] == 3
 
