@@ -31,6 +31,16 @@ OBJECTIVES: dict[str, str] = {
 def parse_objective(objective: str | Mapping[str, float]) -> dict[str, float]:
     """An objective name, or a weighted sum ``{name: weight}``, as weights by name.
 
+    Parameters
+    ----------
+    objective : str or mapping of str to float
+        A name of :data:`OBJECTIVES` or weights of several.
+
+    Returns
+    -------
+    dict
+        Weight by objective name.
+
     Raises
     ------
     InvalidParameterError
@@ -59,7 +69,20 @@ def _trapezoid(y: FloatArray, t: FloatArray) -> float:
 
 
 def joint_cost(r: ServoResponse, weights: Mapping[str, float]) -> float:
-    """The weighted objective of one joint's run (each term in its unit of ``OBJECTIVES``)."""
+    """The weighted objective of one joint's run.
+
+    Parameters
+    ----------
+    r : ServoResponse
+        The run.
+    weights : mapping of str to float
+        Weight by objective name (each term in its unit of :data:`OBJECTIVES`).
+
+    Returns
+    -------
+    float
+        Σ weight × term.
+    """
     t, e = r.t, np.abs(r.error)
     terms = {
         "iae": lambda: _trapezoid(e, t),
@@ -121,6 +144,11 @@ def paper_reference(
     -------
     JointReference
         Angles, speeds and accelerations on ``[0, duration_s]``.
+
+    Raises
+    ------
+    InvalidParameterError
+        A leg outside {1, 2, 3}, no leg, a horizon ≤ 0 or a step outside (0, T/4].
     """
     from .. import paper
 
@@ -150,7 +178,24 @@ def paper_reference(
 
 
 def user_reference(reference: Sequence[ArrayLike]) -> JointReference:
-    """``(t, q_ref[, q_dot_ref[, q_ddot_ref]])`` with ``q_ref`` of shape (N,) or (N, k)."""
+    """A user's reference as a :class:`JointReference`.
+
+    Parameters
+    ----------
+    reference : sequence
+        ``(t, q_ref[, q_dot_ref[, q_ddot_ref]])``: times (s) and joint values of shape
+        (N,) or (N, k), time first (joint units; rates per s and s²).
+
+    Returns
+    -------
+    JointReference
+        One joint per column, labelled 1..k.
+
+    Raises
+    ------
+    InvalidParameterError
+        A tuple of another length, or arrays of mismatched shapes (named).
+    """
     if not isinstance(reference, Sequence) or not 2 <= len(reference) <= 4:
         raise _invalid("reference", type(reference).__name__, "(t, q_ref[, q_dot_ref[, q_ddot_ref]])")
     t = real("reference t", reference[0], "strictly increasing times (s)").reshape(-1)
