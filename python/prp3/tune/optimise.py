@@ -4,6 +4,7 @@ Why this optimiser, and what each objective means: ``docs/tuning.md``."""
 
 from __future__ import annotations
 
+import difflib
 import inspect
 import math
 import sys
@@ -58,8 +59,8 @@ def _bounds(cascade: Cascade, parameters: Mapping[str, Sequence[float]]) -> tupl
     names, bounds = [], []
     for name, b in parameters.items():
         if name not in _REALS:
-            near = sorted(_REALS, key=lambda r: (r[:3] != str(name)[:3], r))[:3]
-            raise _invalid("parameters", repr(name), f"a float option of the cascade (e.g. {', '.join(near)})")
+            near = difflib.get_close_matches(str(name), sorted(_REALS), n=3) or ["speed_kp", "position_kp", "k_up"]
+            raise _invalid("parameters", repr(name), f"a float option of the cascade (closest: {', '.join(near)})")
         if not isinstance(b, Sequence) or isinstance(b, str) or len(b) != 2:
             raise _invalid(f"parameters[{name!r}]", repr(b), "a pair (low, high)")
         lo, hi = number(f"parameters[{name!r}] low", b[0]), number(f"parameters[{name!r}] high", b[1])
