@@ -66,7 +66,7 @@ def _table(rows: list[dict[str, Any]]) -> str:
 
 def run_study(args: argparse.Namespace) -> int:
     """Tune every case nominally and robustly into ``OUT/<case>-<mode>/``; write the tables."""
-    from .tune import _params, summary, tune_one
+    from .tune import _json_safe, _params, summary, tune_one
 
     samples = args.samples or STUDY_SAMPLES
     # --param overrides a range in every case that tunes that option.
@@ -82,7 +82,7 @@ def run_study(args: argparse.Namespace) -> int:
             if result.interrupted:
                 return 130
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "study.json").write_text(json.dumps(rows, indent=2, default=str) + "\n")
+    (args.out / "study.json").write_text(json.dumps(_json_safe(rows), indent=2, default=str) + "\n")
     (args.out / "study.md").write_text(_table(rows) + "\n")
     print(_table(rows))
     return 0
