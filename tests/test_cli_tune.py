@@ -91,3 +91,17 @@ def test_tune_set_fixes_an_option(tmp_path: Path) -> None:
     assert main(args) == 0
     assert "position_kp = 300.0" in (tmp_path / "tuned.toml").read_text()
     assert main(["tune", "--set", "position_kp", "--out", str(tmp_path / "b"), *FAST]) == 2
+
+
+def test_study_writes_its_table(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The study's plumbing on one cheap case (the full study takes minutes: docs/tuning.md)."""
+    from prp3.cli import tune_study
+
+    monkeypatch.setattr(tune_study, "cases", lambda: {"pi": ("pi", {"speed_kp": (10.0, 60.0)}, "(a) PI")})
+    args = ["tune", "--study", "paper", "--samples", "2", "--out", str(tmp_path), *FAST]
+    assert main(args) == 0
+    rows = json.loads((tmp_path / "study.json").read_text())
+    assert [r["mode"] for r in rows] == ["nominal", "robust (2 plants, mean)"]
+    assert all(r["cost_deg_s"] <= r["baseline_cost_deg_s"] for r in rows)  # the preset is in the population
+    assert "| (a) PI | nominal |" in (tmp_path / "study.md").read_text()
+    assert (tmp_path / "pi-robust" / "tuned.toml").exists()
