@@ -380,3 +380,15 @@ def test_quantile_statistic_lies_between_mean_and_worst() -> None:
         s: optimise("pi", {"speed_kp": (20.0, 60.0)}, statistic=s, **args).baseline_cost for s in ("mean", 0.9, "worst")
     }
     assert costs["mean"] < costs[0.9] <= costs["worst"]
+
+
+def test_result_compares_before_and_after() -> None:
+    r = optimise("pi", {"position_kp": (20.0, 100.0)}, budget=10, polish=False, **COARSE)
+    m = r.compare(legs=(3,))
+    assert set(m) == {"before", "after"} and m["before"]["leg3"]["lag_s"] > m["after"]["leg3"]["lag_s"]
+    again = r.cascade().simulate_leg(3).metrics()
+    np.testing.assert_array_equal([m["after"]["leg3"][k] for k in again], list(again.values()))  # NaN-aware
+    pytest.importorskip("matplotlib")
+    assert len(r.plot("tracking").axes[0].lines) == 2
+    with pytest.raises(InvalidParameterError):
+        r.plot("bode")

@@ -145,20 +145,6 @@ def _margins(cascade: Any) -> dict[str, Any] | str:
     }
 
 
-def _leg_metrics(cascade: Any, legs: list[int]) -> dict[str, Any]:
-    """lag and mean error of each leg's simulate_leg run (None where the run fails)."""
-    from ..errors import Prp3Error
-
-    out: dict[str, Any] = {}
-    for leg in legs:
-        try:
-            m = cascade.simulate_leg(leg).metrics()
-            out[f"leg{leg}"] = {k: m[k] for k in ("lag_s", "mean_error_deg", "max_abs_error_deg", "peak_effort")}
-        except Prp3Error as exc:
-            out[f"leg{leg}"] = str(exc)
-    return out
-
-
 def _json_safe(x: Any) -> Any:
     if isinstance(x, float) and not math.isfinite(x):
         return str(x)
@@ -171,13 +157,14 @@ def _json_safe(x: Any) -> Any:
 
 def summary(result: Any, legs: list[int]) -> dict[str, Any]:
     """summary.json's content: the result, and margins and metrics before and after."""
-    from ..tune.loops import build
-
-    before = build(result.controller, result.base_options)
-    after = result.cascade()
+    keep = ("lag_s", "mean_error_deg", "max_abs_error_deg", "peak_effort")
     d = result.to_dict()
-    d["margins"] = {"before": _margins(before), "after": _margins(after)}
-    d["metrics"] = {"before": _leg_metrics(before, legs), "after": _leg_metrics(after, legs)}
+    d["margins"] = {"before": _margins(result.baseline()), "after": _margins(result.cascade())}
+    metrics = result.compare(legs)
+    d["metrics"] = {
+        label: {leg: ({k: m[k] for k in keep} if isinstance(m, dict) else m) for leg, m in runs.items()}
+        for label, runs in metrics.items()
+    }
     return dict(_json_safe(d))
 
 
@@ -195,19 +182,7 @@ def _figures(result: Any, out: Path, fmt: str) -> None:
         plt.close(fig)
     except ValueError:
         pass  # a sampled cascade has no margins to plot
-    fig, ax = plt.subplots(figsize=(8, 4))
-    from ..tune.loops import build
-
-    for label, c in (("before", build(result.controller, result.base_options)), ("after", result.cascade())):
-        try:
-            r = c.simulate_leg(3)
-        except ArithmeticError:
-            continue  # a diverging baseline has no curve to draw
-        ax.plot(r.t, r.error, label=f"{label}: cost {result.baseline_cost if label == 'before' else result.cost:.4g}")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("joint 3 tracking error (deg)")
-    ax.legend()
-    fig.tight_layout()
+    fig = result.plot("tracking")
     fig.savefig(out / f"tracking.{fmt}")
     plt.close(fig)
 

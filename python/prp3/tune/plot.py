@@ -75,3 +75,20 @@ def convergence_figure(costs: Any, feasible: Any, title: str = "") -> Figure:
     ax.legend()
     fig.tight_layout()
     return cast("Figure", fig)
+
+
+def tracking_figure(before: Any, after: Any, leg: int, costs: tuple[float, float]) -> Figure:
+    """Leg ``leg``'s tracking error (deg) before and after tuning; a diverging run is left out."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for label, cascade, cost in (("before", before, costs[0]), ("after", after, costs[1])):
+        try:
+            r = cascade.simulate_leg(leg)
+        except ArithmeticError:
+            continue
+        ax.plot(r.t, r.error, label=f"{label}: cost {cost:.4g}")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(f"joint {leg} tracking error (deg)")
+    ax.legend()
+    fig.tight_layout()
+    return cast("Figure", fig)

@@ -6,12 +6,15 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._arrays import _invalid
+from ..errors import Prp3Error
 from ..servo import Cascade
 from .loops import build
 
@@ -157,10 +160,43 @@ class OptimiseResult:
         p.write_text("\n".join(lines) + "\n")
         return p
 
-    def plot(self) -> Figure:
-        """Convergence: every evaluation's cost and the best so far. Needs matplotlib."""
-        from .plot import convergence_figure
+    def baseline(self) -> Cascade:
+        """The cascade the search started from."""
+        return build(self.controller, self.base_options)
 
+    def compare(self, legs: Sequence[int] = (1, 3)) -> dict[str, dict[str, Any]]:
+        """The paper metrics of each leg's ``simulate_leg`` run, before and after.
+
+        Parameters
+        ----------
+        legs : sequence of int
+            Legs of the paper path.
+
+        Returns
+        -------
+        dict
+            ``{"before": {"leg1": metrics, ...}, "after": {...}}``; a run that fails gives
+            its error message instead of metrics.
+        """
+        out: dict[str, dict[str, Any]] = {}
+        for label, cascade in (("before", self.baseline()), ("after", self.cascade())):
+            out[label] = {}
+            for leg in legs:
+                try:
+                    out[label][f"leg{leg}"] = cascade.simulate_leg(int(leg)).metrics()
+                except Prp3Error as exc:
+                    out[label][f"leg{leg}"] = str(exc)
+        return out
+
+    def plot(self, kind: str = "convergence", leg: int = 3) -> Figure:
+        """``"convergence"`` (every evaluation's cost and the best so far) or
+        ``"tracking"`` (leg ``leg``'s tracking error before and after). Needs matplotlib."""
+        from .plot import convergence_figure, tracking_figure
+
+        if kind == "tracking":
+            return tracking_figure(self.baseline(), self.cascade(), leg, (self.baseline_cost, self.cost))
+        if kind != "convergence":
+            raise _invalid("kind", repr(kind), "'convergence' or 'tracking'")
         costs = np.array([e.cost for e in self.history])
         ok = np.array([e.feasible for e in self.history])
         return convergence_figure(costs, ok, f"prp3 tune: {self.controller}, {self.settings.get('objective')}")
