@@ -120,7 +120,7 @@ def test_the_redo_snippet_is_code_that_gives_the_reported_number(reproduced: Pat
     with contextlib.redirect_stdout(io.StringIO()):
         exec(compile(snippet, "report-snippet", "exec"), scope)
     data = json.loads((reproduced / "metrics.json").read_text())
-    want = data["joints"]["3"]["fuzzy_pi"]["mean_error_deg"]
+    want = data["joints"]["3"]["fuzzy-pi"]["mean_error_deg"]
     assert scope["r"].metrics()["mean_error_deg"] == pytest.approx(want, rel=1e-9)
 
 
@@ -222,7 +222,7 @@ def test_the_csvs_hold_the_runs(reproduced: Path) -> None:
     assert all(h.isidentifier() for h in header)
     data = np.loadtxt(reproduced / "servo.csv", delimiter=",", skiprows=1)
     col = header.index("joint3_fuzzy_pi_error_deg")
-    metrics = json.loads((reproduced / "metrics.json").read_text())["joints"]["3"]["fuzzy_pi"]
+    metrics = json.loads((reproduced / "metrics.json").read_text())["joints"]["3"]["fuzzy-pi"]
     assert float(np.abs(data[:, col]).max()) == pytest.approx(metrics["max_abs_error_deg"], rel=1e-12)
 
 

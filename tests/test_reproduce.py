@@ -57,7 +57,7 @@ def test_files_exist(run: tuple[Path, dict[str, Any]]) -> None:
 def test_reading_study_counts_each_readings_gain_swings(run: tuple[Path, dict[str, Any]]) -> None:
     out, data = run
     md = (out / "report.md").read_text()
-    swings = int(data["joints"]["3"]["fuzzy_pi"]["kp_swings"])
+    swings = int(data["joints"]["3"]["fuzzy-pi"]["kp_swings"])
     assert swings > 1000
     # The preset's row of the reading study carries the run's own count.
     assert f"K_P swings {swings}" in md
@@ -68,7 +68,7 @@ def test_json_shape(run: tuple[Path, dict[str, Any]]) -> None:
     assert data["prp3_version"] == prp3.__version__
     assert data["preset"]["name"] == "paper"
     for leg in ("1", "2", "3"):
-        for c in ("pi", "fuzzy_pi"):
+        for c in ("pi", "fuzzy-pi"):
             m = data["joints"][leg][c]
             for key in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg", "lag_s", "adjustment_time_s"):
                 assert key in m
@@ -80,7 +80,7 @@ def test_json_shape(run: tuple[Path, dict[str, Any]]) -> None:
 
 def test_legs_one_and_two_agree(run: tuple[Path, dict[str, Any]]) -> None:
     _, data = run
-    for c in ("pi", "fuzzy_pi"):
+    for c in ("pi", "fuzzy-pi"):
         a, b = data["joints"]["1"][c], data["joints"]["2"][c]
         for key in ("mean_error_deg", "rms_error_deg", "lag_s"):
             assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-9)
@@ -91,7 +91,7 @@ def test_numbers_equal_the_python_api(run: tuple[Path, dict[str, Any]]) -> None:
     path = prp3.paper.gate_path()
     t = np.linspace(0.0, path.duration, int(round(path.duration / 1e-4)) + 1)
     jt = prp3.paper.robot().joint_trajectory(path.sample(t))
-    for c, name in (("pi", "pi"), ("fuzzy_pi", "fuzzy-pi")):
+    for c, name in (("pi", "pi"), ("fuzzy-pi", "fuzzy-pi")):
         m = prp3.paper.cascade(name).simulate(jt.t, jt.motor_angle[:, 2]).metrics()
         got = data["joints"]["3"][c]
         for key in ("mean_error_deg", "rms_error_deg", "max_abs_error_deg", "lag_s"):
@@ -157,3 +157,13 @@ def test_a_toml_preset_runs(tmp_path: Path) -> None:
     data = json.loads(proc.stdout)
     assert set(data["joints"]) == {"3"}
     assert data["preset"]["path"]["start"] == [152.5, 0.0, -450.0]
+
+
+def test_the_old_controller_spelling_still_works_for_one_release() -> None:
+    from prp3.reproduce import preset, study
+
+    with pytest.warns(DeprecationWarning, match="fuzzy-pi"):
+        out = study.run_preset(preset.load("paper"), (3,), ("fuzzy_pi",), workers=1)
+    assert set(out.runs) == {(3, "fuzzy-pi")}
+    with pytest.warns(DeprecationWarning):
+        assert out.metric(3, "fuzzy_pi", "lag_s") == out.metric(3, "fuzzy-pi", "lag_s")

@@ -36,7 +36,7 @@ RESULTS: tuple[PaperNumber, ...] = (
     PaperNumber(
         "adjustment_time_s",
         None,
-        "fuzzy_pi",
+        "fuzzy-pi",
         0.015,
         "s",
         "fuzzy PI ... begins to track ... after the adjustment time of 0.015s",
@@ -57,8 +57,8 @@ RESULTS: tuple[PaperNumber, ...] = (
         "s",
         "hysteresis times ... in the third and the first joints are 40 ms and 37 ms",
     ),
-    PaperNumber("lag_s", 3, "fuzzy_pi", 0.010, "s", "fuzzy PI: hysteresis times ... are 10 ms and 5 ms"),
-    PaperNumber("lag_s", 1, "fuzzy_pi", 0.005, "s", "fuzzy PI: hysteresis times ... are 10 ms and 5 ms"),
+    PaperNumber("lag_s", 3, "fuzzy-pi", 0.010, "s", "fuzzy PI: hysteresis times ... are 10 ms and 5 ms"),
+    PaperNumber("lag_s", 1, "fuzzy-pi", 0.005, "s", "fuzzy PI: hysteresis times ... are 10 ms and 5 ms"),
     PaperNumber(
         "mean_error_deg",
         3,
@@ -75,14 +75,14 @@ RESULTS: tuple[PaperNumber, ...] = (
         "deg",
         "mean tracking errors ... PI ... -1.4139 degrees and +9.9592 degrees",
     ),
-    PaperNumber("mean_error_deg", 3, "fuzzy_pi", -0.8503, "deg", "fuzzy PI ... -0.8503 degrees and +2.2869 degrees"),
-    PaperNumber("mean_error_deg", 1, "fuzzy_pi", 2.2869, "deg", "fuzzy PI ... -0.8503 degrees and +2.2869 degrees"),
-    PaperNumber("improvement_pct", 3, "fuzzy_pi", 39.9, "%", "tracking precision ... enhanced by 39.9% and 77%"),
-    PaperNumber("improvement_pct", 1, "fuzzy_pi", 77.0, "%", "tracking precision ... enhanced by 39.9% and 77%"),
+    PaperNumber("mean_error_deg", 3, "fuzzy-pi", -0.8503, "deg", "fuzzy PI ... -0.8503 degrees and +2.2869 degrees"),
+    PaperNumber("mean_error_deg", 1, "fuzzy-pi", 2.2869, "deg", "fuzzy PI ... -0.8503 degrees and +2.2869 degrees"),
+    PaperNumber("improvement_pct", 3, "fuzzy-pi", 39.9, "%", "tracking precision ... enhanced by 39.9% and 77%"),
+    PaperNumber("improvement_pct", 1, "fuzzy-pi", 77.0, "%", "tracking precision ... enhanced by 39.9% and 77%"),
 )
 
 #: The paper's lags as fractions of the 0.3 s period (printed beside the lags; they check).
-LAG_FRACTIONS_PCT = {("pi", 3): 13.3, ("pi", 1): 12.3, ("fuzzy_pi", 3): 3.3, ("fuzzy_pi", 1): 1.6}
+LAG_FRACTIONS_PCT = {("pi", 3): 13.3, ("pi", 1): 12.3, ("fuzzy-pi", 3): 3.3, ("fuzzy-pi", 1): 1.6}
 
 
 def as_dict() -> list[dict[str, object]]:

@@ -28,7 +28,7 @@ _LABEL = {
     "mean_error_deg": "mean tracking error (deg)",
     "improvement_pct": "improvement of |mean error| (%)",
 }
-_CTRL = {"pi": "PI", "fuzzy_pi": "fuzzy PI"}
+_CTRL = {"pi": "PI", "fuzzy-pi": "fuzzy PI"}
 #: Human headers, with units, for the HEADLINE metrics.
 _HEADER = {
     "mean_error_deg": "mean error (deg)",
@@ -136,9 +136,9 @@ def _reason(outcome: Outcome, number: PaperNumber, value: float) -> str:
     if any(r is None or not r.ok for r in runs):
         bad = next(r for r in runs if r is None or not r.ok)
         return bad.failure if bad is not None and bad.failure else "not simulated"
-    fuzzy = [outcome.runs.get((leg, "fuzzy_pi")) for leg in legs]
+    fuzzy = [outcome.runs.get((leg, "fuzzy-pi")) for leg in legs]
     pi = [outcome.runs.get((leg, "pi")) for leg in legs]
-    if number.controller == "fuzzy_pi" and all(f and f.ok for f in fuzzy) and all(p and p.ok for p in pi):
+    if number.controller == "fuzzy-pi" and all(f and f.ok for f in fuzzy) and all(p and p.ok for p in pi):
         f, p = fuzzy[0], pi[0]
         assert f is not None and p is not None
         diff = f.metrics["mean_error_deg"] - p.metrics["mean_error_deg"]
@@ -229,7 +229,7 @@ def _reading_rows(key: str, title: str, result: Outcome | str, base: Outcome) ->
     if isinstance(result, str):
         return [[title, "—", "—", "—", "—", "—", result]]
     rows = []
-    for ctrl in ("pi", "fuzzy_pi"):
+    for ctrl in ("pi", "fuzzy-pi"):
         for leg in (3, 1):
             run = result.runs.get((leg, ctrl))
             if run is None:
@@ -240,7 +240,7 @@ def _reading_rows(key: str, title: str, result: Outcome | str, base: Outcome) ->
             m = run.metrics
             d_mean = m["mean_error_deg"] - base.metric(leg, ctrl, "mean_error_deg")
             note = f"Δ mean error vs preset {fmt(d_mean, 3)} deg"
-            if ctrl == "fuzzy_pi" and "kp_swings" in m:
+            if ctrl == "fuzzy-pi" and "kp_swings" in m:
                 # Which readings fall into the gains' limit cycle (counted at every update).
                 note += f"; K_P swings {int(m['kp_swings'])}"
             rows.append(
@@ -272,7 +272,7 @@ def closest_reading(base: Outcome, readings: dict[str, Outcome | str]) -> tuple[
 def _distance(outcome: Outcome) -> float:
     ds = []
     for n in RESULTS:
-        if n.controller != "fuzzy_pi" or n.key not in ("mean_error_deg", "lag_s"):
+        if n.controller != "fuzzy-pi" or n.key not in ("mean_error_deg", "lag_s"):
             continue
         v = ours(outcome, n)
         r = ratio(v, n.value)
@@ -315,17 +315,17 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     ]
     resp = {k: r.response for k, r in outcome.runs.items() if r.response is not None}
     for leg, name in ((3, "fig12"), (1, "fig13")):
-        pair = {_CTRL[c]: resp[(leg, c)] for c in ("pi", "fuzzy_pi") if (leg, c) in resp}
+        pair = {_CTRL[c]: resp[(leg, c)] for c in ("pi", "fuzzy-pi") if (leg, c) in resp}
         if pair:
             fig = ps.tracking_figure(pair, leg=leg)
             made.append((name, fig, CAPTIONS[name]))
     errs = {
-        f"{_CTRL[c]}, joint {leg}": resp[(leg, c)] for leg in (3, 1) for c in ("pi", "fuzzy_pi") if (leg, c) in resp
+        f"{_CTRL[c]}, joint {leg}": resp[(leg, c)] for leg in (3, 1) for c in ("pi", "fuzzy-pi") if (leg, c) in resp
     }
     if errs:
         made.append(("fig14", ps.error_figure(errs), CAPTIONS["fig14"]))
-    if (3, "fuzzy_pi") in resp:
-        made.append(("gains", ps.gains_figure(resp[(3, "fuzzy_pi")], _fine_gains(outcome)), CAPTIONS["gains"]))
+    if (3, "fuzzy-pi") in resp:
+        made.append(("gains", ps.gains_figure(resp[(3, "fuzzy-pi")], _fine_gains(outcome)), CAPTIONS["gains"]))
     written = []
     for name, fig, caption in made:
         file = f"figures/{name}.{fmt_ext}"
@@ -339,14 +339,14 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
 def _fine_gains(outcome: Outcome, step: float = 1e-6) -> Any:
     """Joint 3's fuzzy-PI run recorded every ``step`` s up to 20 ms past its first K_P swing
     (None: no swings), so that the gains figure can resolve the ≈ 97 kHz cycle."""
-    run = outcome.runs[(3, "fuzzy_pi")]
+    run = outcome.runs[(3, "fuzzy-pi")]
     first = run.metrics.get("kp_first_swing_s", math.nan)
     if not run.ok or not run.metrics.get("kp_swings") or not math.isfinite(first):
         return None
     ref = outcome.ref
     t = np.arange(0.0, min(float(ref.joints.t[-1]), first + 0.02), step)
     q = ref.robot.joint_trajectory(ref.path.sample(t)).motor_angle[:, 2]
-    return build_cascade(outcome.preset, "fuzzy_pi").simulate(t, np.ascontiguousarray(q))
+    return build_cascade(outcome.preset, "fuzzy-pi").simulate(t, np.ascontiguousarray(q))
 
 
 def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
@@ -357,7 +357,7 @@ def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
         f"Of {len(verdicts)} comparisons, {verdicts.count('reproduced')} reproduce, {verdicts.count('close')} are "
         f"close and {verdicts.count('not reproduced')} do not reproduce (rule below)."
     ]
-    pi3, fz3 = outcome.runs.get((3, "pi")), outcome.runs.get((3, "fuzzy_pi"))
+    pi3, fz3 = outcome.runs.get((3, "pi")), outcome.runs.get((3, "fuzzy-pi"))
     if pi3 and fz3 and pi3.ok and fz3.ok:
         lines.append(
             f"PI lag {fmt(pi3.metrics['lag_s'] * 1e3, 3)} ms on joint 3 against the paper's 40 ms: the position "
@@ -371,7 +371,7 @@ def summary(outcome: Outcome, readings: dict[str, Outcome | str]) -> list[str]:
             "near 6·10⁵ rad/s) is four orders of magnitude faster than the position loop, so the speed "
             "controller's gains barely reach the joint angle."
         )
-    sw = [(leg, r.metrics) for leg in (3, 1) if (r := outcome.runs.get((leg, "fuzzy_pi"))) and r.ok]
+    sw = [(leg, r.metrics) for leg in (3, 1) if (r := outcome.runs.get((leg, "fuzzy-pi"))) and r.ok]
     sw = [(leg, m) for leg, m in sw if "kp_swings" in m]
     if sw:
         each = "; ".join(
@@ -497,7 +497,7 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
     )
     all_rows = []
     for leg in (1, 2, 3):
-        for c in ("pi", "fuzzy_pi"):
+        for c in ("pi", "fuzzy-pi"):
             run = outcome.runs.get((leg, c))
             if run is None:
                 continue
@@ -549,7 +549,7 @@ def metrics_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> dict[s
     for (leg, c), run in sorted(outcome.runs.items()):
         joints.setdefault(str(leg), {})[c] = run_dict(run)
     for name, entry in joints.items():
-        if "pi" in entry and "fuzzy_pi" in entry:
+        if "pi" in entry and "fuzzy-pi" in entry:
             entry["improvement_pct"] = improvement(outcome, int(name))
     rd: dict[str, Any] = {}
     for key, res in readings.items():
@@ -574,7 +574,7 @@ def metrics_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> dict[s
 
 
 def improvement(outcome: Outcome, leg: int) -> float:
-    return outcome.metric(leg, "fuzzy_pi", "improvement_pct")
+    return outcome.metric(leg, "fuzzy-pi", "improvement_pct")
 
 
 def write(

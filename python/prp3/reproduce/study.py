@@ -9,10 +9,11 @@ with a few lines (the report prints them).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -24,12 +25,19 @@ from ..planner import GatePath, Trajectory
 from ..servo import Cascade, Controller, ServoResponse
 from .preset import Preset, PresetError
 
-CONTROLLERS: dict[str, Controller] = {"pi": "pi", "fuzzy_pi": "fuzzy-pi"}
 Progress = Callable[[str], None]
 
 
 def _quiet(_: str) -> None:
     pass
+
+
+def _spelling(controller: Any) -> Any:
+    """``"fuzzy_pi"``, the old spelling, as ``"fuzzy-pi"`` for one release, with a warning."""
+    if controller == "fuzzy_pi":
+        warnings.warn("'fuzzy_pi' is deprecated: use 'fuzzy-pi'", DeprecationWarning, stacklevel=3)
+        return "fuzzy-pi"
+    return controller
 
 
 def build_path(preset: Preset) -> GatePath:
@@ -49,18 +57,18 @@ def build_robot(preset: Preset) -> SpatialPRP3:
 
 
 def cascade_options(preset: Preset, controller: str) -> dict[str, Any]:
-    """The cascade keywords of ``controller`` ("pi" or "fuzzy_pi") in ``preset``."""
+    """The cascade keywords of ``controller`` ("pi" or "fuzzy-pi") in ``preset``."""
     opts = dict(preset.servo)
-    if controller == "fuzzy_pi":
+    if controller == "fuzzy-pi":
         opts.update(preset.fuzzy)
     return opts
 
 
 def build_cascade(preset: Preset, controller: str) -> Cascade:
     try:
-        return paper.cascade(CONTROLLERS[controller], **cascade_options(preset, controller))
+        return paper.cascade(cast(Controller, controller), **cascade_options(preset, controller))
     except TypeError as exc:
-        section = "fuzzy" if controller == "fuzzy_pi" else "servo"
+        section = "fuzzy" if controller == "fuzzy-pi" else "servo"
         raise PresetError(f"[{section}]: {exc}") from exc
 
 
@@ -171,7 +179,7 @@ class Outcome:
         return pandas("Outcome").DataFrame(self.to_dict()).set_index(["joint", "controller"])
 
     def metric(self, leg: int, controller: str, key: str) -> float:
-        """Metric ``key`` of ``leg`` (1–3) under ``controller`` ("pi", "fuzzy_pi"), or
+        """Metric ``key`` of ``leg`` (1–3) under ``controller`` ("pi", "fuzzy-pi"), or
         NaN where that run failed or was not made; ``"improvement_pct"`` compares the two.
 
         Parameters
@@ -179,7 +187,7 @@ class Outcome:
         leg : int
             1, 2 or 3.
         controller : str
-            ``"pi"`` or ``"fuzzy_pi"``.
+            ``"pi"`` or ``"fuzzy-pi"``.
         key : str
             A key of ``ServoResponse.metrics()`` or ``"improvement_pct"``.
 
@@ -188,13 +196,13 @@ class Outcome:
         float
         """
         integer("leg", leg, 1, 3)
-        text("controller", controller, ("pi", "fuzzy_pi"))
+        controller = text("controller", _spelling(controller), ("pi", "fuzzy-pi"))
         text("key", key)
         run = self.runs.get((leg, controller))
         if run is None or not run.ok:
             return math.nan
         if key == "improvement_pct":
-            return improvement_pct(self.runs[(leg, "pi")], self.runs[(leg, "fuzzy_pi")])
+            return improvement_pct(self.runs[(leg, "pi")], self.runs[(leg, "fuzzy-pi")])
         return float(run.metrics.get(key, math.nan))
 
 
@@ -213,7 +221,7 @@ def _sequence(name: str, value: Any) -> tuple[Any, ...]:
 def run_preset(
     preset: Preset,
     legs: tuple[int, ...] | None = None,
-    controllers: tuple[str, ...] = ("pi", "fuzzy_pi"),
+    controllers: tuple[str, ...] = ("pi", "fuzzy-pi"),
     keep: bool = False,
     progress: Progress = _quiet,
     workers: int = 2,
@@ -226,9 +234,10 @@ def run_preset(
     for leg in legs:
         if isinstance(leg, bool) or leg not in (1, 2, 3):
             raise PresetError(f"simulation.joints: {leg!r}: allowed 1, 2, 3")
-    for c in _sequence("controllers", controllers):
-        if c not in ("pi", "fuzzy_pi"):
-            raise PresetError(f"controllers: {c!r}: allowed 'pi', 'fuzzy_pi'")
+    controllers = tuple(_spelling(c) for c in _sequence("controllers", controllers))
+    for c in controllers:
+        if c not in ("pi", "fuzzy-pi"):
+            raise PresetError(f"controllers: {c!r}: allowed 'pi', 'fuzzy-pi'")
     workers = integer("workers", workers, 1, 64)
     ref = reference(preset)
     cascades = {c: build_cascade(preset, c) for c in controllers}
@@ -253,7 +262,7 @@ class Reading:
     key: str
     title: str
     overrides: dict[str, dict[str, Any]]
-    controllers: tuple[str, ...] = ("pi", "fuzzy_pi")
+    controllers: tuple[str, ...] = ("pi", "fuzzy-pi")
     beyond: bool = False  # beyond the paper (not a reading of it)
 
 
@@ -263,43 +272,43 @@ READINGS: tuple[Reading, ...] = (
         "raw_outputs",
         "ΔK = K_u·u with u on [−60, 60] (outputs not normalised)",
         {"fuzzy": {"output_scaling": "raw"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "divide_inputs",
         "E = e/K_e, EC = ec/K_ec (divide by the quantisation factors)",
         {"fuzzy": {"input_scaling": "divide"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "divide_raw",
         "divide inputs and raw outputs",
         {"fuzzy": {"input_scaling": "divide", "output_scaling": "raw"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "table2_corrected",
         "table 2 with the row NM / column NS typo corrected (PM → NM)",
         {"fuzzy": {"surface": "paper-corrected"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "exact_inference",
         "exact Mamdani inference instead of the lookup surface",
         {"fuzzy": {"surface": "paper-exact"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "ec_difference",
         "ec as a backward difference of e (as a drive computes it)",
         {"fuzzy": {"ec": "difference"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "integral_inside",
         "u = K_P e + ∫K_I e dt (Simulink-style integral of the gain)",
         {"fuzzy": {"integral_form": "inside"}},
-        ("fuzzy_pi",),
+        ("fuzzy-pi",),
     ),
     Reading(
         "traverse_305",

@@ -10,8 +10,6 @@ import numpy as np
 
 from .study import Outcome
 
-_CONTROLLERS = {"pi": "pi", "fuzzy_pi": "fuzzy_pi"}
-
 
 def _save(path: Path, columns: list[tuple[str, np.ndarray]]) -> None:
     header = ",".join(name for name, _ in columns)
@@ -44,7 +42,7 @@ def write_csvs(outcome: Outcome, out: Path) -> list[str]:
         r = run.response
         if r is None or len(r) != len(jt.t):
             continue  # a diverged run keeps no response (its metrics.json entry says why)
-        name = f"joint{leg}_{_CONTROLLERS.get(ctrl, ctrl)}"
+        name = f"joint{leg}_{ctrl.replace('-', '_')}"  # a CSV column is an identifier
         cols += [(f"{name}_reference_deg", r.reference), (f"{name}_angle_deg", r.output)]
         cols.append((f"{name}_error_deg", r.error))
     written = ["trajectory.csv", "joints.csv"]
