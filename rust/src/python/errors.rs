@@ -144,6 +144,18 @@ impl Cancel for SignalCheck {
     }
 }
 
+/// `v` for a message: its repr when short, and its type.
+pub fn type_name(v: &Bound<'_, PyAny>) -> String {
+    let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
+    let ty = v.get_type();
+    let t = ty.name().map(|n| n.to_string()).unwrap_or_default();
+    if shown.len() > 40 {
+        format!("a {t}")
+    } else {
+        format!("{shown} (a {t})")
+    }
+}
+
 /// A panic inside `run`, for the test that none reaches Python (`prp3.errors.InternalError`).
 #[pyfunction]
 pub fn _panic_inside_run(py: Python<'_>, message: String) -> PyResult<()> {

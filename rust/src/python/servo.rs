@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList};
 
 use super::arrays::{dmatrix, dvector, matrix, rows, slice1, slice2, vector};
-use super::errors::{run, to_py, SignalCheck};
+use super::errors::{run, to_py, type_name, SignalCheck};
 use crate::error::Error;
 use crate::paper::servo as preset;
 use crate::servo::lti::{discretise_rows as lti_discretise_rows, StateSpace, TransferFunction};
@@ -39,18 +39,6 @@ fn value(py: Python<'_>, o: &options::CascadeOption, v: &Bound<'_, PyAny>) -> Py
         Kind::Matrix => Value::Matrix(v.extract().map_err(|_| wrong())?),
         _ => return Err(wrong()),
     })
-}
-
-/// `v` for a message: its repr when short, and its type.
-fn type_name(v: &Bound<'_, PyAny>) -> String {
-    let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
-    let ty = v.get_type();
-    let t = ty.name().map(|n| n.to_string()).unwrap_or_default();
-    if shown.len() > 40 {
-        format!("a {t}")
-    } else {
-        format!("{shown} (a {t})")
-    }
 }
 
 /// A configured cascade (see `prp3.servo.Cascade`).
