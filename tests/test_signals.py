@@ -36,7 +36,14 @@ def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
+        # A suite run in the background starts with Ctrl-C ignored, which a child inherits.
+        preexec_fn=_default_signals,
     )
+
+
+def _default_signals() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _interrupt(args: list[str], cwd: Path, sig: signal.Signals, delay: float) -> tuple[int, str]:
@@ -87,7 +94,8 @@ def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
 def test_signals_during_a_sweep_keep_a_resumable_checkpoint(tmp_path: Path) -> None:
     rng = random.Random(24)
     stopped = 0
-    args = ["sweep", "--samples", "16", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
+    # Long enough (≈ 5 s) for a signal at a random moment of the first 3 s to land inside it.
+    args = ["sweep", "--samples", "48", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
     reference = tmp_path / "ref"
     reference.mkdir()
     done = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=reference, capture_output=True, text=True)
@@ -156,9 +164,14 @@ def test_the_move_into_place_holds_a_signal_until_it_is_done(tmp_path: Path, mon
         signal.raise_signal(signal.SIGINT)  # Ctrl-C in mid-move: held, then raised
         real_replace(src, dst)
 
-    with pytest.raises(KeyboardInterrupt):
-        with output.staged(out, force=False) as stage:
-            (stage / "report.html").write_text("done")
-            monkeypatch.setattr(os, "replace", replace_after_a_signal)
+    # Python's own Ctrl-C handler, even where the suite was started with Ctrl-C ignored.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with output.staged(out, force=False) as stage:
+                (stage / "report.html").write_text("done")
+                monkeypatch.setattr(os, "replace", replace_after_a_signal)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert (out / "report.html").read_text() == "done"  # the move finished first
     assert not list(tmp_path.glob(".o.*")) and not (out / MARKER).exists()
