@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core, _interop
-from ._arrays import FloatArray, _invalid, capped, integer, number, real, vector
+from ._arrays import FloatArray, _invalid, integer, number, real, vector
 from ._cascade_options import CascadeOptions
 
 if TYPE_CHECKING:
@@ -300,8 +300,9 @@ def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
 
 
 def _check_entries(name: str, value: Any) -> None:
-    """Refuse a sequence option of more entries than the core takes, before anything copies
-    it (a broadcast view can claim terabytes)."""
+    """Refuse a sequence (an option's coefficients, a matrix) longer on any axis than the
+    core takes, before anything copies it: a broadcast view can claim terabytes, even one
+    of zero entries, (10¹², 0)."""
     try:
         shape = np.shape(value)
     except ValueError:  # ragged: the core names what is wrong with it
@@ -661,7 +662,7 @@ def discretise(a: ArrayLike, b: ArrayLike, dt: float, method: str = "zoh") -> tu
         Names ``a``, ``b``, ``dt`` or ``method``.
     """
     for name, value in (("a", a), ("b", b)):
-        capped(name, value, lead=2, cap=int(_core.MAX_OPTION_ENTRIES) ** 2)
+        _check_entries(name, value)
     am = np.ascontiguousarray(np.atleast_2d(real("a", a, "a square matrix of reals")))
     bm = real("b", b, "a matrix of reals with as many rows as a")
     if bm.ndim == 1:
