@@ -4,6 +4,7 @@ the runtime agree with it, and every option is parsed and range-checked by it.""
 from __future__ import annotations
 
 import math
+import os
 import typing
 import warnings
 from pathlib import Path
@@ -35,6 +36,11 @@ def test_the_typed_dict_has_every_option_alias_and_choice() -> None:
     for o in OPTIONS:
         if o["kind"] == "choice":
             assert set(typing.get_args(hints[o["name"]])) == set(o["choices"]), o["name"]
+        if o["kind"] == "surface":
+            # The names, or a user's system: a Fis, a Surface or a file.
+            literal, *others = typing.get_args(hints[o["name"]])
+            assert set(typing.get_args(literal)) == set(o["choices"]), o["name"]
+            assert {typing.get_origin(t) or t for t in others} == {prp3.fuzzy.Fis, prp3.fuzzy.Surface, os.PathLike}
 
 
 @pytest.mark.parametrize("func", [prp3.servo.Cascade, prp3.paper.cascade, prp3.paper.digital_drive])
@@ -90,7 +96,7 @@ def _outside(o: dict[str, typing.Any]) -> list[object]:
             bad.append(lo if not lo_in else lo - 1.0)
         if math.isfinite(hi):
             bad.append(hi if not hi_in else hi + 1.0)
-    if o["kind"] == "choice":
+    if o["kind"] in ("choice", "surface"):
         bad.append("no-such-choice")
     if o["kind"] in ("count", "seed"):
         bad += [-1, 2.5, "3"]

@@ -121,12 +121,6 @@ def test_feedforward_changes_no_margin() -> None:
     assert a.position.phase_margin_deg == b.position.phase_margin_deg
 
 
-def test_sampled_method_is_refused() -> None:
-    with pytest.raises(InvalidParameterError) as err:
-        margins(prp3.paper.digital_drive("pi"))
-    assert err.value.parameter == "method"
-
-
 def test_unstable_loop_reports_zero_delay_margin() -> None:
     m = margins(prp3.paper.cascade("pi", speed_kp=-1.0, allow_unstable=True))
     assert not m.speed.stable and m.speed.delay_margin_s == 0.0

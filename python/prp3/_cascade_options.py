@@ -4,7 +4,12 @@ options table by ``scripts/gen-cascade-options``: do not edit by hand."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from os import PathLike
 from typing import Any, Literal, TypedDict
+
+from .fuzzy import Fis, Surface
+
+SurfaceNames = Literal["paper", "paper-corrected", "paper-exact", "paper-corrected-exact", "zero"]
 
 
 class CascadeOptions(TypedDict, total=False):
@@ -33,7 +38,7 @@ class CascadeOptions(TypedDict, total=False):
     ec_filter: float
     input_range: float
     output_range: float
-    surface: Literal["paper", "paper-corrected", "paper-exact", "paper-corrected-exact", "zero"]
+    surface: SurfaceNames | Fis | Surface | PathLike[str]
     integral_form: Literal["outside", "inside"]
     step_s: float
     step: float

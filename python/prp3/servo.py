@@ -299,6 +299,29 @@ def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
     return ServoResponse(**arrays, meta=meta)
 
 
+#: File suffixes the ``surface`` option reads: fuzzy systems, and a saved surface.
+SURFACE_SUFFIXES = (".fis", ".fcl", ".fll", ".npz")
+
+
+def _surface_option(value: Any) -> Any:
+    """The ``surface`` option as the core takes it: a name, or a lookup surface's table (a
+    fuzzy system is tabulated, a file read first)."""
+    from . import fuzzy
+
+    if isinstance(value, (str, os.PathLike)) and str(value).lower().endswith(SURFACE_SUFFIXES):
+        value = fuzzy.Surface.load(value) if str(value).lower().endswith(".npz") else fuzzy.load(value)
+    if isinstance(value, fuzzy.Fis):
+        n_in, n_out = len(value.inputs), len(value.outputs)
+        if n_in != 2 or n_out < 2:
+            raise _invalid(
+                "surface",
+                f"a system of {n_in} input(s) and {n_out} output(s)",
+                "a system of 2 inputs (E, EC) and at least 2 outputs (dKp, dKi)",
+            )
+        value = value.surface(measure_error=False)
+    return value._core_surface if isinstance(value, fuzzy.Surface) else value
+
+
 def _check_entries(name: str, value: Any) -> None:
     """Refuse a sequence (an option's coefficients, a matrix) longer on any axis than the
     core takes, before anything copies it: a broadcast view can claim terabytes, even one
@@ -378,6 +401,8 @@ class Cascade:
             opts[_ALIASES[key]] = opts.pop(key)
         if not isinstance(controller, str):
             raise _invalid("controller", repr(controller), "'pi' or 'fuzzy-pi'")
+        if "surface" in opts:
+            opts["surface"] = _surface_option(opts["surface"])
         self._core_cascade = _core.Cascade(controller, preset, opts)
 
     @property
@@ -724,6 +749,9 @@ def options_doc() -> str:
     for o in OPTIONS:
         if o["kind"] == "choice":
             kind = "{" + ", ".join(repr(c) for c in o["choices"]) + "}"
+        elif o["kind"] == "surface":
+            names = "{" + ", ".join(repr(c) for c in o["choices"]) + "}"
+            kind = f"{names}, prp3.fuzzy.Fis, prp3.fuzzy.Surface or a .fis/.fcl/.fll/.npz path"
         else:
             kind = _PY_TYPES[o["kind"]]
         unit = f", {o['unit']}" if o["unit"] else ""
@@ -758,7 +786,10 @@ def typed_dict_source() -> str:
         "from __future__ import annotations",
         "",
         "from collections.abc import Sequence",
+        "from os import PathLike",
         "from typing import Any, Literal, TypedDict",
+        "",
+        "from .fuzzy import Fis, Surface",
         "",
         "",
         "class CascadeOptions(TypedDict, total=False):",
@@ -770,6 +801,12 @@ def typed_dict_source() -> str:
     for o in OPTIONS:
         if o["kind"] == "choice":
             ann = "Literal[" + ", ".join(f'"{c}"' for c in o["choices"]) + "]"
+        elif o["kind"] == "surface":
+            # The names as an alias, so that the annotation fits a line.
+            names = "Literal[" + ", ".join(f'"{c}"' for c in o["choices"]) + "]"
+            at = lines.index("class CascadeOptions(TypedDict, total=False):") - 1
+            lines[at:at] = [f"SurfaceNames = {names}", ""]
+            ann = "SurfaceNames | Fis | Surface | PathLike[str]"
         else:
             ann = _PY_ANNOTATIONS[o["kind"]]
         lines.append(f"    {o['name']}: {ann}")

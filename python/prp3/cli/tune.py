@@ -52,7 +52,15 @@ def add_parser(sub: Any) -> None:
         default=[],
         metavar="NAME=LOW:HIGH",
         help="a float option and its range (repeatable; default: both PI loops' gains, "
-        "or the fuzzy factors and K_P0, K_I0)",
+        "or the fuzzy factors and K_P0, K_I0); for a fuzzy PI also mf:VARIABLE:SET:K "
+        "(a membership parameter) and rule:N:OUTPUT (a rule's consequent set)",
+    )
+    p.add_argument(
+        "--fuzzy-system",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="the .fis/.fcl/.fll system that mf: and rule: parameters tune (default: the paper's)",
     )
     p.add_argument(
         "--set",
@@ -189,8 +197,9 @@ def _figures(result: Any, out: Path, fmt: str) -> None:
 
 def tune_one(args: argparse.Namespace, controller: str, params: dict[str, Any], out: Path, samples: int) -> Any:
     """One optimisation of ``samples`` plants (0: nominal) into ``out`` (resumable), with its files."""
-    from .. import paper, tune
+    from .. import fuzzy, paper, tune
 
+    system = getattr(args, "fuzzy_system", None)
     out.mkdir(parents=True, exist_ok=True)
     constraints = {"min_phase_margin_deg": args.min_phase_margin, "max_abs_u": args.max_u}
     result = tune.optimise(
@@ -206,10 +215,12 @@ def tune_one(args: argparse.Namespace, controller: str, params: dict[str, Any], 
         threads=args.threads,
         progress=False if args.quiet else None,
         checkpoint=out / "checkpoint.jsonl",
+        fuzzy_system=None if system is None else fuzzy.load(system),
     )
     result.to_csv(out / "history.csv")
     result.to_preset(out / "tuned.toml")
-    result.to_scenario(out / "tuned-scenario.toml")
+    if result.fuzzy_system() is None:
+        result.to_scenario(out / "tuned-scenario.toml")  # a sweep takes surfaces by name only
     (out / "summary.json").write_text(json.dumps(summary(result, [1, 3]), indent=2) + "\n")
     if not args.no_plots:
         _figures(result, out, args.format)

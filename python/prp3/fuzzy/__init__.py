@@ -434,6 +434,7 @@ class Fis:
         method: str = "bilinear",
         *,
         measure_error: bool = True,
+        cache: bool = True,
     ) -> Surface:
         """Tabulate a two-input system for O(1) lookup, through the surface cache.
 
@@ -451,6 +452,9 @@ class Fis:
         measure_error : bool, default True
             Measure ``max_error`` against exact inference (three times the table's work
             on a cold cache); False leaves it NaN.
+        cache : bool, default True
+            False tabulates without reading or filling either cache (one-off systems,
+            such as a tuner's candidates).
 
         Returns
         -------
@@ -461,7 +465,9 @@ class Fis:
         if not isinstance(measure_error, bool):
             raise _invalid("measure_error", _what(measure_error), "True or False")
         method = text("method", method, ("bilinear", "bicubic"))
-        core, _source = self._core_fis.surface(nx, ny, method, measure_error)
+        if not isinstance(cache, bool):
+            raise _invalid("cache", _what(cache), "True or False")
+        core, _source = self._core_fis.surface(nx, ny, method, measure_error, cache)
         return Surface._wrap(core)
 
     def to_fis(self) -> str:

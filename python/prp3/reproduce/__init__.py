@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from .._files import output_dir
 from .output import OutputError, staged
@@ -37,6 +38,7 @@ def run(
     readings: bool = True,
     plots: bool = True,
     progress: Callable[[str], None] | None = None,
+    tuning: list[dict[str, Any]] | None = None,
 ) -> tuple[Outcome, Written]:
     """Run the whole study of ``preset`` and write its files to ``out``.
 
@@ -57,6 +59,10 @@ def run(
         Write the figures (needs matplotlib, imported before any work).
     progress : callable, optional
         Called with a line of text at each phase.
+    tuning : list of dict, optional
+        The rows of ``prp3 tune --study paper`` (:func:`prp3.reproduce.tuning.load_study`):
+        the report then answers whether any fuzzy PI beats the best PI, and
+        ``metrics.json`` holds them under ``"tuning"``.
 
     Returns
     -------
@@ -82,5 +88,5 @@ def run(
         outcome = run_preset(p, keep=True, progress=say)
         studied = run_readings(p, progress=say) if readings else {}
         say("writing figures and report")
-        written = write(outcome, studied, stage, fmt, plots)
+        written = write(outcome, studied, stage, fmt, plots, tuning)
     return outcome, written

@@ -17,6 +17,7 @@ from .document import Document, Section, Table, fmt, footnoted, html_page, markd
 from .environment import footer_lines
 from .study import READINGS, Outcome, Run, build_cascade
 from .tables import write_csvs, write_readings
+from .tuning import section as tuning_section
 from .verdict import RULE, ratio, verdict
 
 #: The servo metrics copied into metrics.json for every run (all the Rust core returns).
@@ -293,6 +294,19 @@ r = prp3.paper.cascade("fuzzy-pi").simulate(jt.t, jt.motor_angle[:, 2])  # joint
 print(r.metrics())"""
 
 
+def _preset_system(surface: str) -> Any:
+    """The fuzzy system a preset's ``surface`` names: its file (or, for a table that
+    ``prp3 tune`` wrote, the ``.fis`` beside it), else the paper's."""
+    from .. import fuzzy
+
+    low = surface.lower()
+    if low.endswith((".fis", ".fcl", ".fll")):
+        return fuzzy.load(surface)
+    if low.endswith("-surface.npz") and Path(surface[: -len("-surface.npz")] + ".fis").is_file():
+        return fuzzy.load(surface[: -len("-surface.npz")] + ".fis")
+    return paper.fis("corrected" if "corrected" in surface else "printed")
+
+
 def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
     """Write the paper's Figs. 3, 4, 5, 6, 8, 9, 12, 13, 14 (and the fuzzy gains)."""
     from ..plot import fuzzy as pf
@@ -303,8 +317,7 @@ def figures(outcome: Outcome, out: Path, fmt_ext: str) -> list[tuple[str, str]]:
 
     plt = require_matplotlib()
     ref = outcome.ref
-    surface = str(outcome.preset.fuzzy.get("surface", "paper"))
-    fis = paper.fis("corrected" if "corrected" in surface else "printed")
+    fis = _preset_system(str(outcome.preset.fuzzy.get("surface", "paper")))
     made: list[tuple[str, Any, str]] = [
         ("fig3", pp.profile_figure(ref.path.segments[1]), CAPTIONS["fig3"]),
         ("fig4", pp.axes_figure(ref.trajectory), CAPTIONS["fig4"]),
@@ -474,7 +487,12 @@ def reading_section(outcome: Outcome, readings: dict[str, Outcome | str]) -> Sec
     )
 
 
-def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: list[tuple[str, str]]) -> Document:
+def build_document(
+    outcome: Outcome,
+    readings: dict[str, Outcome | str],
+    figs: list[tuple[str, str]],
+    tuning: list[dict[str, Any]] | None = None,
+) -> Document:
     intro = [
         f'prp3 {__version__} redoes the study of "Trajectory Tracking Control of 3-PRP Parallel Robot Based on '
         f"Fuzzy PI\" on the preset '{outcome.preset.name}' and sets every number of the paper's section 4 beside "
@@ -525,6 +543,7 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
         ],
     )
     reading_sec = reading_section(outcome, readings)
+    tuned = [tuning_section(tuning)] if tuning else []
     return Document(
         "prp3 reproduction report",
         intro,
@@ -533,6 +552,7 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
             Section("The paper's results", [lag_note], [table]),
             joints,
             reading_sec,
+            *tuned,
             Section("Figures", [], [], figs),
             Section(
                 "Redo any number",
@@ -544,7 +564,9 @@ def build_document(outcome: Outcome, readings: dict[str, Outcome | str], figs: l
     )
 
 
-def metrics_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> dict[str, Any]:
+def metrics_json(
+    outcome: Outcome, readings: dict[str, Outcome | str], tuning: list[dict[str, Any]] | None = None
+) -> dict[str, Any]:
     joints: dict[str, dict[str, Any]] = {}
     for (leg, c), run in sorted(outcome.runs.items()):
         joints.setdefault(str(leg), {})[c] = run_dict(run)
@@ -568,6 +590,7 @@ def metrics_json(outcome: Outcome, readings: dict[str, Outcome | str]) -> dict[s
             "paper": paper_dict(),
             "comparison": comparison_json(outcome, readings),
             "readings": rd,
+            **({"tuning": tuning} if tuning else {}),
         }
     )
     return cleaned
@@ -578,17 +601,23 @@ def improvement(outcome: Outcome, leg: int) -> float:
 
 
 def write(
-    outcome: Outcome, readings: dict[str, Outcome | str], out: Path, fmt_ext: str = "png", plots: bool = True
+    outcome: Outcome,
+    readings: dict[str, Outcome | str],
+    out: Path,
+    fmt_ext: str = "png",
+    plots: bool = True,
+    tuning: list[dict[str, Any]] | None = None,
 ) -> Written:
-    """Write figures, report.md, report.html and metrics.json into ``out``."""
+    """Write figures, report.md, report.html and metrics.json into ``out`` (with the tuning
+    study's section and rows when given)."""
     figs = figures(outcome, out, fmt_ext) if plots else []
-    doc = build_document(outcome, readings, figs)
+    doc = build_document(outcome, readings, figs, tuning)
     if not plots:
         doc.sections[-2].paragraphs.append("This run drew no figures (--no-plots, or matplotlib is not installed).")
     csvs = write_csvs(outcome, out)
     readings_file = write_readings(out)
     (out / "report.md").write_text(markdown(doc), encoding="utf-8")
     (out / "report.html").write_text(html_page(doc, out), encoding="utf-8")
-    data = metrics_json(outcome, readings)
+    data = metrics_json(outcome, readings, tuning)
     (out / "metrics.json").write_text(json.dumps(data, indent=2, allow_nan=False), encoding="utf-8")
     return Written(["report.md", "report.html", "metrics.json", readings_file, *csvs, *[f for f, _ in figs]])

@@ -18,6 +18,7 @@ from ..servo import Cascade, ServoResponse, simulate_many
 from .loops import build
 from .margins import margins
 from .objective import Constraints, JointReference, joint_cost
+from .system import SystemParameters, is_system_parameter
 
 #: The cost of an infeasible candidate, plus how far it is from feasible (so DE still
 #: ranks infeasible points, toward feasibility).
@@ -48,6 +49,18 @@ class Aggregate:
         return float(np.quantile(c, float(self.statistic)))
 
 
+def options_of(
+    base: Mapping[str, Any], values: Mapping[str, float], system: SystemParameters | None, memo: Any = None
+) -> dict[str, Any]:
+    """Cascade options of ``base`` with ``values`` set: the system's parameters go into the
+    ``surface`` option, as the surface of the system they make."""
+    opts = dict(base, **{n: float(v) for n, v in values.items() if not is_system_parameter(n)})
+    own = {n: float(v) for n, v in values.items() if is_system_parameter(n)}
+    if system is not None and own:
+        opts["surface"] = memo.surface_of(own) if memo is not None else system.surface(own)
+    return opts
+
+
 def _infeasible(reason: str, excess: float = 0.0) -> Outcome:
     excess = excess if math.isfinite(excess) and excess > 0.0 else 0.0
     return Outcome(PENALTY * (1.0 + min(excess, 1e3)), False, reason)
@@ -76,6 +89,8 @@ class Evaluator:
         Folds the plants' costs.
     threads : int or None
         For :func:`simulate_many` (the result does not depend on it).
+    system : SystemParameters, optional
+        The fuzzy system that names of ``mf:``/``rule:`` parameters tune.
     """
 
     def __init__(
@@ -89,15 +104,36 @@ class Evaluator:
         constraints: Constraints,
         aggregate: Aggregate,
         threads: int | None = None,
+        system: SystemParameters | None = None,
     ) -> None:
         self.controller, self.base, self.names = controller, dict(base), tuple(names)
         self.plants = [dict(p) for p in plants] or [{}]
         self.reference, self.weights = reference, dict(weights)
         self.constraints, self.aggregate, self.threads = constraints, aggregate, threads
+        self.system = system
+        self._surface: tuple[Any, Any] | None = None
+
+    def start(self) -> tuple[float, ...]:
+        """The parameters' values in the starting cascade (and system)."""
+        settings = build(self.controller, self.base).settings
+        sys = self.system
+        return tuple(
+            sys.value(n) if sys is not None and is_system_parameter(n) else float(settings[n]) for n in self.names
+        )
 
     def options(self, x: Sequence[float]) -> dict[str, Any]:
-        """The cascade options of the vector ``x``."""
-        return dict(self.base, **{n: float(v) for n, v in zip(self.names, x)})
+        """The cascade options of the vector ``x`` (with the surface of its system, when it
+        tunes one: tabulated once per vector)."""
+        return options_of(self.base, dict(zip(self.names, map(float, x))), self.system, self)
+
+    def surface_of(self, values: dict[str, float]) -> Any:
+        """The candidate system's surface, the last one kept (every plant of a candidate
+        shares it)."""
+        key = tuple(sorted(values.items()))
+        if self._surface is None or self._surface[0] != key:
+            assert self.system is not None
+            self._surface = (key, self.system.surface(values))
+        return self._surface[1]
 
     def _check(self, cascade: Cascade) -> Outcome | None:
         """The pre-run checks: stable at rest, and the margins asked for."""

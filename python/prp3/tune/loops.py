@@ -62,16 +62,15 @@ def rest_gains(cascade: Cascade) -> LoopGains:
     Raises
     ------
     InvalidParameterError
-        A sampled cascade (its loop is a discrete multi-rate one; only the continuous
-        loop of the exact and trapezoidal methods is modelled here).
+        A sampled cascade whose position loop runs at another rate than its speed loop
+        (``position_every`` > 1: a multi-rate loop, not modelled).
     """
     s = cascade.settings
-    if s["method"] == "sampled":
+    if s["method"] == "sampled" and int(s["position_every"]) != 1:
         raise _invalid(
-            "method",
-            "'sampled'",
-            "'exact' or 'trapezoidal' (prp3.tune models the continuous loop; the sampled drive's "
-            "hold, delay and rates are not modelled)",
+            "position_every",
+            str(s["position_every"]),
+            "1 for margins of a sampled cascade (a multi-rate loop is not modelled)",
         )
     kpp, kpi = float(s["position_kp"]), float(s["position_ki"])
     if cascade.controller != "fuzzy-pi":
@@ -195,3 +194,113 @@ class Loops:
                 marks.append(abs(num / den))
         finite = [m for m in marks if math.isfinite(m)] or [1.0]
         return min(finite) * 1e-4, max(finite) * 1e4
+
+
+class SampledLoops(Loops):
+    """The loops of a sampled cascade: the plant held over each step of h s (the cascade's
+    ``discretisation``), both PIs every step with forward-Euler integrators
+    K·h/(z − 1), and with ``computation_delay`` each output applied a step late; responses
+    at z = e^{jωh}, ω below π/h.
+
+    Parameters
+    ----------
+    cascade : Cascade
+        A sampled cascade (``position_every`` = 1).
+    gains : LoopGains, optional
+        Gains to analyse at (default: :func:`rest_gains`).
+    """
+
+    def __init__(self, cascade: Cascade, gains: LoopGains | None = None) -> None:
+        super().__init__(cascade, gains)
+        s = cascade.settings
+        self.h = float(s["step_s"])
+        self.delay = bool(s["computation_delay"])
+        from ..servo import discretise
+
+        phi, g0, g1 = discretise(self.a, self.b, self.h, str(s["discretisation"]))
+        self.phi, self.gam = phi, (g0 + g1).reshape(-1)
+
+    def _z(self, w: FloatArray) -> ComplexArray:
+        return np.exp(1j * np.asarray(w, dtype=float) * self.h)
+
+    def _held(self, w: FloatArray, row: FloatArray) -> ComplexArray:
+        """row (zI − Φ)⁻¹ Γ (z⁻¹ with the computation delay) for each ω."""
+        z, n = self._z(w), self.phi.shape[0]
+        m = z[:, None, None] * np.eye(n) - self.phi
+        x = np.linalg.solve(m, np.broadcast_to(self.gam[:, None], (len(z), n, 1)))[:, :, 0] @ row
+        return x / z if self.delay else x
+
+    def _pi(self, w: FloatArray, kp: float, ki: float) -> ComplexArray:
+        return kp + ki * self.h / (self._z(w) - 1.0)
+
+    def plant_speed(self, w: FloatArray) -> ComplexArray:
+        """G_w(z): u → motor speed, deg/s per u."""
+        return self._held(w, self.c_w)
+
+    def speed_open(self, w: FloatArray) -> ComplexArray:
+        """L_s(z) = (K_P + K_I h/(z − 1)) G_w(z), the speed loop broken at e."""
+        return self._pi(w, self.gains.kp, self.gains.ki) * self.plant_speed(w)
+
+    def position_plant(self, w: FloatArray) -> ComplexArray:
+        """w_r → θ with the speed loop closed: C_s G_θ / (1 + L_s)."""
+        c_s = self._pi(w, self.gains.kp, self.gains.ki)
+        return c_s * self._held(w, self.c) / (1.0 + self.speed_open(w))
+
+    def position_open(self, w: FloatArray) -> ComplexArray:
+        """L_p(z) = (K_pp + K_pi h/(z − 1)) · (w_r → θ), the position loop broken at ε."""
+        return self._pi(w, self.gains.kpp, self.gains.kpi) * self.position_plant(w)
+
+    def _closed(self, outer: bool) -> FloatArray:
+        """The speed loop (or the whole cascade) closed: state [x, (u_prev,) (∫ε,) ∫e]."""
+        n, g, h = self.phi.shape[0], self.gains, self.h
+        d = 1 if self.delay else 0
+        size = n + d + (2 if outer else 1)
+        iz, ip = size - 1, size - 2
+        m = np.zeros((size, size))
+        # e = w_r − C_w x with w_r = K_pp(−C x) + K_pi ∫ε in the cascade (r = 0).
+        e_row = np.zeros(size)
+        e_row[:n] = -self.c_w - (g.kpp * self.c if outer else 0.0)
+        if outer:
+            e_row[ip] = g.kpi
+        u_row = g.kp * e_row
+        u_row[iz] += g.ki
+        m[:n, :n] = self.phi
+        if self.delay:
+            m[:n, n] = self.gam
+            m[n] = u_row
+        else:
+            m[:n] += np.outer(self.gam, u_row)
+        m[iz] = h * e_row
+        m[iz, iz] += 1.0
+        if outer:
+            m[ip, :n] = -h * self.c
+            m[ip, ip] = 1.0
+        return m
+
+    def _as_s(self, z: np.ndarray) -> np.ndarray:
+        """z-plane poles as rad/s: ln z / h (a pole at 0, a pure delay, maps to −inf)."""
+        with np.errstate(divide="ignore"):
+            s: np.ndarray = np.log(z.astype(complex)) / self.h
+        return s
+
+    def speed_poles(self) -> np.ndarray:
+        """Poles of the speed loop closed, as s = ln z / h, less each plant mode the speed
+        does not see (PBH test on Φ)."""
+        poles = list(np.linalg.eigvals(self._closed(False)))
+        lam, vec = np.linalg.eig(self.phi)
+        scale = np.linalg.norm(self.c_w)
+        for i, mode in enumerate(lam):
+            v = vec[:, i]
+            if abs(self.c_w @ v) <= 1e-9 * scale * np.linalg.norm(v) and poles:
+                poles.pop(int(np.argmin([abs(p - mode) for p in poles])))
+        return self._as_s(np.array(poles))
+
+    def cascade_poles(self) -> np.ndarray:
+        """Poles of the whole cascade closed, as s = ln z / h."""
+        return self._as_s(np.linalg.eigvals(self._closed(True)))
+
+    def frequency_range(self) -> tuple[float, float]:
+        """The continuous loop's span, cut just below the Nyquist frequency π/h."""
+        lo, hi = super().frequency_range()
+        top = math.pi / self.h * (1.0 - 1e-9)
+        return min(lo, top * 1e-6), min(hi, top)

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._arrays import FloatArray
 from ..servo import Cascade
-from .loops import LoopGains, Loops
+from .loops import LoopGains, Loops, SampledLoops
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -231,8 +231,10 @@ def margins(cascade: Cascade, gains: LoopGains | None = None) -> Margins:
     Parameters
     ----------
     cascade : Cascade
-        The cascade, exact or trapezoidal method; a fuzzy PI is linearised at its gains
-        at rest (e = ec = 0), frozen (``result.linearised``).
+        The cascade; a fuzzy PI is linearised at its gains at rest (e = ec = 0), frozen
+        (``result.linearised``). A sampled cascade is analysed as the discrete loop it
+        runs (hold, forward-Euler integrators, computation delay; ``SampledLoops``), up
+        to the Nyquist frequency π/h.
     gains : LoopGains, optional
         Analyse at these gains instead (the plant stays the cascade's).
 
@@ -245,7 +247,8 @@ def margins(cascade: Cascade, gains: LoopGains | None = None) -> Margins:
     Raises
     ------
     InvalidParameterError
-        A sampled cascade (``method``): its discrete multi-rate loop is not modelled.
+        A sampled cascade with ``position_every`` > 1: its multi-rate loop is not
+        modelled.
 
     Notes
     -----
@@ -253,9 +256,11 @@ def margins(cascade: Cascade, gains: LoopGains | None = None) -> Margins:
     on a log grid and refined by bisection; the conventions follow python-control's
     ``stability_margins`` (``docs/tuning.md``).
     """
-    loops = Loops(cascade, gains)
+    sampled = cascade.settings["method"] == "sampled"
+    loops = SampledLoops(cascade, gains) if sampled else Loops(cascade, gains)
     lo, hi = loops.frequency_range()
     w = np.logspace(math.log10(lo), math.log10(hi), int(POINTS_PER_DECADE * math.log10(hi / lo)) + 1)
     speed = loop_margins(loops.speed_open, loops.speed_closed, loops.speed_poles(), w)
-    position = loop_margins(loops.position_open, loops.position_closed, np.linalg.eigvals(loops.cascade_matrix()), w)
+    whole = loops.cascade_poles() if isinstance(loops, SampledLoops) else np.linalg.eigvals(loops.cascade_matrix())
+    position = loop_margins(loops.position_open, loops.position_closed, whole, w)
     return Margins(speed, position, loops.gains, (lo, hi), loops)

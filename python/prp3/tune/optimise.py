@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike
 
 from .._arrays import _invalid, integer, number
 from ..errors import InvalidParameterError
+from ..fuzzy import Fis
 from ..servo import OPTIONS, Cascade
 from .checkpoint import Cache
 from .evaluate import Aggregate, Evaluator, Outcome
@@ -24,6 +25,7 @@ from .loops import build
 from .objective import Constraints, JointReference, paper_reference, parse_objective, user_reference
 from .plants import PLANT_SPREADS, perturbed_plants
 from .result import Evaluation, OptimiseResult
+from .system import SURFACE_SIDE, SystemParameters, is_system_parameter
 
 __all__ = ["optimise"]
 
@@ -52,20 +54,42 @@ def _base_options(cascade: Cascade) -> dict[str, Any]:
     return opts
 
 
-def _bounds(cascade: Cascade, parameters: Mapping[str, Sequence[float]]) -> tuple[list[str], list[tuple[float, float]]]:
-    """Validated names and bounds: known float options, low < high, both in the option's range."""
+def _system(cascade: Cascade, names: Sequence[str], fuzzy_system: Fis | None, side: int) -> SystemParameters | None:
+    """The fuzzy system the ``mf:``/``rule:`` parameters tune (None without any): the one
+    given, else the paper's system the cascade's ``surface`` names."""
+    if not any(is_system_parameter(n) for n in names):
+        return None
+    if cascade.controller != "fuzzy-pi":
+        raise _invalid("parameters", "membership or rule parameters of a PI", "a fuzzy-PI cascade to tune them on")
+    if fuzzy_system is None:
+        from ..paper import fis
+
+        surface = str(cascade.settings["surface"])
+        if surface not in ("paper", "paper-corrected"):
+            raise _invalid("fuzzy_system", None, f"the system to tune (the cascade's surface {surface!r} has none)")
+        fuzzy_system = fis("corrected" if surface == "paper-corrected" else "printed")
+    return SystemParameters(fuzzy_system, integer("surface_side", side, 2, 2001))
+
+
+def _bounds(
+    cascade: Cascade, parameters: Mapping[str, Sequence[float]], system: SystemParameters | None
+) -> tuple[list[str], list[tuple[float, float]]]:
+    """Validated names and bounds: known float options (or parameters of the system), low
+    < high, both in the option's range."""
     if not isinstance(parameters, Mapping) or not parameters:
         raise _invalid("parameters", repr(parameters), "a non-empty mapping of option name to (low, high)")
     names, bounds = [], []
     for name, b in parameters.items():
+        if system is not None and is_system_parameter(name):
+            lo, hi = _pair(name, b)
+            system.check(str(name), (lo, hi))
+            names.append(str(name))
+            bounds.append((lo, hi))
+            continue
         if name not in _REALS:
             near = difflib.get_close_matches(str(name), sorted(_REALS), n=3) or ["speed_kp", "position_kp", "k_up"]
             raise _invalid("parameters", repr(name), f"a float option of the cascade (closest: {', '.join(near)})")
-        if not isinstance(b, Sequence) or isinstance(b, str) or len(b) != 2:
-            raise _invalid(f"parameters[{name!r}]", repr(b), "a pair (low, high)")
-        lo, hi = number(f"parameters[{name!r}] low", b[0]), number(f"parameters[{name!r}] high", b[1])
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise _invalid(f"parameters[{name!r}]", f"({lo}, {hi})", "finite bounds with low < high")
+        lo, hi = _pair(name, b)
         for end in (lo, hi):
             try:
                 build(cascade.controller, dict(_base_options(cascade), **{name: end}))
@@ -76,6 +100,16 @@ def _bounds(cascade: Cascade, parameters: Mapping[str, Sequence[float]]) -> tupl
         names.append(str(name))
         bounds.append((lo, hi))
     return names, bounds
+
+
+def _pair(name: str, b: Any) -> tuple[float, float]:
+    """A parameter's (low, high): finite, low < high."""
+    if not isinstance(b, Sequence) or isinstance(b, str) or len(b) != 2:
+        raise _invalid(f"parameters[{name!r}]", repr(b), "a pair (low, high)")
+    lo, hi = number(f"parameters[{name!r}] low", b[0]), number(f"parameters[{name!r}] high", b[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise _invalid(f"parameters[{name!r}]", f"({lo}, {hi})", "finite bounds with low < high")
+    return lo, hi
 
 
 def _statistic(value: str | float) -> Aggregate:
@@ -147,7 +181,13 @@ def _de_kwargs(seed: int) -> dict[str, Any]:
 
 
 def _run_de(
-    search: _Search, bounds: list[tuple[float, float]], x0: list[float] | None, seed: int, popsize: int, de_budget: int
+    search: _Search,
+    bounds: list[tuple[float, float]],
+    x0: list[float] | None,
+    seed: int,
+    popsize: int,
+    de_budget: int,
+    integral: list[bool],
 ) -> np.ndarray:
     """DE, every generation one batch; returns its best vector."""
     from scipy.optimize import differential_evolution
@@ -167,6 +207,7 @@ def _run_de(
         updating="deferred",
         vectorized=True,
         tol=0.0,
+        **({"integrality": integral} if any(integral) else {}),
         **_de_kwargs(seed),
     )
     return np.asarray(out.x, dtype=float)
@@ -216,6 +257,8 @@ def optimise(
     threads: int | None = None,
     progress: bool | None = None,
     checkpoint: str | Path | None = None,
+    fuzzy_system: Fis | None = None,
+    surface_side: int = SURFACE_SIDE,
 ) -> OptimiseResult:
     """Tune float options of a cascade to minimise an objective, nominally or robustly.
 
@@ -225,7 +268,10 @@ def optimise(
         The paper's cascade of that controller, or a cascade to start from.
     parameters : mapping of str to (float, float)
         Option name → (low, high), each a float option (``prp3.servo.OPTIONS``), e.g.
-        ``speed_kp``, ``position_ki``, ``k_up``, ``velocity_feedforward``.
+        ``speed_kp``, ``position_ki``, ``k_up``, ``velocity_feedforward``; for a fuzzy
+        PI also ``mf:VARIABLE:SET:K`` (parameter K, from 0, of a membership function) and
+        ``rule:N:OUTPUT`` (rule N's consequent, a set number from 1), as MATLAB's
+        ``tunefis`` tunes them.
     objective : str or mapping of str to float
         One of ``prp3.tune.OBJECTIVES`` (``iae``, ``ise``, ``itae``, ``lag``,
         ``max_error``, ``effort``) or weights of several; summed over the joints.
@@ -261,6 +307,11 @@ def optimise(
     checkpoint : path, optional
         A file of costed candidates: rerunning the same call replays them, so an
         interrupted run resumes where it stopped.
+    fuzzy_system : Fis, optional
+        The system the ``mf:``/``rule:`` parameters tune (default: the paper's, as the
+        cascade's ``surface`` names it).
+    surface_side : int
+        Grid points per input of each candidate system's lookup surface (2 to 2001).
 
     Returns
     -------
@@ -284,7 +335,8 @@ def optimise(
     """
     cascade = _base(controller)
     base = _base_options(cascade)
-    names, bounds = _bounds(cascade, parameters)
+    system = _system(cascade, list(parameters) if isinstance(parameters, Mapping) else [], fuzzy_system, surface_side)
+    names, bounds = _bounds(cascade, parameters, system)
     weights = parse_objective(objective)
     cons = Constraints.of(constraints)
     n_samples = integer("samples", samples, 0, 100_000)
@@ -294,7 +346,7 @@ def optimise(
     agg = _statistic(statistic)
     ref = _reference(reference, joints, cascade, number("record_step_s", record_step_s), duration_s)
     plants = perturbed_plants(cascade, n_samples, seed, spreads) if n_samples else [{}]
-    evaluator = Evaluator(cascade.controller, base, names, plants, ref, weights, cons, agg, threads)
+    evaluator = Evaluator(cascade.controller, base, names, plants, ref, weights, cons, agg, threads, system)
     settings = {
         "parameters": {n: list(b) for n, b in zip(names, bounds)},
         "objective": weights,
@@ -310,7 +362,13 @@ def optimise(
         "duration_s": float(ref.t[-1]),
         "record_step_s": float(ref.t[1] - ref.t[0]),
     }
-    cache = Cache.open(checkpoint, dict(settings, base=repr(sorted(base.items())), reference=ref.digest()))
+    if system is not None:
+        settings["fuzzy_system"] = system.system.name
+        settings["surface_side"] = system.side
+    digest = dict(settings, base=repr(sorted(base.items())), reference=ref.digest())
+    if system is not None:
+        digest["system"] = system.system.to_fis()
+    cache = Cache.open(checkpoint, digest)
     return _search(cascade.controller, base, names, bounds, evaluator, cache, settings, progress)
 
 
@@ -326,7 +384,7 @@ def _search(
 ) -> OptimiseResult:
     """Baseline, DE, polish; the best so far on Ctrl-C."""
     budget, seed, popsize = settings["budget"], settings["seed"], settings["popsize"]
-    x_base = tuple(float(build(controller, base).settings[n]) for n in names)
+    x_base = evaluator.start()
     inside = all(lo <= v <= hi for v, (lo, hi) in zip(x_base, bounds))
     bar = _progress(progress, budget)
     search = _Search(evaluator, budget, cache, bar)
@@ -334,7 +392,9 @@ def _search(
     try:
         baseline = search.costs([x_base])[0]
         polish_budget = budget // 10 if settings["polish"] else 0
-        best = _run_de(search, bounds, list(x_base) if inside else None, seed, popsize, budget - polish_budget)
+        integral = [evaluator.system is not None and evaluator.system.sets_of(n) > 0 for n in names]
+        de_budget = budget - polish_budget
+        best = _run_de(search, bounds, list(x_base) if inside else None, seed, popsize, de_budget, integral)
         if settings["polish"]:
             _polish(search, best, bounds)
     except KeyboardInterrupt:
@@ -358,4 +418,5 @@ def _search(
         interrupted=interrupted,
         base_options=base,
         settings=settings,
+        system=evaluator.system,
     )

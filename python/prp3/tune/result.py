@@ -17,6 +17,7 @@ from .._arrays import _invalid
 from ..errors import Prp3Error
 from ..servo import Cascade
 from .loops import build
+from .system import SystemParameters, is_system_parameter
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -85,6 +86,8 @@ class OptimiseResult:
         The options every candidate started from.
     settings : dict
         What was asked (objective, constraints, samples, seed, budget, ...).
+    system : SystemParameters or None
+        The fuzzy system that ``mf:``/``rule:`` parameters tuned, if any.
     """
 
     controller: str
@@ -96,6 +99,7 @@ class OptimiseResult:
     interrupted: bool
     base_options: dict[str, Any]
     settings: dict[str, Any] = field(default_factory=dict)
+    system: SystemParameters | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -107,9 +111,20 @@ class OptimiseResult:
         """Evaluations made (the baseline included)."""
         return len(self.history)
 
+    def _own(self) -> dict[str, float]:
+        return {n: v for n, v in self.best.items() if is_system_parameter(n)}
+
+    def fuzzy_system(self) -> Any:
+        """The tuned fuzzy system (a :class:`prp3.fuzzy.Fis`), or None when the search
+        tuned cascade options only."""
+        return None if self.system is None else self.system.fis(self._own())
+
     def cascade(self) -> Cascade:
-        """The cascade with the best parameters."""
-        return build(self.controller, dict(self.base_options, **self.best))
+        """The cascade with the best parameters (a tuned system on the surface it was tuned
+        on)."""
+        from .evaluate import options_of
+
+        return build(self.controller, options_of(self.base_options, self.best, self.system))
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the history (one row per evaluation, floats exact) and return the path."""
@@ -135,24 +150,45 @@ class OptimiseResult:
         }
 
     def _options_for_files(self) -> dict[str, Any]:
-        opts = {k: v for k, v in dict(self.base_options, **self.best).items() if k != "plant"}
+        best = {k: v for k, v in self.best.items() if not is_system_parameter(k)}
+        opts = {k: v for k, v in dict(self.base_options, **best).items() if k != "plant"}
         return {k: v for k, v in opts.items() if isinstance(v, (bool, int, float, str, list, tuple))}
 
     def to_preset(self, path: str | Path) -> Path:
         """Write a TOML preset for ``prp3 reproduce --preset``: the tuned options under
         ``[servo]`` for a PI (they then apply to both controllers, as any ``[servo]`` key)
-        or under ``[fuzzy]`` for a fuzzy PI. Returns the path."""
+        or under ``[fuzzy]`` for a fuzzy PI. A tuned fuzzy system goes beside it, as
+        ``STEM.fis`` (to read) and ``STEM-surface.npz`` (the table tuned on, which the
+        preset's ``surface`` names). Returns the path."""
+        p = Path(path)
         section = "fuzzy" if self.controller == "fuzzy-pi" else "servo"
         lines = [f"# prp3 tune: {self.controller} tuned, cost {self.cost!r} (baseline {self.baseline_cost!r})", ""]
         lines.append(f"[{section}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in self._options_for_files().items() if k != "preset"]
-        p = Path(path)
+        opts = self._options_for_files()
+        if self.system is not None and self._own():
+            self.system.fis(self._own()).save(p.with_suffix(".fis"))
+            table = p.with_name(p.stem + "-surface.npz")
+            self.system.surface(self._own()).save(table)
+            opts["surface"] = table.name
+        lines += [f"{k} = {_toml_value(v)}" for k, v in opts.items() if k != "preset"]
         p.write_text("\n".join(lines) + "\n")
         return p
 
     def to_scenario(self, path: str | Path, samples: int = 100, seed: int = 0) -> Path:
         """Write a sweep scenario (``prp3 sweep --scenario``) whose nominal values are the
-        tuned gains (those the sweep's registry has); returns the path."""
+        tuned gains (those the sweep's registry has); returns the path.
+
+        Raises
+        ------
+        InvalidParameterError
+            For a tuned fuzzy system: the sweep takes its surfaces by name only.
+        """
+        if self._own():
+            raise _invalid(
+                "to_scenario",
+                "a tuned fuzzy system",
+                "a tuning of cascade options (the sweep takes the paper's surfaces by name)",
+            )
         lines = ['study = "servo"', f'controllers = ["{self.controller}"]', f"samples = {int(samples)}"]
         lines += [f"seed = {int(seed)}", "", "[nominal]"]
         lines += [f'"{SCENARIO_NAMES[k]}" = {v!r}' for k, v in self.best.items() if k in SCENARIO_NAMES]

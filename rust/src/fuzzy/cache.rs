@@ -100,16 +100,21 @@ impl Cache {
     pub fn from_env() -> Cache {
         let off = std::env::var_os("PRP3_NO_CACHE").is_some_and(|v| !v.is_empty() && v != "0");
         if off {
-            return Cache {
-                dir: None,
-                memory: false,
-            };
+            return Cache::none();
         }
         let dir = match std::env::var_os("PRP3_CACHE_DIR") {
             Some(d) if !d.is_empty() => Some(PathBuf::from(d)),
             _ => user_cache_dir(),
         };
         Cache { dir, memory: true }
+    }
+
+    /// Neither memory nor disk: every request is tabulated (a tuner's one-off systems).
+    pub fn none() -> Cache {
+        Cache {
+            dir: None,
+            memory: false,
+        }
     }
 
     /// Disk only, in `dir` (tests, and callers that manage their own directory).

@@ -383,8 +383,10 @@ impl PyFis {
         .map(|inner| PyFis { inner })
     }
 
-    /// Tabulate a two-input system on an nx × ny grid, through the surface cache; also
-    /// says where the table came from ("memory", "disk" or "built").
+    /// Tabulate a two-input system on an nx × ny grid, through the surface cache unless
+    /// `cache` is false; also says where the table came from ("memory", "disk" or
+    /// "built").
+    #[pyo3(signature = (nx, ny, method, measure_error, cache = true))]
     fn surface(
         &self,
         py: Python<'_>,
@@ -392,6 +394,7 @@ impl PyFis {
         ny: usize,
         method: &str,
         measure_error: bool,
+        cache: bool,
     ) -> PyResult<(PySurface, &'static str)> {
         let m = run(py, || Interpolation::from_name(method))?;
         let errors = if measure_error {
@@ -401,7 +404,12 @@ impl PyFis {
         };
         let fis = &self.inner;
         let check = SignalCheck::new();
-        run(py, || Cache::from_env().get(fis, nx, ny, m, errors, &check))
+        let caches = if cache {
+            Cache::from_env()
+        } else {
+            Cache::none()
+        };
+        run(py, || caches.get(fis, nx, ny, m, errors, &check))
             .map(|(inner, src)| (PySurface { inner }, src.name()))
     }
 

@@ -8,6 +8,7 @@ use pyo3::types::{PyBool, PyDict, PyList};
 
 use super::arrays::{dmatrix, dvector, matrix, rows, slice1, slice2, vector};
 use super::errors::{run, to_py, type_name, SignalCheck};
+use super::fuzzy::PySurface;
 use crate::error::Error;
 use crate::paper::servo as preset;
 use crate::servo::lti::{discretise_rows as lti_discretise_rows, StateSpace, TransferFunction};
@@ -33,6 +34,10 @@ fn value(py: Python<'_>, o: &options::CascadeOption, v: &Bound<'_, PyAny>) -> Py
         }
         Kind::Flag if is_bool => Value::Flag(v.extract()?),
         Kind::Choice(_) => Value::Name(v.extract().map_err(|_| wrong())?),
+        Kind::Surface(_) => match v.extract::<PyRef<'_, PySurface>>() {
+            Ok(s) => Value::Table(s.inner.clone()),
+            Err(_) => Value::Name(v.extract().map_err(|_| wrong())?),
+        },
         Kind::Reals if v.extract::<String>().is_err() => {
             Value::Reals(v.extract().map_err(|_| wrong())?)
         }
@@ -91,6 +96,7 @@ fn py_value<'py>(py: Python<'py>, v: Value) -> PyResult<Bound<'py, PyAny>> {
         Value::Name(s) => s.into_pyobject(py)?.into_any(),
         Value::Reals(x) => x.into_pyobject(py)?.into_any(),
         Value::Matrix(x) => x.into_pyobject(py)?.into_any(),
+        Value::Table(inner) => Bound::new(py, PySurface { inner })?.into_any(),
     })
 }
 

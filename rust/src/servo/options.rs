@@ -109,6 +109,9 @@ pub enum Kind {
     Flag,
     /// One of these names.
     Choice(&'static [&'static str]),
+    /// One of these names, or a lookup surface of the gains (two inputs E, EC; outputs
+    /// 0 and 1 are ΔK_P, ΔK_I).
+    Surface(&'static [&'static str]),
     /// A sequence of reals (coefficients, a vector).
     Reals,
     /// A square matrix of reals, by rows.
@@ -135,6 +138,7 @@ impl Kind {
             Kind::Seed => ("seed", &[], None),
             Kind::Flag => ("flag", &[], None),
             Kind::Choice(c) => ("choice", c, None),
+            Kind::Surface(c) => ("surface", c, None),
             Kind::Reals => ("reals", &[], None),
             Kind::Matrix => ("matrix", &[], None),
         }
@@ -158,6 +162,8 @@ pub enum Value {
     Reals(Vec<f64>),
     /// A matrix by rows.
     Matrix(Vec<Vec<f64>>),
+    /// A lookup surface.
+    Table(crate::fuzzy::Surface),
 }
 
 /// One option of a cascade.
@@ -461,13 +467,19 @@ pub static OPTIONS: &[CascadeOption] = &[
     CascadeOption {
         name: "surface",
         aliases: &[],
-        kind: Kind::Choice(&SURFACES),
+        kind: Kind::Surface(&SURFACES),
         unit: "",
         group: FUZZY,
-        doc: "rule tables as printed or with table 2's typo corrected, on the lookup surface or by exact inference; \"zero\" makes the fuzzy PI the PI",
+        doc: "rule tables as printed or with table 2's typo corrected, on the lookup surface or by exact inference; \"zero\" makes the fuzzy PI the PI; or a user's system, tabulated (its settings name it \"custom\")",
         get: |c| Value::Name(c.surface.name().into()),
         set: |c, v| {
-            c.surface = crate::paper::servo::surface(name(&v))?;
+            c.surface = match v {
+                Value::Table(table) => SurfaceSpec::Surface {
+                    name: "custom".into(),
+                    table,
+                },
+                v => crate::paper::servo::surface(name(&v))?,
+            };
             Ok(())
         },
     },
@@ -642,8 +654,14 @@ impl CascadeOption {
             (Kind::Count { .. } | Kind::Seed, Value::Count(_)) => Ok(()),
             (Kind::Flag, Value::Flag(_)) | (Kind::Reals, Value::Reals(_)) => Ok(()),
             (Kind::Matrix, Value::Matrix(_)) => Ok(()),
-            (Kind::Choice(names), Value::Name(n)) if names.contains(&n.as_str()) => Ok(()),
-            (Kind::Choice(_), Value::Name(n)) => bad(format!("{n:?}")),
+            (Kind::Choice(names) | Kind::Surface(names), Value::Name(n))
+                if names.contains(&n.as_str()) =>
+            {
+                Ok(())
+            }
+            (Kind::Choice(_) | Kind::Surface(_), Value::Name(n)) => bad(format!("{n:?}")),
+            (Kind::Surface(_), Value::Table(t)) if t.shape().2 >= 2 => Ok(()),
+            (_, Value::Table(t)) => bad(format!("a surface with {} output(s)", t.shape().2)),
             (_, v) => bad(format!("{v:?}")),
         }
     }
@@ -659,6 +677,13 @@ impl CascadeOption {
             Kind::Choice(names) => {
                 let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
                 format!("one of {}", quoted.join(", "))
+            }
+            Kind::Surface(names) => {
+                let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+                format!(
+                    "one of {}, or a lookup surface whose outputs 0 and 1 are dKp and dKi",
+                    quoted.join(", ")
+                )
             }
             Kind::Reals => "a sequence of finite reals".into(),
             Kind::Matrix => "a square matrix of finite reals".into(),
