@@ -84,6 +84,19 @@ def rest_gains(cascade: Cascade) -> LoopGains:
     return LoopGains(float(r.kp[0]), float(r.ki[0]), kpp, kpi, True)
 
 
+def _seen(poles: np.ndarray, plant: FloatArray, c_w: FloatArray) -> np.ndarray:
+    """``poles`` less the one nearest each mode of ``plant`` that the speed row ``c_w``
+    does not see (PBH test): such a mode stays where it is and is no pole of w_r → w."""
+    left = list(poles)
+    lam, vec = np.linalg.eig(plant)
+    scale = np.linalg.norm(c_w)
+    for i, mode in enumerate(lam):
+        v = vec[:, i]
+        if abs(c_w @ v) <= 1e-9 * scale * np.linalg.norm(v) and left:
+            left.pop(int(np.argmin([abs(p - mode) for p in left])))
+    return np.array(left)
+
+
 class Loops:
     """Frequency responses and closed-loop matrices of a cascade's speed and position loops.
 
@@ -160,14 +173,7 @@ class Loops:
         """Poles of the speed loop closed: the speed matrix's, less each plant mode the speed
         does not see (the angle's integrator, PBH test), which stays fixed and is no pole
         of w_r → w."""
-        poles = list(np.linalg.eigvals(self.speed_matrix()))
-        lam, vec = np.linalg.eig(self.a)
-        scale = np.linalg.norm(self.c_w)
-        for i, mode in enumerate(lam):
-            v = vec[:, i]
-            if abs(self.c_w @ v) <= 1e-9 * scale * np.linalg.norm(v) and poles:
-                poles.pop(int(np.argmin([abs(p - mode) for p in poles])))
-        return np.array(poles)
+        return _seen(np.linalg.eigvals(self.speed_matrix()), self.a, self.c_w)
 
     def cascade_matrix(self) -> FloatArray:
         """The whole cascade closed, state [x, ∫ε, ∫e] (``model::closed_loop``): its A matrix."""
@@ -286,14 +292,7 @@ class SampledLoops(Loops):
     def speed_poles(self) -> np.ndarray:
         """Poles of the speed loop closed, as s = ln z / h, less each plant mode the speed
         does not see (PBH test on Φ)."""
-        poles = list(np.linalg.eigvals(self._closed(False)))
-        lam, vec = np.linalg.eig(self.phi)
-        scale = np.linalg.norm(self.c_w)
-        for i, mode in enumerate(lam):
-            v = vec[:, i]
-            if abs(self.c_w @ v) <= 1e-9 * scale * np.linalg.norm(v) and poles:
-                poles.pop(int(np.argmin([abs(p - mode) for p in poles])))
-        return self._as_s(np.array(poles))
+        return self._as_s(_seen(np.linalg.eigvals(self._closed(False)), self.phi, self.c_w))
 
     def cascade_poles(self) -> np.ndarray:
         """Poles of the whole cascade closed, as s = ln z / h."""
