@@ -15,6 +15,7 @@ from typing import Any
 
 from .._files import read_toml
 from ..errors import Prp3Error
+from ..servo import SURFACE_SUFFIXES
 
 
 class PresetError(Prp3Error, ValueError):
@@ -113,8 +114,6 @@ BUILTIN = {"paper": lambda: Preset("paper"), "adept": _adept}
 #: Keys each section accepts besides those of the objects it builds, checked on load.
 _SIMULATION_KEYS = {"record_step_s", "joints", "hold_s"}
 _PATH_KEYS = set(PAPER["path"])
-#: Files a ``surface`` key may name (``prp3.servo.SURFACE_SUFFIXES``).
-_SURFACE_FILES = (".fis", ".fcl", ".fll", ".npz")
 
 
 def load(name_or_path: str) -> Preset:
@@ -146,7 +145,7 @@ def load(name_or_path: str) -> Preset:
             raise PresetError(f"{path}: unknown key simulation.{key}: allowed {sorted(_SIMULATION_KEYS)}")
     for sec in ("servo", "fuzzy"):
         surface = data.get(sec, {}).get("surface")
-        if isinstance(surface, str) and surface.lower().endswith(_SURFACE_FILES) and not Path(surface).is_absolute():
+        if isinstance(surface, str) and surface.lower().endswith(SURFACE_SUFFIXES) and not Path(surface).is_absolute():
             # A surface file named by a preset is found beside the preset.
             data[sec]["surface"] = str(path.resolve().parent / surface)
     return BUILTIN[base_name]().with_overrides(path.stem, data)

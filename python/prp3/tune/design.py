@@ -138,7 +138,7 @@ def _check_stable(design: PIDesign) -> None:
     """Refuse gains whose closed loop is unstable (a crossover elsewhere breaks it)."""
     g = rest_gains(design.cascade())
     loops = Loops(design.cascade(), g)
-    poles = loops.speed_poles() if design.loop == "speed" else np.linalg.eigvals(loops.cascade_matrix())
+    poles = loops.speed_poles() if design.loop == "speed" else loops.cascade_poles()
     worst = float(np.max(poles.real))
     if worst >= 0.0:
         raise _invalid(

@@ -189,6 +189,10 @@ class Loops:
         m[n + 1, n] = g.kpi
         return m
 
+    def cascade_poles(self) -> np.ndarray:
+        """Poles of the whole cascade closed, rad/s."""
+        return np.linalg.eigvals(self.cascade_matrix())
+
     def frequency_range(self) -> tuple[float, float]:
         """A span of ω (rad/s) wide enough to hold every crossover of both loops."""
         marks = [abs(p) for p in np.linalg.eigvals(self.a) if abs(p) > 0.0]
@@ -303,3 +307,10 @@ class SampledLoops(Loops):
         lo, hi = super().frequency_range()
         top = math.pi / self.h * (1.0 - 1e-9)
         return min(lo, top * 1e-6), min(hi, top)
+
+
+def loops_of(cascade: Cascade, gains: LoopGains | None = None) -> Loops:
+    """The loops a cascade runs: :class:`SampledLoops` for the sampled method, else the
+    continuous :class:`Loops`."""
+    sampled = cascade.settings["method"] == "sampled"
+    return SampledLoops(cascade, gains) if sampled else Loops(cascade, gains)

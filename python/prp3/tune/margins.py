@@ -12,7 +12,7 @@ import numpy as np
 
 from .._arrays import FloatArray
 from ..servo import Cascade
-from .loops import LoopGains, Loops, SampledLoops
+from .loops import LoopGains, Loops, loops_of
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -256,11 +256,9 @@ def margins(cascade: Cascade, gains: LoopGains | None = None) -> Margins:
     on a log grid and refined by bisection; the conventions follow python-control's
     ``stability_margins`` (``docs/tuning.md``).
     """
-    sampled = cascade.settings["method"] == "sampled"
-    loops = SampledLoops(cascade, gains) if sampled else Loops(cascade, gains)
+    loops = loops_of(cascade, gains)
     lo, hi = loops.frequency_range()
     w = np.logspace(math.log10(lo), math.log10(hi), int(POINTS_PER_DECADE * math.log10(hi / lo)) + 1)
     speed = loop_margins(loops.speed_open, loops.speed_closed, loops.speed_poles(), w)
-    whole = loops.cascade_poles() if isinstance(loops, SampledLoops) else np.linalg.eigvals(loops.cascade_matrix())
-    position = loop_margins(loops.position_open, loops.position_closed, whole, w)
+    position = loop_margins(loops.position_open, loops.position_closed, loops.cascade_poles(), w)
     return Margins(speed, position, loops.gains, (lo, hi), loops)

@@ -166,9 +166,10 @@ class OptimiseResult:
         lines.append(f"[{section}]")
         opts = self._options_for_files()
         if self.system is not None and self._own():
-            self.system.fis(self._own()).save(p.with_suffix(".fis"))
+            tuned = self.system.fis(self._own())
+            tuned.save(p.with_suffix(".fis"))
             table = p.with_name(p.stem + "-surface.npz")
-            self.system.surface(self._own()).save(table)
+            self.system.tabulate(tuned).save(table)
             opts["surface"] = table.name
         lines += [f"{k} = {_toml_value(v)}" for k, v in opts.items() if k != "preset"]
         p.write_text("\n".join(lines) + "\n")

@@ -153,5 +153,10 @@ class SystemParameters:
         return _fis_from_parts(tuple(parts))
 
     def surface(self, values: Mapping[str, float]) -> Surface:
-        """The lookup surface of :meth:`fis` (``side`` points per input, uncached)."""
-        return self.fis(values).surface(self.side, measure_error=False, cache=False)
+        """The lookup surface of :meth:`fis` (see :meth:`tabulate`)."""
+        return self.tabulate(self.fis(values))
+
+    def tabulate(self, system: Fis) -> Surface:
+        """``system``'s lookup surface as candidates get it: ``side`` points per input,
+        uncached."""
+        return system.surface(self.side, measure_error=False, cache=False)
