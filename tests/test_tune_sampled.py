@@ -66,3 +66,10 @@ def test_a_multi_rate_sampled_cascade_is_refused_by_name() -> None:
     with pytest.raises(InvalidParameterError) as info:
         margins(prp3.paper.digital_drive("pi", position_every=4))
     assert info.value.parameter == "position_every"
+
+
+def test_design_pi_refuses_a_sampled_cascade_by_name() -> None:
+    # Its closed form is the continuous PI's: a sampled cascade is not designed on it.
+    with pytest.raises(InvalidParameterError) as info:
+        prp3.tune.design_pi(prp3.paper.digital_drive("pi"), "speed", crossover_rad_s=500.0, phase_margin_deg=60.0)
+    assert info.value.parameter == "method"

@@ -104,6 +104,21 @@ def test_a_bad_system_parameter_is_named(params: dict[str, tuple[float, float]],
     assert info.value.parameter == named
 
 
+def test_a_one_output_surface_and_bad_tuning_settings_are_named() -> None:
+    one = prp3.fuzzy.Fis.build(
+        [("E", (-1.0, 1.0), [("Z", "trimf", [-1.0, 0.0, 1.0])]), ("F", (-1.0, 1.0), [("Z", "trimf", [-1, 0, 1])])],
+        [("u", (-1.0, 1.0), [("Z", "trimf", [-1.0, 0.0, 1.0])])],
+        [([1, 1], [1], 1.0, True)],
+    ).surface(11)
+    with pytest.raises(InvalidParameterError) as info:
+        prp3.paper.cascade("fuzzy-pi", surface=one)
+    assert info.value.parameter == "surface"
+    for kwargs, named in (({"surface_side": 1}, "surface_side"), ({"fuzzy_system": "x.fis"}, "fuzzy_system")):
+        with pytest.raises(InvalidParameterError) as info:
+            prp3.tune.optimise("fuzzy-pi", {"mf:E:NB:1": (-7.0, -5.0)}, budget=1, **kwargs)  # type: ignore[arg-type]
+        assert info.value.parameter == named
+
+
 def test_system_parameters_need_a_fuzzy_pi() -> None:
     with pytest.raises(InvalidParameterError) as info:
         prp3.tune.optimise("pi", {"mf:E:NB:1": (-7.0, -5.0)}, budget=1)

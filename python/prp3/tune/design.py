@@ -110,6 +110,9 @@ def design_pi(
     """
     if loop not in LOOPS:
         raise _invalid("loop", repr(loop), "'speed' or 'position'")
+    if cascade.settings["method"] == "sampled":
+        # The closed form below is the continuous PI's; margins() analyses sampled loops.
+        raise _invalid("method", "'sampled'", "'exact' or 'trapezoidal' (design_pi solves the continuous PI)")
     wc = number("crossover_rad_s", crossover_rad_s)
     pm = number("phase_margin_deg", phase_margin_deg)
     if not (math.isfinite(wc) and wc > 0.0):
