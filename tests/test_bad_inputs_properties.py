@@ -26,6 +26,7 @@ from hypothesis import strategies as st
 import prp3
 from prp3 import sweep
 from prp3.errors import InvalidParameterError, Prp3Error
+from test_bad_inputs import fis, surface  # the registry's fixtures, shared
 
 ALLOWED = (Prp3Error, TypeError, ValueError)
 HUGE = 10**12
@@ -37,16 +38,6 @@ SETTINGS = settings(
 @functools.cache
 def robot() -> prp3.SpatialPRP3:
     return prp3.paper.robot()
-
-
-@functools.cache
-def fis() -> prp3.fuzzy.Fis:
-    return prp3.paper.fis()
-
-
-@functools.cache
-def surface() -> prp3.fuzzy.Surface:
-    return fis().surface(11)
 
 
 def _poses_like(v: Any) -> np.ndarray:
