@@ -1,5 +1,7 @@
 //! Criterion: the paper's fuzzy system (both outputs per evaluation). Targets, one core:
-//! exact Mamdani ≥ 1 million evaluations/s; lookup surface ≥ 100 million/s.
+//! exact Mamdani ≥ 1 million evaluations/s; lookup surface ≥ 100 million/s. And a
+//! MATLAB-style system of bell output sets (exact centroid, ≥ 100 k evaluations/s), with
+//! whole and fractional bell exponents side by side (`mf.rs`'s `bell_power`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use prp3::fuzzy::{Interpolation, Resolution, Surface, Workspace};
@@ -38,6 +40,60 @@ fn exact(c: &mut Criterion) {
         let mut out = [0.0; 2];
         g.bench_function(name, |b| {
             b.iter(|| {
+                for x in &xs {
+                    sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
+                    black_box(&out);
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+/// 7 × 7 gaussian input sets on [−6, 6], 7 bell output sets `[10 b c]` on [−60, 60], the
+/// paper's 49-rule diagonal table (the Python bench's "gaussmf in, gbellmf out").
+fn bell_system(b: f64) -> prp3::fuzzy::Fis {
+    let sets = |name: &str, lo: f64, hi: f64, mf: &dyn Fn(f64, f64) -> String| {
+        let w = (hi - lo) / 6.0;
+        let mut v = format!("Name='{name}'\nRange=[{lo} {hi}]\nNumMFs=7\n");
+        for k in 0..7 {
+            let c = lo + w * k as f64;
+            v += &format!("MF{}='S{k}':{}\n", k + 1, mf(w, c));
+        }
+        v
+    };
+    let gauss = |w: f64, c: f64| format!("'gaussmf',[{} {c}]", w / 2.3548 * 2.0);
+    let bell = |w: f64, c: f64| format!("'gbellmf',[{} {b} {c}]", w / 2.0);
+    let mut text = String::from(
+        "[System]\nName='bells'\nType='mamdani'\nNumInputs=2\nNumOutputs=1\nNumRules=49\n\
+         AndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n\
+         DefuzzMethod='centroid'\n\n[Input1]\n",
+    );
+    text += &sets("e", -6.0, 6.0, &gauss);
+    text += "\n[Input2]\n";
+    text += &sets("de", -6.0, 6.0, &gauss);
+    text += "\n[Output1]\n";
+    text += &sets("u", -60.0, 60.0, &bell);
+    text += "\n[Rules]\n";
+    for r in 0..7 {
+        for c in 0..7 {
+            text += &format!("{} {}, {} (1) : 1\n", c + 1, r + 1, (r + c) / 2 + 1);
+        }
+    }
+    prp3::fuzzy::fisfile::read(&text).expect("bell system")
+}
+
+fn bells(c: &mut Criterion) {
+    let xs = points(1000);
+    let mut g = c.benchmark_group("bell_fis");
+    g.throughput(Throughput::Elements(xs.len() as u64));
+    // b = 2: t⁴ by squaring; b = 2 + 1e-9: the same sets to 1e-8, through powf.
+    for (name, b) in [("exact_b2", 2.0), ("exact_b2_fractional", 2.0 + 1e-9)] {
+        let sys = bell_system(b);
+        let mut ws = Workspace::new(&sys);
+        let mut out = [0.0; 1];
+        g.bench_function(name, |bench| {
+            bench.iter(|| {
                 for x in &xs {
                     sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
                     black_box(&out);
@@ -116,5 +172,5 @@ fn lookup(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, exact, lookup);
+criterion_group!(benches, exact, bells, lookup);
 criterion_main!(benches);

@@ -15,6 +15,28 @@ fn close(a: f64, b: f64, what: &str) {
     assert!((a - b).abs() <= 1e-12, "{what}: {a} vs {b}");
 }
 
+/// The bell's whole-exponent path (repeated squaring) against its formula through
+/// `powf`, for every whole b/2 it takes and for fractional ones, over the set's tails.
+#[test]
+fn gbellmf_whole_exponents_agree_with_powf() {
+    for half_e in (1..=64)
+        .map(|k| k as f64 / 2.0)
+        .chain([0.3, 1.25, 2.0 + 1e-9, 40.0])
+    {
+        let (a, c) = (1.5, -0.7);
+        let m = mf("gbellmf", &[a, half_e, c]);
+        for i in -400..=400 {
+            let x = c + i as f64 * 0.013;
+            let want = 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * half_e));
+            let got = m.eval(x);
+            assert!(
+                (got - want).abs() <= 1e-14,
+                "b = {half_e}, x = {x}: {got} vs {want}"
+            );
+        }
+    }
+}
+
 #[test]
 fn matlab_sets_at_known_points() {
     let t = mf("trimf", &[1.0, 3.0, 7.0]);

@@ -15,10 +15,24 @@ use rayon::prelude::*;
 use super::exact::{self, Aggregate, Implied};
 use super::methods::{SNorm, TNorm};
 use super::system::{
-    Aggregation, AndMethod, Defuzz, Fis, Kind, NoRuleFired, OutOfRange, Resolution,
+    Aggregation, AndMethod, Defuzz, Fis, Kind, NoRuleFired, OutOfRange, Resolution, SampleTable,
 };
 use crate::interrupt::Cancel;
 use crate::{Error, Result};
+
+/// The aggregate at the sample points, and the points when the system has no table.
+#[derive(Debug, Default, Clone)]
+struct SampleBuffers {
+    mu: Vec<f64>,
+    points: Vec<f64>,
+}
+
+impl SampleBuffers {
+    fn fit(&mut self, n: usize) {
+        grow(&mut self.mu, n);
+        grow(&mut self.points, n);
+    }
+}
 
 /// Reusable buffers for [`Fis::evaluate_with`]; one per thread.
 #[derive(Debug, Default, Clone)]
@@ -28,7 +42,7 @@ pub struct Workspace {
     w: Vec<f64>,
     level: Vec<f64>,
     kernel: super::kernel::Scratch,
-    samples: Vec<f64>,
+    samples: SampleBuffers,
     exact: exact::Scratch,
     sets: Vec<Implied>,
 }
@@ -54,7 +68,7 @@ impl Workspace {
         grow(&mut self.w, fis.spec.rules.len());
         grow(&mut self.level, max_terms);
         if let Resolution::Points(n) | Resolution::Midpoints(n) = fis.spec.resolution {
-            grow(&mut self.samples, n);
+            self.samples.fit(n);
         }
     }
 }
@@ -335,7 +349,7 @@ impl Fis {
         let value = match spec.resolution {
             Resolution::Points(n) => sampled(
                 &agg,
-                self.prep.tables[j].as_deref(),
+                self.prep.tables[j].as_ref(),
                 n,
                 false,
                 spec.defuzz,
@@ -343,7 +357,7 @@ impl Fis {
             ),
             Resolution::Midpoints(n) => sampled(
                 &agg,
-                self.prep.tables[j].as_deref(),
+                self.prep.tables[j].as_ref(),
                 n,
                 true,
                 spec.defuzz,
@@ -352,7 +366,7 @@ impl Fis {
             Resolution::Exact => {
                 let maxima = matches!(spec.defuzz, Defuzz::Mom | Defuzz::Som | Defuzz::Lom);
                 if maxima && agg.agg != SNorm::Max {
-                    grow(&mut ws.samples, FALLBACK_POINTS);
+                    ws.samples.fit(FALLBACK_POINTS);
                     sampled(
                         &agg,
                         None,
@@ -406,79 +420,120 @@ pub(crate) fn sample_point(lo: f64, hi: f64, n: usize, midpoint: bool, i: usize)
     }
 }
 
-/// The aggregate at the `n` sample points into `buf`: from the system's membership table
-/// when it has one (set by set, a loop the compiler vectorises), else point by point.
-/// Both fold the sets in the same order with the same operations: the same bits.
-fn aggregate_samples(
+/// The aggregate at the `n` sample points into `mu` and the points into `y`: from the
+/// system's table when it has one (set by set, a loop the compiler vectorises), else
+/// point by point. Both fold the sets in the same order with the same operations: the
+/// same bits.
+fn aggregate_samples<'a>(
     agg: &Aggregate,
-    table: Option<&[f64]>,
+    table: Option<&'a SampleTable>,
     n: usize,
     midpoint: bool,
-    buf: &mut [f64],
-) {
-    let buf = &mut buf[..n];
+    mu: &mut [f64],
+    y: &'a mut [f64],
+) -> &'a [f64] {
+    let mu = &mut mu[..n];
     let Some(tab) = table else {
-        for (i, b) in buf.iter_mut().enumerate() {
-            *b = agg.value_all(sample_point(agg.lo, agg.hi, n, midpoint, i));
+        let y = &mut y[..n];
+        for (i, (b, y)) in mu.iter_mut().zip(y.iter_mut()).enumerate() {
+            *y = sample_point(agg.lo, agg.hi, n, midpoint, i);
+            *b = agg.value_all(*y);
         }
-        return;
+        return y;
     };
-    buf.fill(0.0);
+    mu.fill(0.0);
     for set in agg.sets {
-        let row = &tab[set.term as usize * n..(set.term as usize + 1) * n];
+        let row = &tab.members[set.term as usize * n..(set.term as usize + 1) * n];
         let l = set.level;
+        // Compare-and-select min and max (memberships are never NaN): one instruction
+        // each, where f64::min/max add NaN handling to every sample.
         match (agg.imp, agg.agg) {
             (TNorm::Min, SNorm::Max) => {
-                for (b, &m) in buf.iter_mut().zip(row) {
-                    *b = b.max(l.min(m));
+                for (b, &m) in mu.iter_mut().zip(row) {
+                    *b = larger(*b, smaller(l, m));
                 }
             }
             (TNorm::Prod, SNorm::Max) => {
-                for (b, &m) in buf.iter_mut().zip(row) {
-                    *b = b.max(l * m);
+                for (b, &m) in mu.iter_mut().zip(row) {
+                    *b = larger(*b, l * m);
                 }
             }
             (TNorm::Min, SNorm::Sum) => {
-                for (b, &m) in buf.iter_mut().zip(row) {
-                    *b += l.min(m);
+                for (b, &m) in mu.iter_mut().zip(row) {
+                    *b += smaller(l, m);
                 }
             }
             (TNorm::Prod, SNorm::Sum) => {
-                for (b, &m) in buf.iter_mut().zip(row) {
+                for (b, &m) in mu.iter_mut().zip(row) {
                     *b += l * m;
                 }
             }
             (imp, s) => {
-                for (b, &m) in buf.iter_mut().zip(row) {
+                for (b, &m) in mu.iter_mut().zip(row) {
                     *b = s.apply(*b, imp.apply(l, m));
                 }
             }
         }
     }
+    &tab.points
+}
+
+#[inline]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Σ μ_i and Σ y_i μ_i, in four interleaved partial sums (a loop the compiler vectorises;
+/// a sequential sum differs only by rounding).
+fn centroid_sums(mu: &[f64], y: &[f64]) -> (f64, f64) {
+    let (mut area, mut moment) = ([0.0f64; 4], [0.0f64; 4]);
+    let (mc, yc) = (mu.chunks_exact(4), y.chunks_exact(4));
+    let (mr, yr) = (mc.remainder(), yc.remainder());
+    for (m, y) in mc.zip(yc) {
+        for k in 0..4 {
+            area[k] += m[k];
+            moment[k] += y[k] * m[k];
+        }
+    }
+    for (k, (&m, &y)) in mr.iter().zip(yr).enumerate() {
+        area[k] += m;
+        moment[k] += y * m;
+    }
+    let sum = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+    (sum(area), sum(moment))
 }
 
 fn sampled(
     agg: &Aggregate,
-    table: Option<&[f64]>,
+    table: Option<&SampleTable>,
     n: usize,
     midpoint: bool,
     defuzz: Defuzz,
-    buf: &mut [f64],
+    ws: &mut SampleBuffers,
 ) -> Option<f64> {
     let (lo, hi) = (agg.lo, agg.hi);
-    let y = |i: usize| sample_point(lo, hi, n, midpoint, i);
-    aggregate_samples(agg, table, n, midpoint, buf);
-    // One pass for the area, the height and the first moment: three independent chains
-    // (each summed in sample order, as MATLAB and fuzzylite sum).
-    let (mut total, mut peak, mut moment) = (0.0, 0.0f64, 0.0);
-    for (i, &b) in buf[..n].iter().enumerate() {
-        total += b;
-        peak = peak.max(b);
-        moment += y(i) * b;
-    }
-    let mu = &buf[..n];
+    let ys = aggregate_samples(agg, table, n, midpoint, &mut ws.mu, &mut ws.points);
+    let y = |i: usize| ys[i];
+    let mu = &ws.mu[..n];
+    let peak = || mu.iter().fold(0.0, |p, &m| larger(p, m));
     Some(match defuzz {
-        Defuzz::Centroid => moment / total,
+        Defuzz::Centroid => {
+            let (total, moment) = centroid_sums(mu, ys);
+            moment / total
+        }
         Defuzz::Bisector if midpoint => {
             // fuzzylite: fill the two ends' areas towards each other, then weigh.
             let (mut left, mut right, mut la, mut ra) = (0usize, 0usize, 0.0, 0.0);
@@ -497,6 +552,7 @@ fn sampled(
             (la * xr + ra * xl) / (la + ra)
         }
         Defuzz::Bisector => {
+            let total = centroid_sums(mu, ys).0;
             let mut acc = 0.0;
             for (i, m) in mu.iter().enumerate() {
                 acc += m;
@@ -508,11 +564,13 @@ fn sampled(
         }
         Defuzz::Mom if midpoint => {
             // fuzzylite: the middle of the first plateau at the maximum.
+            let peak = peak();
             let first = mu.iter().position(|&m| m == peak).unwrap_or(0);
             let run = mu[first..].iter().take_while(|&&m| m == peak).count();
             0.5 * (y(first) + y(first + run - 1))
         }
         Defuzz::Mom => {
+            let peak = peak();
             let (mut s, mut c) = (0.0, 0.0);
             for (i, &m) in mu.iter().enumerate() {
                 if m == peak {
@@ -522,8 +580,14 @@ fn sampled(
             }
             s / c
         }
-        Defuzz::Som => mu.iter().position(|&m| m == peak).map_or(lo, y),
-        Defuzz::Lom => mu.iter().rposition(|&m| m == peak).map_or(hi, y),
+        Defuzz::Som => {
+            let peak = peak();
+            mu.iter().position(|&m| m == peak).map_or(lo, y)
+        }
+        Defuzz::Lom => {
+            let peak = peak();
+            mu.iter().rposition(|&m| m == peak).map_or(hi, y)
+        }
         Defuzz::WtAver | Defuzz::WtSum => return None,
     })
 }

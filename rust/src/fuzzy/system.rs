@@ -247,10 +247,18 @@ pub struct Fis {
 pub(crate) struct Prepared {
     /// Per output, per set: its kinks inside the universe, sorted (see `exact`).
     pub(crate) kinks: Vec<Vec<Vec<f64>>>,
-    /// Sampled resolutions: per output, every set's membership at every sample point
-    /// (set-major), when they fit [`MAX_TABLE`] in all; the sets do not move, only their
-    /// levels do.
-    pub(crate) tables: Vec<Option<Vec<f64>>>,
+    /// Sampled resolutions: per output, its sample points and every set's membership at
+    /// them, when they fit [`MAX_TABLE`] in all; the sets do not move, only their levels do.
+    pub(crate) tables: Vec<Option<SampleTable>>,
+}
+
+/// One output's sampled universe (see [`Prepared::tables`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SampleTable {
+    /// The sample points, in order.
+    pub(crate) points: Vec<f64>,
+    /// Every set's membership at every point, set-major.
+    pub(crate) members: Vec<f64>,
 }
 
 /// Most entries of the sampled-membership tables of one system (32 MiB).
@@ -269,7 +277,7 @@ fn check_range(item: &str, r: [f64; 2]) -> Result<()> {
 }
 
 /// The sampled-membership tables (see [`Fis::tables`]).
-fn sample_tables(spec: &FisSpec) -> Vec<Option<Vec<f64>>> {
+fn sample_tables(spec: &FisSpec) -> Vec<Option<SampleTable>> {
     let (n, midpoint) = match spec.resolution {
         Resolution::Points(n) => (n, false),
         Resolution::Midpoints(n) => (n, true),
@@ -285,14 +293,15 @@ fn sample_tables(spec: &FisSpec) -> Vec<Option<Vec<f64>>> {
         .map(|v| {
             (spec.kind == Kind::Mamdani && total <= MAX_TABLE).then(|| {
                 let [lo, hi] = v.range;
-                v.terms
+                let points: Vec<f64> = (0..n)
+                    .map(|i| super::infer::sample_point(lo, hi, n, midpoint, i))
+                    .collect();
+                let members = v
+                    .terms
                     .iter()
-                    .flat_map(|t| {
-                        (0..n).map(move |i| {
-                            t.mf.eval(super::infer::sample_point(lo, hi, n, midpoint, i))
-                        })
-                    })
-                    .collect()
+                    .flat_map(|t| points.iter().map(|&y| t.mf.eval(y)))
+                    .collect();
+                SampleTable { points, members }
             })
         })
         .collect()
