@@ -5,12 +5,14 @@
 //! its clip level ([`Mf::crossing`], closed forms for the MATLAB sets). Between two
 //! breakpoints every implied set is smooth and monotone. Under max aggregation the
 //! envelope is then split where the leading set changes (a bracketed root of the
-//! difference of two sets), so that each piece is one implied set, integrated in closed
-//! form (a constant clip level, a gaussian by erf, a piecewise polynomial by a 3-point
-//! Gauss rule) or by an adaptive 15-point Gauss–Kronrod rule. Other aggregations are
-//! smooth between breakpoints and go to the Gauss–Kronrod rule directly. Tolerance: each
-//! piece's moments to [`REL_TOL`] of (width × height), far below 1e-9 of the range on the
-//! centroid (`docs/fuzzy-files.md`).
+//! difference of two sets, or a closed form where one of them is flat at its clip
+//! level), so that each piece is one implied set, integrated in closed form (a constant
+//! clip level, a gaussian by erf, a piecewise polynomial by a 3-point Gauss rule) or by
+//! an adaptive 15-point Gauss–Kronrod rule. Other aggregations are smooth between
+//! breakpoints and go to the Gauss–Kronrod rule directly. Tolerance: each piece's
+//! moments to [`REL_TOL`] of (width × height), far below 1e-9 of the range on the
+//! centroid (`docs/fuzzy-files.md`). A set is evaluated only where it could lead: never
+//! above its level, it is skipped where a higher one is already above that.
 
 use super::methods::{SNorm, TNorm};
 use super::mf::{root, Mf};
@@ -56,6 +58,11 @@ pub(crate) struct Scratch {
     pieces: Vec<(f64, f64, u32)>,
     areas: Vec<f64>,
     keep: Vec<usize>,
+    /// Kept sets (indices into `keep`) by level, highest first.
+    order: Vec<usize>,
+    /// Per kept set, its largest value on the current breakpoint interval (the larger
+    /// end's: each set is monotone between breakpoints).
+    bound: Vec<f64>,
     /// Panels left to the adaptive quadrature of this defuzzification.
     budget: std::cell::Cell<u32>,
 }
@@ -170,40 +177,85 @@ impl Aggregate<'_> {
             return;
         }
         let nb = s.bp.len();
-        s.vals.clear();
-        for &t in &s.keep {
-            for i in 0..nb {
-                s.vals.push(self.phi(t, s.bp[i]));
-            }
-        }
+        self.values_at_breakpoints(s);
         let mut pieces = std::mem::take(&mut s.pieces);
+        let mut bound = std::mem::take(&mut s.bound);
         for i in 0..nb - 1 {
+            bound.clear();
+            bound.extend(
+                (0..s.keep.len())
+                    .map(|k| s.vals[k * nb + i].abs().max(s.vals[k * nb + i + 1].abs())),
+            );
             let lead = |at: usize, other: usize| -> usize {
                 let mut best = 0;
                 for k in 1..s.keep.len() {
                     let (v, b) = (s.vals[k * nb + at], s.vals[best * nb + at]);
-                    if v > b || (v == b && s.vals[k * nb + other] > s.vals[best * nb + other]) {
+                    if v > b || (v == b && self.val(s, k, other) > self.val(s, best, other)) {
                         best = k;
                     }
                 }
                 best
             };
             let (ia, jb) = (lead(i, i + 1), lead(i + 1, i));
-            self.split(&s.keep, s.bp[i], s.bp[i + 1], ia, jb, 0, &mut pieces);
+            let ends = (s.bp[i], s.bp[i + 1]);
+            self.split(&s.keep, &bound, ends, (ia, jb), 0, &mut pieces);
         }
         s.pieces = pieces;
+        s.bound = bound;
+    }
+
+    /// `s.vals`: kept set k's value at breakpoint i in `vals[k·nb + i]`, or −level where
+    /// the set's level is below a value already found there (it cannot lead: an implied
+    /// set never exceeds its level). The sets go by level, highest first.
+    fn values_at_breakpoints(&self, s: &mut Scratch) {
+        let nb = s.bp.len();
+        s.order.clear();
+        s.order.extend(0..s.keep.len());
+        let level = |k: usize| self.sets[s.keep[k]].level;
+        s.order.sort_by(|&x, &y| level(y).total_cmp(&level(x)));
+        s.vals.clear();
+        s.vals.resize(s.keep.len() * nb, 0.0);
+        for i in 0..nb {
+            let mut best = 0.0f64;
+            for &k in &s.order {
+                let l = level(k);
+                s.vals[k * nb + i] = if l < best {
+                    -l
+                } else {
+                    let v = self.phi(s.keep[k], s.bp[i]);
+                    best = best.max(v);
+                    v
+                };
+            }
+        }
+    }
+
+    /// Where unclipped kept set `t` reaches `level` on `[a, b]`.
+    fn meets(&self, t: usize, level: f64, a: f64, b: f64) -> f64 {
+        let mf = self.mf(t);
+        mf.crossing(a, b, mf.eval(a), mf.eval(b), level).clamp(a, b)
+    }
+
+    /// Kept set k's value at breakpoint i (evaluated where `s.vals` holds a bound).
+    #[inline]
+    fn val(&self, s: &Scratch, k: usize, i: usize) -> f64 {
+        let v = s.vals[k * s.bp.len() + i];
+        if v < 0.0 {
+            self.phi(s.keep[k], s.bp[i])
+        } else {
+            v
+        }
     }
 
     /// The envelope on `[a, b]` led by kept set `i` at a and `j` at b, as single-set
-    /// pieces (or one `MIXED` piece past the depth limit).
-    #[allow(clippy::too_many_arguments)]
+    /// pieces (or one `MIXED` piece past the depth limit). `bound`: each kept set's
+    /// largest value on the breakpoint interval that holds `[a, b]`.
     fn split(
         &self,
         keep: &[usize],
-        a: f64,
-        b: f64,
-        i: usize,
-        j: usize,
+        bound: &[f64],
+        (a, b): (f64, f64),
+        (i, j): (usize, usize),
         depth: u32,
         out: &mut Vec<(f64, f64, u32)>,
     ) {
@@ -212,17 +264,28 @@ impl Aggregate<'_> {
             return;
         }
         let (ti, tj) = (keep[i], keep[j]);
-        let c = if i == j {
-            0.5 * (a + b)
-        } else {
-            let g = |y: f64| self.phi(ti, y) - self.phi(tj, y);
-            root(g, a, b, g(a), g(b))
+        // A set is clipped all along a breakpoint interval or nowhere on it (its clip
+        // points are breakpoints): its middle tells.
+        let flat =
+            |t: usize| self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= self.sets[t].level;
+        let c = match (i == j, i != j && flat(ti), i != j && flat(tj)) {
+            (true, _, _) => 0.5 * (a + b),
+            // One leader is flat: where the other meets its level (a closed form).
+            (false, true, false) => self.meets(tj, self.sets[ti].level, a, b),
+            (false, false, true) => self.meets(ti, self.sets[tj].level, a, b),
+            _ => {
+                let g = |y: f64| self.phi(ti, y) - self.phi(tj, y);
+                root(g, a, b, g(a), g(b))
+            }
         };
-        // Does another set lead at c?
+        // Does another set lead at c? (Not one that stays below the leaders there.)
         let at = self.phi(ti, c).max(self.phi(tj, c));
         let mut over = None;
         let mut best = at + 1e-15;
         for (k, &t) in keep.iter().enumerate() {
+            if k == i || k == j || bound[k] <= best {
+                continue;
+            }
             let v = self.phi(t, c);
             if v > best {
                 best = v;
@@ -231,8 +294,8 @@ impl Aggregate<'_> {
         }
         match over {
             Some(k) => {
-                self.split(keep, a, c, i, k, depth + 1, out);
-                self.split(keep, c, b, k, j, depth + 1, out);
+                self.split(keep, bound, (a, c), (i, k), depth + 1, out);
+                self.split(keep, bound, (c, b), (k, j), depth + 1, out);
             }
             None if i == j => out.push((a, b, ti as u32)),
             None => {
@@ -360,7 +423,7 @@ impl Aggregate<'_> {
             // The union over sets of {φ ≥ cut} ∩ [a, b]: each an interval at an end.
             let (mut l, mut r) = (f64::INFINITY, f64::NEG_INFINITY);
             for (k, &t) in s.keep.iter().enumerate() {
-                let (fa, fb) = (s.vals[k * nb + i], s.vals[k * nb + i + 1]);
+                let (fa, fb) = (self.val(s, k, i), self.val(s, k, i + 1));
                 let level = self.sets[t].level;
                 let clipped = self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= level;
                 let (x0, x1) = match (fa >= cut, fb >= cut) {
