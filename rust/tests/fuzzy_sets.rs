@@ -218,6 +218,10 @@ fn every_set() -> Vec<Mf> {
         mf("sigmf", &[-1.5, 6.0]),
         mf("dsigmf", &[3.0, 2.0, 3.0, 7.0]),
         mf("psigmf", &[3.0, 2.0, -2.0, 8.0]),
+        // Equal and opposite gains (the closed-form crossings), either order.
+        mf("dsigmf", &[-2.0, 6.0, -2.0, 3.0]),
+        mf("psigmf", &[3.0, 2.0, -3.0, 8.0]),
+        mf("psigmf", &[-2.0, 8.0, 2.0, 3.0]),
         mf("smf", &[1.0, 9.0]),
         mf("zmf", &[2.0, 6.0]),
         mf("pimf", &[1.0, 4.0, 6.0, 9.0]),
@@ -259,7 +263,7 @@ fn closed_form_crossings_meet_the_level() {
                 let x = m.crossing(a, b, fa, fb, level);
                 assert!(x >= a && x <= b, "{m:?} on [{a}, {b}]: {x}");
                 assert!(
-                    (m.eval(x) - level).abs() <= 1e-9,
+                    (m.eval(x) - level).abs() <= 1e-12,
                     "{m:?} on [{a}, {b}] at level {level}: μ({x}) = {}",
                     m.eval(x)
                 );

@@ -20,6 +20,8 @@ use super::system::Defuzz;
 
 /// Relative tolerance of a piece's integrals (of its width × its largest value).
 pub(crate) const REL_TOL: f64 = 1e-12;
+/// The floor of a panel's tolerance scale, as a share of the aggregate's height.
+const HEIGHT_SHARE: f64 = 1e-3;
 /// Deepest bisection of one piece (adaptive quadrature) or of one envelope interval.
 const MAX_DEPTH: u32 = 30;
 /// Most Gauss–Kronrod panels of one defuzzification, and most pieces of its envelope: a
@@ -63,11 +65,31 @@ pub(crate) struct Scratch {
     /// Per kept set, its largest value on the current breakpoint interval (the larger
     /// end's: each set is monotone between breakpoints).
     bound: Vec<f64>,
-    /// Panels left to the adaptive quadrature of this defuzzification.
-    budget: std::cell::Cell<u32>,
+    /// The adaptive quadrature's bounds for this defuzzification.
+    budget: Budget,
 }
 
 const MIXED: u32 = u32::MAX;
+
+/// What bounds the adaptive quadrature of one defuzzification.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Budget {
+    /// Panels left.
+    panels: std::cell::Cell<u32>,
+    /// The aggregate's height (its largest level): a panel's tolerance is relative to
+    /// its own largest value, but never below this share of the height, so a tail whose
+    /// values are rounding noise (a difference of two sigmoids near 1) does not bisect.
+    height: f64,
+}
+
+impl Budget {
+    fn new(height: f64) -> Budget {
+        Budget {
+            panels: std::cell::Cell::new(MAX_PANELS),
+            height,
+        }
+    }
+}
 
 /// The aggregated set over `[lo, hi]`.
 pub(crate) struct Aggregate<'a> {
@@ -126,7 +148,7 @@ impl Aggregate<'_> {
                 .filter(|&t| self.sets[t].level <= floor)
                 .map(|t| self.sets[t].level)
                 .sum();
-            s.budget.set(MAX_PANELS);
+            s.budget = Budget::new(top);
             self.pieces(s);
             let (m0, m1) = self.moments(s);
             // What the sets left out could add to ∫f, against what is there.
@@ -319,14 +341,7 @@ impl Aggregate<'_> {
     }
 
     /// (∫f, ∫y f) of piece `t` (a set, or `MIXED`) over `[a, b]`.
-    fn integrate(
-        &self,
-        keep: &[usize],
-        t: u32,
-        a: f64,
-        b: f64,
-        budget: &std::cell::Cell<u32>,
-    ) -> (f64, f64) {
+    fn integrate(&self, keep: &[usize], t: u32, a: f64, b: f64, budget: &Budget) -> (f64, f64) {
         if b <= a {
             return (0.0, 0.0);
         }
@@ -562,15 +577,10 @@ const WG: [f64; 4] = [
 
 /// Adaptive Gauss–Kronrod on (f, y f): bisect until both moments' Kronrod–Gauss
 /// differences are under [`REL_TOL`] × width × the largest sample (or the panels of
-/// `budget` run out).
-fn adaptive(
-    f: &dyn Fn(f64) -> f64,
-    a: f64,
-    b: f64,
-    depth: u32,
-    budget: &std::cell::Cell<u32>,
-) -> (f64, f64) {
-    budget.set(budget.get().saturating_sub(1));
+/// `budget` run out). The scale of a panel's tolerance is its largest sample, floored
+/// at [`HEIGHT_SHARE`] of the aggregate's height.
+fn adaptive(f: &dyn Fn(f64) -> f64, a: f64, b: f64, depth: u32, budget: &Budget) -> (f64, f64) {
+    budget.panels.set(budget.panels.get().saturating_sub(1));
     let (c, h) = (mid(a, b), 0.5 * (b - a));
     let (mut k0, mut k1, mut g0, mut g1, mut top) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
     for (i, (&x, &w)) in XGK.iter().zip(&WGK).enumerate() {
@@ -592,9 +602,9 @@ fn adaptive(
     // (the raw distance overstates it by orders of magnitude on smooth pieces).
     let scale = top.max(f64::MIN_POSITIVE);
     let err = |d: f64| d * (200.0 * d / scale).powf(1.5).min(1.0);
-    let tol = REL_TOL * top;
+    let tol = REL_TOL * top.max(HEIGHT_SHARE * budget.height);
     let done = err((k0 - g0).abs()) <= tol && err((k1 - g1).abs()) <= tol;
-    if done || depth >= MAX_DEPTH || budget.get() == 0 {
+    if done || depth >= MAX_DEPTH || budget.panels.get() == 0 {
         return (h * k0, h * (c * k0 + h * k1));
     }
     let l = adaptive(f, a, c, depth + 1, budget);
@@ -611,7 +621,7 @@ mod tests {
         // ∫₀² y³ = 4, ∫₀² y·y³ = 32/5: Gauss-3 is exact to degree 5, Kronrod-15 beyond.
         let (p0, p1) = gauss3(&|y| y * y * y, 0.0, 2.0);
         assert!((p0 - 4.0).abs() < 1e-14 && (p1 - 6.4).abs() < 1e-14);
-        let budget = std::cell::Cell::new(MAX_PANELS);
+        let budget = Budget::new(1.0);
         let (q0, q1) = adaptive(&|y: f64| y.sin(), 0.0, std::f64::consts::PI, 0, &budget);
         assert!((q0 - 2.0).abs() < 1e-13, "{q0}");
         assert!((q1 - std::f64::consts::PI).abs() < 1e-13, "{q1}");

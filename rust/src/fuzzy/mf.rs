@@ -606,6 +606,32 @@ impl Mf {
                 let d = -level.ln() * width / 10.0;
                 pick([centre - d, centre + d])
             }
+            Mf::SShape { a: p, b: q } => s_curve_at(p, q, level).and_then(|x| pick([x; 2])),
+            Mf::ZShape { a: p, b: q } => s_curve_at(p, q, 1.0 - level).and_then(|x| pick([x; 2])),
+            Mf::PiShape {
+                a: p,
+                b: q,
+                c: r,
+                d: u,
+            } if q <= r => {
+                let rise = s_curve_at(p, q, level).unwrap_or(f64::NAN);
+                let fall = s_curve_at(r, u, 1.0 - level).unwrap_or(f64::NAN);
+                pick([rise, fall])
+            }
+            Mf::SigmoidDifference { a1, c1, a2, c2 } if a1 == a2 && c1 != c2 => {
+                // |σ(a(z + d)) − σ(a(z − d))| = L about the middle m, d = |c2 − c1|/2.
+                let (g, d) = (a1.abs(), 0.5 * (c2 - c1).abs());
+                let r = (-g * d).exp();
+                sigmoid_bump_at(g, 0.5 * (c1 + c2), r, 1.0 + r * r - (1.0 - r * r) / level)
+                    .and_then(pick)
+            }
+            Mf::SigmoidProduct { a1, c1, a2, c2 } if a2 == -a1 && a1 != 0.0 => {
+                // σ(a(x − rise)) σ(−a(x − fall)) = L about the middle m, d = (fall − rise)/2.
+                let (rise, fall) = if a1 > 0.0 { (c1, c2) } else { (c2, c1) };
+                let g = a1.abs();
+                let r = (-g * 0.5 * (fall - rise)).exp();
+                sigmoid_bump_at(g, 0.5 * (rise + fall), r, 1.0 + r * r - 1.0 / level).and_then(pick)
+            }
             _ => None,
         };
         closed.unwrap_or_else(|| root(|x| self.eval(x) - level, a, b, fa - level, fb - level))
@@ -617,6 +643,33 @@ impl Mf {
             Mf::Triangle { .. } | Mf::Trapezoid { .. } | Mf::Ramp { .. } | Mf::Discrete { .. }
         )
     }
+}
+
+/// Where MATLAB's `smf [a b]` is `level` (`None` for a step, a ≥ b).
+fn s_curve_at(a: f64, b: f64, level: f64) -> Option<f64> {
+    if a >= b {
+        return None;
+    }
+    Some(if level <= 0.5 {
+        a + (b - a) * (0.5 * level).sqrt()
+    } else {
+        b - (b - a) * (0.5 * (1.0 - level)).sqrt()
+    })
+}
+
+/// The two points m ± z of a sigmoid bump of gain `g` about `m` at a level: with
+/// u = e^(−g z), both `dsigmf` (equal gains) and `psigmf` (opposite gains) meet it where
+/// r u² + `b` u + r = 0, whose roots multiply to 1 (`r` = e^(−g d), d the half distance
+/// of the two centres). `None` above the peak or where r is out of range.
+fn sigmoid_bump_at(g: f64, m: f64, r: f64, b: f64) -> Option<[f64; 2]> {
+    let disc = b * b - 4.0 * r * r;
+    if !(b < 0.0 && disc >= 0.0 && r > 0.0 && r.is_finite()) {
+        return None;
+    }
+    // The smaller root without cancellation.
+    let small = 2.0 * r / (-b + disc.sqrt());
+    let z = -small.ln() / g;
+    Some([m - z, m + z])
 }
 
 fn discrete(points: &[[f64; 2]], x: f64) -> f64 {
