@@ -10,10 +10,15 @@
    convention (midpoints) at the same resolution, 200 and 1000; with the exact path's
    error against a 10⁶-midpoint reference (fraction of the output range).
 
+3. ``--smooth``: prp3's exact centroid, one thread, on two-input 49-rule systems of every
+   smooth MATLAB output set (gaussian and triangular inputs): evaluations/s and the error
+   against a 10⁶-midpoint reference (the issue's floor: ≥ 100 k/s).
+
 Usage:
 
     python benches/python/fuzzy.py [--n 100000]
     python benches/python/fuzzy.py --systems [--rows 4000]
+    python benches/python/fuzzy.py --smooth [--rows 4000]
 """
 
 from __future__ import annotations
@@ -311,12 +316,48 @@ def systems_against_fuzzylite(rows: int) -> None:
             )
 
 
+SMOOTH_OUTPUTS: dict[str, Callable[[float], tuple[str, list[float]]]] = {
+    "gbellmf b=2": lambda c: ("gbellmf", [10.0, 2.0, c]),
+    "gbellmf b=2.3": lambda c: ("gbellmf", [10.0, 2.3, c]),
+    "gaussmf": lambda c: ("gaussmf", [8.0, c]),
+    "gauss2mf": lambda c: ("gauss2mf", [5.0, c - 10 / 3, 20 / 3, c + 10 / 3]),
+    "sigmf pairs (dsigmf)": lambda c: ("dsigmf", [0.5, c - 10, 0.5, c + 10]),
+    "psigmf": lambda c: ("psigmf", [0.5, c - 10, -0.5, c + 10]),
+    "dsigmf, unequal gains": lambda c: ("dsigmf", [0.6, c - 10, 0.4, c + 10]),
+    "pimf": lambda c: ("pimf", [c - 20, c - 5, c + 5, c + 20]),
+}
+
+
+def smooth_systems(rows: int) -> None:
+    table = [[(r + c) // 2 + 1 for c in range(7)] for r in range(7)]
+    grid49 = [([c + 1, r + 1], [table[r][c]], 1.0, True) for r in range(7) for c in range(7)]
+    x = np.random.default_rng(1).uniform(-6, 6, (rows, 2))
+    print(f"{rows} rows, one thread, exact centroid; 7 output sets on [-60, 60], 49 rules")
+    print(f"{'inputs':8s} {'output sets':24s} {'k eval/s':>9s} {'err/range':>10s}")
+    for inputs in ("gaussmf", "trimf"):
+        for name, make in SMOOTH_OUTPUTS.items():
+            sets = [(f"S{k}", *make(-60.0 + 20 * k)) for k in range(7)]
+            fis = prp3.fuzzy.Fis.build(
+                [_partition("e", -6, 6, 7, inputs), _partition("de", -6, 6, 7, inputs)],
+                [("u", (-60, 60), sets)],
+                grid49,
+            )
+            t = _per_eval(fis, x, repeat=5)
+            ref = fis.with_options(resolution=1_000_000, sampling="midpoint").evaluate(x[:20])
+            err = float(np.abs(fis.evaluate(x[:20]) - ref).max() / 120)
+            print(f"{inputs:8s} {name:24s} {1e-3 / t:9.0f} {err:10.1e}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=100_000)
     ap.add_argument("--systems", action="store_true", help="example systems against fuzzylite's C++ engine")
+    ap.add_argument("--smooth", action="store_true", help="prp3's exact centroid on every smooth output set")
     ap.add_argument("--rows", type=int, default=4000)
     args = ap.parse_args()
+    if args.smooth:
+        smooth_systems(args.rows)
+        return
     if args.systems:
         systems_against_fuzzylite(args.rows)
         return
