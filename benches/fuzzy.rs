@@ -36,18 +36,28 @@ fn exact(c: &mut Criterion) {
             f.with_resolution(Resolution::Points(1001)).unwrap(),
         ),
     ] {
-        let mut ws = Workspace::new(&sys);
-        let mut out = [0.0; 2];
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                for x in &xs {
-                    sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
-                    black_box(&out);
-                }
-            })
-        });
+        evaluations(&mut g, name, &sys, &xs);
     }
     g.finish();
+}
+
+/// One bench: `sys` evaluated at every point of `xs`, one at a time.
+fn evaluations(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    sys: &prp3::fuzzy::Fis,
+    xs: &[[f64; 2]],
+) {
+    let mut ws = Workspace::new(sys);
+    let mut out = vec![0.0; sys.n_outputs()];
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for x in xs {
+                sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
+                black_box(&out);
+            }
+        })
+    });
 }
 
 /// 7 × 7 gaussian input sets on [−6, 6], 7 bell output sets `[10 b c]` on [−60, 60], the
@@ -89,17 +99,7 @@ fn bells(c: &mut Criterion) {
     g.throughput(Throughput::Elements(xs.len() as u64));
     // b = 2: t⁴ by squaring; b = 2 + 1e-9: the same sets to 1e-8, through powf.
     for (name, b) in [("exact_b2", 2.0), ("exact_b2_fractional", 2.0 + 1e-9)] {
-        let sys = bell_system(b);
-        let mut ws = Workspace::new(&sys);
-        let mut out = [0.0; 1];
-        g.bench_function(name, |bench| {
-            bench.iter(|| {
-                for x in &xs {
-                    sys.evaluate_with(&mut ws, black_box(x), &mut out).unwrap();
-                    black_box(&out);
-                }
-            })
-        });
+        evaluations(&mut g, name, &bell_system(b), &xs);
     }
     g.finish();
 }
