@@ -220,6 +220,9 @@ fn every_set() -> Vec<Mf> {
         mf("psigmf", &[3.0, 2.0, -2.0, 8.0]),
         // Equal and opposite gains (the closed-form crossings), either order.
         mf("dsigmf", &[-2.0, 6.0, -2.0, 3.0]),
+        // Unequal gains (Newton's crossings).
+        mf("dsigmf", &[2.0, 3.0, 1.0, 7.0]),
+        mf("dsigmf", &[0.6, 2.0, 4.0, 8.5]),
         mf("psigmf", &[3.0, 2.0, -3.0, 8.0]),
         mf("psigmf", &[-2.0, 8.0, 2.0, 3.0]),
         mf("smf", &[1.0, 9.0]),
