@@ -252,6 +252,14 @@ impl Aggregate<'_> {
         }
     }
 
+    /// Whether set `t` is at its clip level (min implication) all along `[a, b]`, an
+    /// interval inside one between breakpoints: it is clipped all along such an interval
+    /// or nowhere on it (its clip points are breakpoints), so its middle tells.
+    #[inline]
+    fn clipped_on(&self, t: usize, a: f64, b: f64) -> bool {
+        self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= self.sets[t].level
+    }
+
     /// Where unclipped kept set `t` reaches `level` on `[a, b]`.
     fn meets(&self, t: usize, level: f64, a: f64, b: f64) -> f64 {
         let mf = self.mf(t);
@@ -286,10 +294,7 @@ impl Aggregate<'_> {
             return;
         }
         let (ti, tj) = (keep[i], keep[j]);
-        // A set is clipped all along a breakpoint interval or nowhere on it (its clip
-        // points are breakpoints): its middle tells.
-        let flat =
-            |t: usize| self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= self.sets[t].level;
+        let flat = |t: usize| self.clipped_on(t, a, b);
         let c = match (i == j, i != j && flat(ti), i != j && flat(tj)) {
             (true, _, _) => 0.5 * (a + b),
             // One leader is flat: where the other meets its level (a closed form).
@@ -349,8 +354,7 @@ impl Aggregate<'_> {
             return adaptive(&|y| self.value(keep, y), a, b, 0, budget);
         }
         let (mf, level) = (self.mf(t as usize), self.sets[t as usize].level);
-        let mu = mf.eval(mid(a, b));
-        if self.imp == TNorm::Min && mu >= level {
+        if self.clipped_on(t as usize, a, b) {
             return (level * (b - a), level * 0.5 * (b - a) * (a + b));
         }
         let scale = match self.imp {
@@ -440,7 +444,7 @@ impl Aggregate<'_> {
             for (k, &t) in s.keep.iter().enumerate() {
                 let (fa, fb) = (self.val(s, k, i), self.val(s, k, i + 1));
                 let level = self.sets[t].level;
-                let clipped = self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= level;
+                let clipped = self.clipped_on(t, a, b);
                 let (x0, x1) = match (fa >= cut, fb >= cut) {
                     (true, true) => (a, b),
                     (false, false) if clipped && level >= cut => (a, b),

@@ -347,19 +347,11 @@ impl Fis {
             hi,
         };
         let value = match spec.resolution {
-            Resolution::Points(n) => sampled(
+            Resolution::Points(n) | Resolution::Midpoints(n) => sampled(
                 &agg,
                 self.prep.tables[j].as_ref(),
                 n,
-                false,
-                spec.defuzz,
-                &mut ws.samples,
-            ),
-            Resolution::Midpoints(n) => sampled(
-                &agg,
-                self.prep.tables[j].as_ref(),
-                n,
-                true,
+                matches!(spec.resolution, Resolution::Midpoints(_)),
                 spec.defuzz,
                 &mut ws.samples,
             ),
@@ -552,7 +544,7 @@ fn sampled(
             (la * xr + ra * xl) / (la + ra)
         }
         Defuzz::Bisector => {
-            let total = centroid_sums(mu, ys).0;
+            let total: f64 = mu.iter().sum();
             let mut acc = 0.0;
             for (i, m) in mu.iter().enumerate() {
                 acc += m;

@@ -65,8 +65,9 @@ pub const TYPE_NAMES: &str = "trimf, trapmf, gaussmf, gauss2mf, gbellmf, sigmf, 
      smf, zmf, pimf, ramp, rectangle, cosine, spike, concave, discrete, constant, linear";
 
 /// t^e for t ≥ 0: by repeated squaring when e is a small whole number (bells are mostly
-/// b = 1, 2 or 3; bench `fuzzy -- bell_fis`: 1.8× faster), else as exp(e ln t) (1.2×
-/// faster than `powf`, within 1e-16 on the bell's value).
+/// b = 1, 2 or 3; bench `fuzzy -- bell_fis`: 1.4× the fractional path), else as
+/// exp(e ln t) (faster than `powf`, within 1e-16 on the bell's value; equivalence test
+/// `gbellmf_whole_exponents_agree_with_powf`).
 #[inline]
 fn bell_power(t: f64, e: f64) -> f64 {
     let k = e as i32; // saturating: NaN → 0, huge → i32::MAX
