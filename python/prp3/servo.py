@@ -303,6 +303,18 @@ def _response(d: dict[str, Any], meta: dict[str, Any]) -> ServoResponse:
 SURFACE_SUFFIXES = (".fis", ".fcl", ".fll", ".npz")
 
 
+def _check_schedule_system(name: str, system: Any) -> None:
+    """Refuse (as parameter ``name``) a fuzzy system that cannot schedule a PI's gains:
+    it needs 2 inputs (E, EC) and at least 2 outputs (dKp, dKi)."""
+    n_in, n_out = len(system.inputs), len(system.outputs)
+    if n_in != 2 or n_out < 2:
+        raise _invalid(
+            name,
+            f"a system of {n_in} input(s) and {n_out} output(s)",
+            "a system of 2 inputs (E, EC) and at least 2 outputs (dKp, dKi)",
+        )
+
+
 def _surface_option(value: Any) -> Any:
     """The ``surface`` option as the core takes it: a name, or a lookup surface's table (a
     fuzzy system is tabulated, a file read first)."""
@@ -311,13 +323,7 @@ def _surface_option(value: Any) -> Any:
     if isinstance(value, (str, os.PathLike)) and str(value).lower().endswith(SURFACE_SUFFIXES):
         value = fuzzy.Surface.load(value) if str(value).lower().endswith(".npz") else fuzzy.load(value)
     if isinstance(value, fuzzy.Fis):
-        n_in, n_out = len(value.inputs), len(value.outputs)
-        if n_in != 2 or n_out < 2:
-            raise _invalid(
-                "surface",
-                f"a system of {n_in} input(s) and {n_out} output(s)",
-                "a system of 2 inputs (E, EC) and at least 2 outputs (dKp, dKi)",
-            )
+        _check_schedule_system("surface", value)
         value = value.surface(measure_error=False)
     return value._core_surface if isinstance(value, fuzzy.Surface) else value
 

@@ -17,8 +17,12 @@ from typing import Any
 
 from .._arrays import _invalid
 from ..fuzzy import Fis, Surface, _fis_from_parts
+from ..servo import _check_schedule_system
 
 __all__ = ["SystemParameters", "is_system_parameter"]
+
+# Where `Fis._parts()` holds the inputs, the outputs and the rules (outputs follow inputs).
+_INPUTS, _OUTPUTS, _RULES = 7, 8, 9
 
 #: Grid points per input of a candidate's surface: a coarse table, since every
 #: candidate builds its own (the paper's default is 1101).
@@ -33,7 +37,7 @@ def is_system_parameter(name: str) -> bool:
 def _variables(parts: tuple[Any, ...]) -> dict[str, tuple[int, int]]:
     """Variable name → (0 for inputs / 1 for outputs, index)."""
     out = {}
-    for side, vs in ((0, parts[7]), (1, parts[8])):
+    for side, vs in ((0, parts[_INPUTS]), (1, parts[_OUTPUTS])):
         for i, v in enumerate(vs):
             out[str(v[0])] = (side, i)
     return out
@@ -64,12 +68,7 @@ class SystemParameters:
     def __init__(self, system: Fis, side: int = SURFACE_SIDE) -> None:
         if not isinstance(system, Fis):
             raise _invalid("fuzzy_system", type(system).__name__, "a prp3.fuzzy.Fis")
-        if len(system.inputs) != 2 or len(system.outputs) < 2:
-            raise _invalid(
-                "fuzzy_system",
-                f"{len(system.inputs)} input(s), {len(system.outputs)} output(s)",
-                "2 inputs (E, EC) and at least 2 outputs (dKp, dKi)",
-            )
+        _check_schedule_system("fuzzy_system", system)
         self.system, self.side = system, int(side)
         self._parts = system._parts()
         self._names = _variables(self._parts)
@@ -87,7 +86,7 @@ class SystemParameters:
         if variable not in self._names:
             raise _invalid(where, repr(variable), f"a variable of the system ({', '.join(self._names)})")
         side, i = self._names[variable]
-        sets = self._parts[7 + side][i][2]
+        sets = self._parts[_INPUTS + side][i][2]
         names = [str(s[0]) for s in sets]
         if set_name not in names:
             raise _invalid(where, repr(set_name), f"a set of {variable} ({', '.join(names)})")
@@ -98,11 +97,11 @@ class SystemParameters:
         return _Slot("mf", side, i, j, int(k))
 
     def _rule_slot(self, where: str, number: str, output: str) -> _Slot:
-        rules = self._parts[9]
+        rules = self._parts[_RULES]
         if not number.isdigit() or not 1 <= int(number) <= len(rules):
             raise _invalid(where, repr(number), f"a rule number from 1 to {len(rules)}")
         if self._names.get(output, (0, 0))[0] != 1:
-            outs = [str(v[0]) for v in self._parts[8]]
+            outs = [str(v[0]) for v in self._parts[_OUTPUTS]]
             raise _invalid(where, repr(output), f"an output of the system ({', '.join(outs)})")
         return _Slot("rule", 1, self._names[output][1], int(number) - 1, self._names[output][1])
 
@@ -111,7 +110,7 @@ class SystemParameters:
         if not is_system_parameter(name):
             return 0
         s = self._slot(name)
-        return len(self._parts[8][s.variable][2]) if s.kind == "rule" else 0
+        return len(self._parts[_OUTPUTS][s.variable][2]) if s.kind == "rule" else 0
 
     def check(self, name: str, bounds: tuple[float, float]) -> None:
         """An error unless ``name`` is a parameter of the system and, for a rule, the
@@ -124,8 +123,8 @@ class SystemParameters:
         """The parameter's value in the starting system."""
         s = self._slot(name)
         if s.kind == "rule":
-            return float(self._parts[9][s.item][1][s.k])
-        return float(self._parts[7 + s.side][s.variable][2][s.item][2][s.k])
+            return float(self._parts[_RULES][s.item][1][s.k])
+        return float(self._parts[_INPUTS + s.side][s.variable][2][s.item][2][s.k])
 
     def fis(self, values: Mapping[str, float]) -> Fis:
         """The starting system with ``values`` (name → value) set.
@@ -136,8 +135,8 @@ class SystemParameters:
             When the sets they make do not validate (e.g. a triangle's feet crossed).
         """
         parts = list(self._parts)
-        variables = [[(v[0], v[1], [list(st) for st in v[2]]) for v in parts[7 + s]] for s in (0, 1)]
-        rules = [list(r) for r in parts[9]]
+        variables = [[(v[0], v[1], [list(st) for st in v[2]]) for v in parts[_INPUTS + s]] for s in (0, 1)]
+        rules = [list(r) for r in parts[_RULES]]
         for name, v in values.items():
             s = self._slot(name)
             if s.kind == "rule":
@@ -148,8 +147,9 @@ class SystemParameters:
                 params = list(variables[s.side][s.variable][2][s.item][2])
                 params[s.k] = float(v)
                 variables[s.side][s.variable][2][s.item][2] = params
-        parts[7], parts[8] = ([(n, r, [tuple(st) for st in sets]) for n, r, sets in vs] for vs in variables)
-        parts[9] = [tuple(r) for r in rules]
+        frozen = ([(n, r, [tuple(st) for st in sets]) for n, r, sets in vs] for vs in variables)
+        parts[_INPUTS], parts[_OUTPUTS] = frozen
+        parts[_RULES] = [tuple(r) for r in rules]
         return _fis_from_parts(tuple(parts))
 
     def surface(self, values: Mapping[str, float]) -> Surface:
