@@ -4,7 +4,7 @@
 
 use super::gains::Swings;
 use super::record::{plan, Recorder, Want, FIELDS};
-use super::reference::Reference;
+use super::reference::{leg_paths_at, LegPath, Reference};
 use super::run::Servo;
 use super::value::Value;
 use crate::error::{Error, Result};
@@ -94,6 +94,8 @@ pub(crate) const MAX_LANES: usize = 8;
 pub(crate) struct Source<'a, T> {
     t0: f64,
     refs: Vec<&'a dyn Reference>,
+    /// The lanes' references as tables, when every one is a [`LegPath`].
+    paths: Option<Vec<&'a LegPath>>,
     shared: bool,
     rates: bool,
     tr: T,
@@ -107,9 +109,12 @@ impl<'a, T: Value> Source<'a, T> {
     pub(crate) fn new(servos: &[&Servo], refs: &[&'a dyn Reference], rates: bool) -> Self {
         let lane = |l: usize| servos[l.min(servos.len() - 1)].config();
         let shared = refs.iter().all(|r| std::ptr::addr_eq(*r, refs[0]));
+        let refs: Vec<&'a dyn Reference> =
+            (0..T::LANES).map(|l| refs[l.min(refs.len() - 1)]).collect();
         Source {
             t0: refs[0].start(),
-            refs: (0..T::LANES).map(|l| refs[l.min(refs.len() - 1)]).collect(),
+            paths: refs.iter().map(|r| r.leg_path()).collect(),
+            refs,
             shared,
             rates,
             tr: T::from_fn(|l| lane(l).transmission),
@@ -128,14 +133,18 @@ impl<'a, T: Value> Source<'a, T> {
     #[inline(always)]
     pub(crate) fn read(&self, t: f64) -> Inputs<T> {
         // (A single run's reference is always shared: known when compiled.)
-        let q: [T; 3] = if T::LANES == 1 || self.shared {
-            self.eval(self.refs[0], t).map(T::splat)
-        } else {
-            let mut q = [[0.0; 3]; MAX_LANES];
-            for (ql, r) in q.iter_mut().zip(&self.refs) {
-                *ql = self.eval(*r, t);
+        let one = T::LANES == 1 || self.shared;
+        let q: [T; 3] = match &self.paths {
+            Some(p) if one => leg_paths_at::<f64>(&p[..1], t, self.rates).map(T::splat),
+            Some(p) => leg_paths_at(p, t, self.rates),
+            None if one => self.eval(self.refs[0], t).map(T::splat),
+            None => {
+                let mut q = [[0.0; 3]; MAX_LANES];
+                for (ql, r) in q.iter_mut().zip(&self.refs) {
+                    *ql = self.eval(*r, t);
+                }
+                [0, 1, 2].map(|i| T::from_fn(|l| q[l][i]))
             }
-            [0, 1, 2].map(|i| T::from_fn(|l| q[l][i]))
         };
         let load = if self.loaded {
             T::select(T::splat(t).lt(self.load_time), T::splat(0.0), self.load)

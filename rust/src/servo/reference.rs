@@ -1,5 +1,7 @@
 //! Joint references: the desired angle q (with q̇, q̈) at any time.
 
+use super::drive::MAX_LANES;
+use super::value::Value;
 use crate::error::{Error, Result};
 
 /// A joint reference: angle (joint units: mm for a carriage, deg for a revolute joint),
@@ -16,6 +18,11 @@ pub trait Reference: Sync {
     /// zero): a run with acceleration feedforward needs it.
     fn knows_acceleration(&self) -> bool {
         true
+    }
+    /// The reference as a [`LegPath`] table, when it is one (a batch then reads its
+    /// lanes' tables together instead of calling each through the trait).
+    fn leg_path(&self) -> Option<&LegPath> {
+        None
     }
     /// First time the reference is defined, s.
     fn start(&self) -> f64;
@@ -403,25 +410,101 @@ impl LegPath {
     }
 }
 
+/// q(s) of a [`LegPath`] cell, the one expression [`interpolate`] and `position` share.
+#[inline(always)]
+fn cubic<T: Value>(c: &[T; 6], s: T) -> T {
+    c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+}
+
+/// (q, q̇, q̈) of a [`LegPath`] cell at fraction `s`, the interval `h` s long: one body for a
+/// single run (`f64`) and a batch's lanes, so each lane gets the single run's bits.
+#[inline(always)]
+fn interpolate<T: Value>(c: [T; 6], s: T, h: T) -> [T; 3] {
+    let dq = (c[1] + s * (c[2] * 2.0 + s * (c[3] * 3.0))) / h;
+    [cubic(&c, s), dq, c[4] + s * (c[5] - c[4])]
+}
+
+/// `paths`' (q, q̇, q̈) at `t` s, one path a lane (q alone unless `rates`): each lane
+/// located on its own table, then interpolated together; a lane's values are its
+/// path's [`Reference::eval`] bit for bit.
+#[inline(always)]
+pub(crate) fn leg_paths_at<T: Value>(paths: &[&LegPath], t: f64, rates: bool) -> [T; 3] {
+    let mut cells = [[0.0; 6]; MAX_LANES];
+    let (mut s, mut h) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+    for (l, p) in paths.iter().enumerate().take(T::LANES) {
+        let (c, sl) = p.locate(t);
+        (cells[l], s[l], h[l]) = (*c, sl, p.h);
+    }
+    let c: [T; 6] = std::array::from_fn(|i| T::from_fn(|l| cells[l][i]));
+    let s = T::from_fn(|l| s[l]);
+    if rates {
+        interpolate(c, s, T::from_fn(|l| h[l]))
+    } else {
+        [cubic(&c, s), T::splat(0.0), T::splat(0.0)]
+    }
+}
+
 impl Reference for LegPath {
     #[inline]
     fn eval(&self, t: f64) -> [f64; 3] {
         let (c, s) = self.locate(t);
-        let q = c[0] + s * (c[1] + s * (c[2] + s * c[3]));
-        let dq = (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3]))) / self.h;
-        let ddq = c[4] + s * (c[5] - c[4]);
-        [q, dq, ddq]
+        interpolate(*c, s, self.h)
     }
     #[inline]
     fn position(&self, t: f64) -> f64 {
-        // The same expression as `eval`'s q, so both give the same bits.
         let (c, s) = self.locate(t);
-        c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+        cubic(c, s)
+    }
+    fn leg_path(&self) -> Option<&LegPath> {
+        Some(self)
     }
     fn start(&self) -> f64 {
         self.t0
     }
     fn end(&self) -> f64 {
         self.t0 + self.h * self.cells.len() as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::servo::value::Lanes;
+
+    /// A batch reads its lanes' tables together ([`leg_paths_at`]): each lane gets its
+    /// table's own `eval` (with rates) or `position` (without) bit for bit, on tables of
+    /// different spacings and lengths, inside, outside and at NaN.
+    #[test]
+    fn lanes_read_their_tables_with_the_single_reads_bits() {
+        let table = |l: usize| {
+            let (h, n) = (1e-5 * (1.0 + 0.1 * l as f64), 20 + 3 * l);
+            let nodes: Vec<[f64; 3]> = (0..=n)
+                .map(|i| {
+                    let x = i as f64 * 0.37 + l as f64;
+                    [x.sin(), 1e3 * x.cos(), -1e5 * x.sin()]
+                })
+                .collect();
+            LegPath::from_nodes(0.0, h, &nodes)
+        };
+        let paths: Vec<LegPath> = (0..MAX_LANES).map(table).collect();
+        let refs: Vec<&LegPath> = paths.iter().collect();
+        for k in -3..400 {
+            let t = if k == -3 { f64::NAN } else { k as f64 * 7.3e-7 };
+            let [q, qd, qdd]: [Lanes<MAX_LANES>; 3] = leg_paths_at(&refs, t, true);
+            let [p, ..]: [Lanes<MAX_LANES>; 3] = leg_paths_at(&refs, t, false);
+            for (l, path) in paths.iter().enumerate() {
+                let want = path.eval(t).map(f64::to_bits);
+                assert_eq!(
+                    [q[l], qd[l], qdd[l]].map(f64::to_bits),
+                    want,
+                    "lane {l}, t {t}"
+                );
+                assert_eq!(
+                    p[l].to_bits(),
+                    path.position(t).to_bits(),
+                    "lane {l}, t {t}"
+                );
+            }
+        }
     }
 }
