@@ -7,8 +7,9 @@
 //! envelope is then split where the leading set changes (a bracketed root of the
 //! difference of two sets, or a closed form where one of them is flat at its clip
 //! level), so that each piece is one implied set, integrated in closed form (a constant
-//! clip level, a gaussian by erf, a piecewise polynomial by a 3-point Gauss rule) or by
-//! an adaptive 15-point Gauss–Kronrod rule. Other aggregations are smooth between
+//! clip level, a gaussian by erf, a piecewise polynomial by a 3-point Gauss rule, a
+//! sigmoid or a difference of two by the dilogarithm) or by an adaptive 15-point
+//! Gauss–Kronrod rule. Other aggregations are smooth between
 //! breakpoints and go to the Gauss–Kronrod rule directly. Tolerance: each piece's
 //! moments to [`REL_TOL`] of (width × height), far below 1e-9 of the range on the
 //! centroid (`docs/fuzzy-files.md`). A set is evaluated only where it could lead: never
@@ -22,6 +23,14 @@ use super::system::Defuzz;
 pub(crate) const REL_TOL: f64 = 1e-12;
 /// The floor of a panel's tolerance scale, as a share of the aggregate's height.
 const HEIGHT_SHARE: f64 = 1e-3;
+/// Breakpoints closer than this share of the range are merged.
+const MERGE: f64 = 1e-15;
+/// The least g·(b − a) a sigmoid's closed-form moments are used for: their error grows
+/// as the square of its inverse, to 3·10⁻¹³ of width × height at 0.1 (against mpmath,
+/// `docs/fuzzy-files.md`).
+const SIGMOID_SPAN: f64 = 0.1;
+/// Bracket of a level crossing or of a switch of leaders, as a share of the range.
+const SWITCH_TOL: f64 = 1e-10;
 /// Deepest bisection of one piece (adaptive quadrature) or of one envelope interval.
 const MAX_DEPTH: u32 = 30;
 /// Most Gauss–Kronrod panels of one defuzzification, and most pieces of its envelope: a
@@ -183,14 +192,20 @@ impl Aggregate<'_> {
                 for &b in kinks.iter().chain([hi].iter()) {
                     let fb = mf.eval(b);
                     if (fa - level) * (fb - level) < 0.0 {
-                        s.bp.push(mf.crossing(a, b, fa, fb, level));
+                        s.bp.push(mf.crossing_within(a, b, fa, fb, level, self.switch_tol()));
                     }
                     (a, fa) = (b, fb);
                 }
             }
         }
         s.bp.sort_by(|a, b| a.total_cmp(b));
-        s.bp.dedup();
+        // Breakpoints a rounding apart (a kink and a crossing computed next to it) are
+        // one: the sliver between them holds nothing a quadrature could see.
+        let close = MERGE * (hi - lo);
+        s.bp.dedup_by(|b, a| *b - *a <= close);
+        if let Some(last) = s.bp.last_mut() {
+            *last = hi;
+        }
         s.pieces.clear();
         if self.agg != SNorm::Max {
             for w in s.bp.windows(2) {
@@ -260,10 +275,18 @@ impl Aggregate<'_> {
         self.imp == TNorm::Min && self.mf(t).eval(mid(a, b)) >= self.sets[t].level
     }
 
+    /// How wide a bracket may stay around a level crossing or a switch of leaders: there
+    /// the integrand is continuous, so a cut moved by δ moves the moments by about
+    /// slope × δ², far below the quadrature's tolerance.
+    fn switch_tol(&self) -> f64 {
+        SWITCH_TOL * (self.hi - self.lo)
+    }
+
     /// Where unclipped kept set `t` reaches `level` on `[a, b]`.
     fn meets(&self, t: usize, level: f64, a: f64, b: f64) -> f64 {
         let mf = self.mf(t);
-        mf.crossing(a, b, mf.eval(a), mf.eval(b), level).clamp(a, b)
+        mf.crossing_within(a, b, mf.eval(a), mf.eval(b), level, self.switch_tol())
+            .clamp(a, b)
     }
 
     /// Kept set k's value at breakpoint i (evaluated where `s.vals` holds a bound).
@@ -289,7 +312,7 @@ impl Aggregate<'_> {
         depth: u32,
         out: &mut Vec<(f64, f64, u32)>,
     ) {
-        if depth > MAX_DEPTH || out.len() > MAX_PIECES || b - a <= 1e-15 * (self.hi - self.lo) {
+        if depth > MAX_DEPTH || out.len() > MAX_PIECES || b - a <= MERGE * (self.hi - self.lo) {
             out.push((a, b, MIXED));
             return;
         }
@@ -302,7 +325,7 @@ impl Aggregate<'_> {
             (false, false, true) => self.meets(ti, self.sets[tj].level, a, b),
             _ => {
                 let g = |y: f64| self.phi(ti, y) - self.phi(tj, y);
-                root(g, a, b, g(a), g(b))
+                root(g, (a, b), (g(a), g(b)), self.switch_tol())
             }
         };
         // Does another set lead at c? (Not one that stays below the leaders there.)
@@ -351,6 +374,12 @@ impl Aggregate<'_> {
             return (0.0, 0.0);
         }
         if t == MIXED {
+            if b - a <= MERGE * (self.hi - self.lo) {
+                // A sliver: its midpoint rule is exact to far below a rounding of the total.
+                let (y, w) = (mid(a, b), b - a);
+                let v = self.value(keep, y);
+                return (v * w, v * w * y);
+            }
             return adaptive(&|y| self.value(keep, y), a, b, 0, budget);
         }
         let (mf, level) = (self.mf(t as usize), self.sets[t as usize].level);
@@ -367,6 +396,11 @@ impl Aggregate<'_> {
             (Some(k), None) if mf.is_piecewise_polynomial() => {
                 let (p0, p1) = gauss3(&|y| mf.eval(y), a, b);
                 return (k * p0, k * p1);
+            }
+            (Some(k), None) => {
+                if let Some((p0, p1)) = sigmoid_moments(mf, a, b) {
+                    return (k * p0, k * p1);
+                }
             }
             _ => {}
         }
@@ -451,7 +485,7 @@ impl Aggregate<'_> {
                     (false, false) => continue,
                     (true, false) | (false, true) => {
                         let g = |y: f64| self.phi(t, y) - cut;
-                        let x = root(g, a, b, fa - cut, fb - cut);
+                        let x = root(g, (a, b), (fa - cut, fb - cut), 0.0);
                         if fa >= cut {
                             (a, x)
                         } else {
@@ -537,6 +571,80 @@ fn gauss_moments(k: f64, sigma: f64, c: f64, a: f64, b: f64) -> (f64, f64) {
     let m0 = k * sigma * (std::f64::consts::PI / 2.0).sqrt() * diff;
     let (ea, eb) = ((-za * za).exp(), (-zb * zb).exp());
     (m0, c * m0 + k * sigma * sigma * (ea - eb))
+}
+
+/// (∫, ∫y) over [a, b] of a `sigmf`, or of a `dsigmf` whose two sigmoids keep their order
+/// there (true between its kinks), in closed form; `None` for other sets, for a piece
+/// over which a gain's argument moves by less than [`SIGMOID_SPAN`] (the closed form's
+/// differences then cost digits, and the Kronrod rule needs one panel), or for a result
+/// that is not finite.
+fn sigmoid_moments(mf: &Mf, a: f64, b: f64) -> Option<(f64, f64)> {
+    let spans = |g: f64| g.abs() * (b - a) >= SIGMOID_SPAN;
+    let (m0, m1) = match *mf {
+        Mf::Sigmoid { a: g, c } if spans(g) => sigmoid_on(g, c, a, b),
+        Mf::SigmoidDifference { a1, c1, a2, c2 } if spans(a1) && spans(a2) => {
+            // The two sigmoids' "1 −" parts cancel exactly where both are past ½.
+            let (s1, s2) = (sigmoid_on(a1, c1, a, b), sigmoid_on(a2, c2, a, b));
+            let (m0, m1) = (s1.0 - s2.0, s1.1 - s2.1);
+            if m0 < 0.0 {
+                (-m0, -m1)
+            } else {
+                (m0, m1)
+            }
+        }
+        _ => return None,
+    };
+    (m0.is_finite() && m1.is_finite()).then_some((m0, m1))
+}
+
+/// (∫, ∫y) over [a, b] of σ(g(y − c)), split at c: below it by [`sigmoid_tail`], above it
+/// as 1 − σ(−g(y − c)), so a sigmoid near 1 keeps its digits.
+fn sigmoid_on(g: f64, c: f64, a: f64, b: f64) -> (f64, f64) {
+    let side = |p: f64, q: f64| {
+        if g * (mid(p, q) - c) <= 0.0 {
+            sigmoid_tail(g, c, p, q)
+        } else {
+            let (r0, r1) = sigmoid_tail(-g, c, p, q);
+            ((q - p) - r0, 0.5 * (q - p) * (p + q) - r1)
+        }
+    };
+    if a < c && c < b {
+        let (l, r) = (side(a, c), side(c, b));
+        (l.0 + r.0, l.1 + r.1)
+    } else {
+        side(a, b)
+    }
+}
+
+/// (∫, ∫y) over [p, q] of σ(u), u = g(y − c) ≤ 0 there: with s = ln(1 + eᵘ),
+/// ∫σ dy = [s]/g and ∫yσ dy = c∫σ dy + [u s + Li₂(−eᵘ)]/g², where
+/// Li₂(−eᵘ) = −Li₂(σ(u)) − s²/2 (Landen) and Li₂(σ(u)) = Σ Bₙ s^(n+1)/(n+1)!, s ≤ ln 2.
+fn sigmoid_tail(g: f64, c: f64, p: f64, q: f64) -> (f64, f64) {
+    let at = |y: f64| {
+        let u = (g * (y - c)).min(0.0);
+        let s = u.exp().ln_1p();
+        (s, u * s - 0.5 * s * s - li2_of_sigmoid(s))
+    };
+    let ((sp, gp), (sq, gq)) = (at(p), at(q));
+    let m0 = (sq - sp) / g;
+    (m0, c * m0 + (gq - gp) / (g * g))
+}
+
+/// Li₂(σ(u)) from s = −ln(1 − σ(u)) ∈ [0, ln 2]: the Bernoulli series Σ Bₙ s^(n+1)/(n+1)!
+/// to s¹⁷ (the next term is below 10⁻¹⁸ there).
+fn li2_of_sigmoid(s: f64) -> f64 {
+    const ODD: [f64; 7] = [
+        -2.777_777_777_777_778e-4,
+        4.724_111_866_969_01e-6,
+        -9.185_773_074_661_964e-8,
+        1.897_886_998_897_1e-9,
+        -4.064_761_645_144_225_6e-11,
+        8.921_691_020_456_452e-13,
+        -1.993_929_586_072_107_4e-14,
+    ];
+    let s2 = s * s;
+    let tail = ODD.iter().rev().fold(0.0, |acc, &k| acc * s2 + k);
+    s + s2 * (-0.25 + s * (1.0 / 36.0 + s2 * tail))
 }
 
 /// 3-point Gauss–Legendre (exact for polynomials of degree ≤ 5), about the middle.
@@ -637,5 +745,66 @@ mod tests {
             (e0 - k0).abs() < 1e-14 && (e1 - k1).abs() < 1e-14,
             "{e0} {k0} {e1} {k1}"
         );
+    }
+
+    /// The closed-form moments of sigmoid pieces against adaptive Gauss–Kronrod: both
+    /// sides of the centre and across it, steep and shallow gains of either sign, deep
+    /// tails (where a sigmoid is near 0 or near 1) and a `dsigmf` whose sigmoids cancel.
+    #[test]
+    fn sigmoid_moments_agree_with_kronrod() {
+        let budget = Budget::new(1.0);
+        let cases = [
+            (Mf::Sigmoid { a: 0.6, c: 5.0 }, -20.0, 5.0),
+            (Mf::Sigmoid { a: 0.6, c: 5.0 }, -3.0, 14.0),
+            (Mf::Sigmoid { a: -0.4, c: 2.0 }, 2.0, 30.0),
+            (Mf::Sigmoid { a: 3.0, c: 0.0 }, 8.0, 9.0),
+            (Mf::Sigmoid { a: 40.0, c: -1.0 }, -1.3, -0.9),
+            (Mf::Sigmoid { a: 0.05, c: 7.0 }, -50.0, 60.0),
+            (Mf::Sigmoid { a: 0.4, c: 7.0 }, 6.9, 7.2),
+            (Mf::Sigmoid { a: -0.6, c: 7.0 }, 1.0, 1.2),
+            (
+                Mf::SigmoidDifference {
+                    a1: 0.6,
+                    c1: -10.0,
+                    a2: 0.4,
+                    c2: 10.0,
+                },
+                -30.0,
+                4.0,
+            ),
+            (
+                Mf::SigmoidDifference {
+                    a1: 0.6,
+                    c1: -10.0,
+                    a2: 0.4,
+                    c2: 10.0,
+                },
+                40.0,
+                60.0,
+            ),
+            (
+                Mf::SigmoidDifference {
+                    a1: -2.0,
+                    c1: 3.0,
+                    a2: -0.5,
+                    c2: -1.0,
+                },
+                -8.0,
+                -1.0,
+            ),
+        ];
+        for (mf, a, b) in cases {
+            let (m0, m1) = sigmoid_moments(&mf, a, b).unwrap();
+            let (k0, k1) = adaptive(&|y| mf.eval(y), a, b, 0, &budget);
+            // REL_TOL of width × height (at most 1), and of that times |y| for ∫y.
+            let scale = (b - a) * (1.0 + a.abs().max(b.abs()));
+            assert!(
+                (m0 - k0).abs() <= REL_TOL * (b - a) && (m1 - k1).abs() <= REL_TOL * scale,
+                "{mf:?} on [{a}, {b}]: {m0} {k0}, {m1} {k1}"
+            );
+        }
+        // A zero gain, and a piece too short for the gain, are left to the Kronrod rule.
+        assert!(sigmoid_moments(&Mf::Sigmoid { a: 0.0, c: 1.0 }, 0.0, 1.0).is_none());
+        assert!(sigmoid_moments(&Mf::Sigmoid { a: 1e-3, c: 7.0 }, -40.0, 50.0).is_none());
     }
 }

@@ -577,6 +577,20 @@ impl Mf {
     /// `level` lies between μ(a) = `fa` and μ(b) = `fb`: the closed form where the
     /// function has one, a bracketed root search otherwise.
     pub fn crossing(&self, a: f64, b: f64, fa: f64, fb: f64, level: f64) -> f64 {
+        self.crossing_within(a, b, fa, fb, level, 0.0)
+    }
+
+    /// [`Mf::crossing`], a bracketed search stopping once its bracket is `tol` wide (0:
+    /// to the last bits).
+    pub(crate) fn crossing_within(
+        &self,
+        a: f64,
+        b: f64,
+        fa: f64,
+        fb: f64,
+        level: f64,
+        tol: f64,
+    ) -> f64 {
         let pick = |cands: [f64; 2]| -> Option<f64> {
             cands
                 .into_iter()
@@ -633,9 +647,20 @@ impl Mf {
                 let r = (-g * 0.5 * (fall - rise)).exp();
                 sigmoid_bump_at(g, 0.5 * (rise + fall), r, 1.0 + r * r - 1.0 / level).and_then(pick)
             }
+            Mf::SigmoidDifference { a1, c1, a2, c2 } => {
+                let pair = [(a1, c1), (a2, c2)];
+                return sigmoid_difference_at(pair, (a, b), (fa - level, fb - level), level, tol);
+            }
             _ => None,
         };
-        closed.unwrap_or_else(|| root(|x| self.eval(x) - level, a, b, fa - level, fb - level))
+        closed.unwrap_or_else(|| {
+            root(
+                |x| self.eval(x) - level,
+                (a, b),
+                (fa - level, fb - level),
+                tol,
+            )
+        })
     }
 
     fn is_piecewise_linear_on_pieces(&self) -> bool {
@@ -656,6 +681,61 @@ fn s_curve_at(a: f64, b: f64, level: f64) -> Option<f64> {
     } else {
         b - (b - a) * (0.5 * (1.0 - level)).sqrt()
     })
+}
+
+/// Where |σ(a₁(x − c₁)) − σ(a₂(x − c₂))| = `level` on `[a, b]`, the difference monotone
+/// there with f = μ − level at a and b (`fab`) on either side: Newton's method, kept in
+/// the bracket (bisection where a step would leave it), until a step is below `tol` (or
+/// the last bits). It starts where one sigmoid alone would make the level with the other
+/// at 0 or 1 (within σ of the other of the answer, on each flank of a wide bump).
+fn sigmoid_difference_at(
+    pair: [(f64, f64); 2],
+    (a, b): (f64, f64),
+    (fa, fb): (f64, f64),
+    level: f64,
+    tol: f64,
+) -> f64 {
+    if fa == 0.0 || fb == 0.0 || fa.signum() == fb.signum() {
+        return if fa == 0.0 { a } else { b };
+    }
+    let logit = |p: f64| (p / (1.0 - p)).ln();
+    let secant = (a * fb - b * fa) / (fb - fa);
+    // Of those inside the bracket, the one nearest the secant's point (else that point).
+    let (mut x, mut nearest) = (secant, f64::INFINITY);
+    for (g, c) in pair {
+        for p in [level, 1.0 - level] {
+            let guess = c + logit(p) / g;
+            if guess > a && guess < b && (guess - secant).abs() < nearest {
+                (x, nearest) = (guess, (guess - secant).abs());
+            }
+        }
+    }
+    let [(g1, c1), (g2, c2)] = pair;
+    let (mut lo, mut hi) = (a, b);
+    for _ in 0..200 {
+        let (s1, s2) = (sig(g1, c1, x), sig(g2, c2, x));
+        let d = s1 - s2;
+        let f = d.abs() - level;
+        if f == 0.0 {
+            return x;
+        }
+        if f.signum() == fa.signum() {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let slope = d.signum() * (g1 * s1 * (1.0 - s1) - g2 * s2 * (1.0 - s2));
+        let mut next = x - f / slope;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let close = tol.max(4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE));
+        if (next - x).abs() <= close || hi - lo <= close {
+            return next;
+        }
+        x = next;
+    }
+    x
 }
 
 /// The two points m ± z of a sigmoid bump of gain `g` about `m` at a level: with
@@ -735,7 +815,12 @@ fn peak(mf: &Mf, lo: f64, hi: f64) -> f64 {
 /// A root of `f` in `[a, b]` where `f(a) = fa` and `f(b) = fb` have opposite signs (or
 /// one is 0): the Illinois variant of regula falsi, with bisection when it stalls, to
 /// the last bits of the interval.
-pub(crate) fn root(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+pub(crate) fn root(
+    f: impl Fn(f64) -> f64,
+    (a, b): (f64, f64),
+    (fa, fb): (f64, f64),
+    tol: f64,
+) -> f64 {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
     if fa == 0.0 {
         return a;
@@ -777,7 +862,7 @@ pub(crate) fn root(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> 
             }
             side = 1;
         }
-        if b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(f64::MIN_POSITIVE) {
+        if b - a <= tol.max(4.0 * f64::EPSILON * a.abs().max(b.abs()).max(f64::MIN_POSITIVE)) {
             break;
         }
     }
