@@ -18,7 +18,7 @@ Usage:
 
     python benches/python/fuzzy.py [--n 100000]
     python benches/python/fuzzy.py --systems [--rows 4000]
-    python benches/python/fuzzy.py --smooth [--rows 4000]
+    python benches/python/fuzzy.py --smooth [--rows 4000] [--repeat 5]
 """
 
 from __future__ import annotations
@@ -328,7 +328,7 @@ SMOOTH_OUTPUTS: dict[str, Callable[[float], tuple[str, list[float]]]] = {
 }
 
 
-def smooth_systems(rows: int) -> None:
+def smooth_systems(rows: int, repeat: int) -> None:
     table = [[(r + c) // 2 + 1 for c in range(7)] for r in range(7)]
     grid49 = [([c + 1, r + 1], [table[r][c]], 1.0, True) for r in range(7) for c in range(7)]
     x = np.random.default_rng(1).uniform(-6, 6, (rows, 2))
@@ -342,7 +342,7 @@ def smooth_systems(rows: int) -> None:
                 [("u", (-60, 60), sets)],
                 grid49,
             )
-            t = _per_eval(fis, x, repeat=5)
+            t = _per_eval(fis, x, repeat=repeat)
             ref = fis.with_options(resolution=1_000_000, sampling="midpoint").evaluate(x[:20])
             err = float(np.abs(fis.evaluate(x[:20]) - ref).max() / 120)
             print(f"{inputs:8s} {name:24s} {1e-3 / t:9.0f} {err:10.1e}")
@@ -354,9 +354,10 @@ def main() -> None:
     ap.add_argument("--systems", action="store_true", help="example systems against fuzzylite's C++ engine")
     ap.add_argument("--smooth", action="store_true", help="prp3's exact centroid on every smooth output set")
     ap.add_argument("--rows", type=int, default=4000)
+    ap.add_argument("--repeat", type=int, default=5, help="--smooth: best of this many timings a system")
     args = ap.parse_args()
     if args.smooth:
-        smooth_systems(args.rows)
+        smooth_systems(args.rows, args.repeat)
         return
     if args.systems:
         systems_against_fuzzylite(args.rows)

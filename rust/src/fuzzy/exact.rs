@@ -8,8 +8,8 @@
 //! difference of two sets, or a closed form where one of them is flat at its clip
 //! level), so that each piece is one implied set, integrated in closed form (a constant
 //! clip level, a gaussian by erf, a piecewise polynomial by a 3-point Gauss rule, a
-//! sigmoid or a difference of two by the dilogarithm) or by an adaptive 15-point
-//! Gauss–Kronrod rule. Other aggregations are smooth between
+//! sigmoid, a difference of two or a product of opposite gains by the dilogarithm) or by
+//! an adaptive 15-point Gauss–Kronrod rule. Other aggregations are smooth between
 //! breakpoints and go to the Gauss–Kronrod rule directly. Tolerance: each piece's
 //! moments to [`REL_TOL`] of (width × height), far below 1e-9 of the range on the
 //! centroid (`docs/fuzzy-files.md`). A set is evaluated only where it could lead: never
@@ -573,8 +573,9 @@ fn gauss_moments(k: f64, sigma: f64, c: f64, a: f64, b: f64) -> (f64, f64) {
     (m0, c * m0 + k * sigma * sigma * (ea - eb))
 }
 
-/// (∫, ∫y) over [a, b] of a `sigmf`, or of a `dsigmf` whose two sigmoids keep their order
-/// there (true between its kinks), in closed form; `None` for other sets, for a piece
+/// (∫, ∫y) over [a, b] of a `sigmf`, of a `dsigmf` whose two sigmoids keep their order
+/// there (true between its kinks), or of a `psigmf` of opposite gains, in closed form;
+/// `None` for other sets, for a piece
 /// over which a gain's argument moves by less than [`SIGMOID_SPAN`] (the closed form's
 /// differences then cost digits, and the Kronrod rule needs one panel), or for a result
 /// that is not finite.
@@ -591,6 +592,16 @@ fn sigmoid_moments(mf: &Mf, a: f64, b: f64) -> Option<(f64, f64)> {
             } else {
                 (m0, m1)
             }
+        }
+        Mf::SigmoidProduct { a1, c1, a2, c2 } if a2 == -a1 && spans(a1) => {
+            // σ(g(y − c₁))·σ(−g(y − c₂)) = (σ(g(y − c₁)) − σ(g(y − c₂)))/(1 − e^(−g(c₂ − c₁)))
+            // (partial fractions in e^(−g(y − c₁))), kept from where 1 − e^… cancels.
+            let k = -(-a1 * (c2 - c1)).exp_m1();
+            if k.abs() < 1e-3 {
+                return None;
+            }
+            let (s1, s2) = (sigmoid_on(a1, c1, a, b), sigmoid_on(a1, c2, a, b));
+            ((s1.0 - s2.0) / k, (s1.1 - s2.1) / k)
         }
         _ => return None,
     };
@@ -792,6 +803,26 @@ mod tests {
                 -8.0,
                 -1.0,
             ),
+            (
+                Mf::SigmoidProduct {
+                    a1: 0.5,
+                    c1: -10.0,
+                    a2: -0.5,
+                    c2: 10.0,
+                },
+                -25.0,
+                3.0,
+            ),
+            (
+                Mf::SigmoidProduct {
+                    a1: -1.5,
+                    c1: 2.0,
+                    a2: 1.5,
+                    c2: 1.0,
+                },
+                -4.0,
+                9.0,
+            ),
         ];
         for (mf, a, b) in cases {
             let (m0, m1) = sigmoid_moments(&mf, a, b).unwrap();
@@ -806,5 +837,14 @@ mod tests {
         // A zero gain, and a piece too short for the gain, are left to the Kronrod rule.
         assert!(sigmoid_moments(&Mf::Sigmoid { a: 0.0, c: 1.0 }, 0.0, 1.0).is_none());
         assert!(sigmoid_moments(&Mf::Sigmoid { a: 1e-3, c: 7.0 }, -40.0, 50.0).is_none());
+        let product = |a2: f64| Mf::SigmoidProduct {
+            a1: 0.5,
+            c1: 0.0,
+            a2,
+            c2: 1e-4,
+        };
+        // Gains that are not opposite, and centres too close for the partial fractions.
+        assert!(sigmoid_moments(&product(-0.4), -9.0, 9.0).is_none());
+        assert!(sigmoid_moments(&product(-0.5), -9.0, 9.0).is_none());
     }
 }
