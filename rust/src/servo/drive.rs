@@ -134,10 +134,12 @@ impl<'a, T: Value> Source<'a, T> {
     pub(crate) fn read(&self, t: f64) -> Inputs<T> {
         // (A single run's reference is always shared: known when compiled.)
         let one = T::LANES == 1 || self.shared;
+        // One reference: called through the trait, out of line (inlined, its division
+        // and conversion lengthened the exact PI step's loop: 1.03 ms against 0.85 ms a
+        // paper run).
         let q: [T; 3] = match &self.paths {
-            Some(p) if one => leg_paths_at::<f64>(&p[..1], t, self.rates).map(T::splat),
+            _ if one => self.eval(self.refs[0], t).map(T::splat),
             Some(p) => leg_paths_at(p, t, self.rates),
-            None if one => self.eval(self.refs[0], t).map(T::splat),
             None => {
                 let mut q = [[0.0; 3]; MAX_LANES];
                 for (ql, r) in q.iter_mut().zip(&self.refs) {
@@ -160,7 +162,7 @@ impl<'a, T: Value> Source<'a, T> {
     }
 
     #[inline(always)]
-    fn eval(&self, r: &dyn Reference, t: f64) -> [f64; 3] {
+    fn eval<R: Reference + ?Sized>(&self, r: &R, t: f64) -> [f64; 3] {
         if self.rates {
             r.eval(t)
         } else {
