@@ -575,7 +575,8 @@ impl Mf {
 
     /// A point `x` in `[a, b]` with μ(x) = `level`, where μ is monotone on `[a, b]` and
     /// `level` lies between μ(a) = `fa` and μ(b) = `fb`: the closed form where the
-    /// function has one, a bracketed root search otherwise.
+    /// function has one, Newton's method for a `dsigmf` of unequal gains, a bracketed
+    /// root search otherwise.
     pub fn crossing(&self, a: f64, b: f64, fa: f64, fb: f64, level: f64) -> f64 {
         self.crossing_within(a, b, fa, fb, level, 0.0)
     }
@@ -684,10 +685,10 @@ fn s_curve_at(a: f64, b: f64, level: f64) -> Option<f64> {
 }
 
 /// Where |σ(a₁(x − c₁)) − σ(a₂(x − c₂))| = `level` on `[a, b]`, the difference monotone
-/// there with f = μ − level at a and b (`fab`) on either side: Newton's method, kept in
-/// the bracket (bisection where a step would leave it), until a step is below `tol` (or
-/// the last bits). It starts where one sigmoid alone would make the level with the other
-/// at 0 or 1 (within σ of the other of the answer, on each flank of a wide bump).
+/// there and f = μ − level at a and b on either side: Newton's method, kept in the
+/// bracket (bisection where a step would leave it), until a step is below `tol` (or the
+/// last bits). It starts where one sigmoid alone makes the level while the other is taken
+/// as 0 or 1, which on either flank of a wide bump is off by about the other's value.
 fn sigmoid_difference_at(
     pair: [(f64, f64); 2],
     (a, b): (f64, f64),
@@ -813,8 +814,8 @@ fn peak(mf: &Mf, lo: f64, hi: f64) -> f64 {
 }
 
 /// A root of `f` in `[a, b]` where `f(a) = fa` and `f(b) = fb` have opposite signs (or
-/// one is 0): the Illinois variant of regula falsi, with bisection when it stalls, to
-/// the last bits of the interval.
+/// one is 0): the Illinois variant of regula falsi, with bisection when it stalls, until
+/// the bracket is `tol` wide (0: to the last bits of the interval).
 pub(crate) fn root(
     f: impl Fn(f64) -> f64,
     (a, b): (f64, f64),

@@ -94,7 +94,8 @@ pub(crate) const MAX_LANES: usize = 8;
 pub(crate) struct Source<'a, T> {
     t0: f64,
     refs: Vec<&'a dyn Reference>,
-    /// The lanes' references as tables, when every one is a [`LegPath`].
+    /// The lanes' own references as tables, when there are several and every one is a
+    /// [`LegPath`] (read lane-wise; a single reference is called through the trait).
     paths: Option<Vec<&'a LegPath>>,
     shared: bool,
     rates: bool,
@@ -113,7 +114,9 @@ impl<'a, T: Value> Source<'a, T> {
             (0..T::LANES).map(|l| refs[l.min(refs.len() - 1)]).collect();
         Source {
             t0: refs[0].start(),
-            paths: refs.iter().map(|r| r.leg_path()).collect(),
+            paths: (T::LANES > 1 && !shared)
+                .then(|| refs.iter().map(|r| r.leg_path()).collect())
+                .flatten(),
             refs,
             shared,
             rates,
@@ -132,13 +135,11 @@ impl<'a, T: Value> Source<'a, T> {
     /// The inputs at `t` s.
     #[inline(always)]
     pub(crate) fn read(&self, t: f64) -> Inputs<T> {
-        // (A single run's reference is always shared: known when compiled.)
-        let one = T::LANES == 1 || self.shared;
-        // One reference: called through the trait, out of line (inlined, its division
-        // and conversion lengthened the exact PI step's loop: 1.03 ms against 0.85 ms a
-        // paper run).
+        // One reference (a single run's is always shared: known when compiled) is called
+        // through the trait, out of line: inlined, its division and conversion lengthened
+        // the exact PI step's loop (1.03 ms against 0.85 ms a paper run).
         let q: [T; 3] = match &self.paths {
-            _ if one => self.eval(self.refs[0], t).map(T::splat),
+            _ if T::LANES == 1 || self.shared => self.eval(self.refs[0], t).map(T::splat),
             Some(p) => leg_paths_at(p, t, self.rates),
             None => {
                 let mut q = [[0.0; 3]; MAX_LANES];
@@ -162,7 +163,7 @@ impl<'a, T: Value> Source<'a, T> {
     }
 
     #[inline(always)]
-    fn eval<R: Reference + ?Sized>(&self, r: &R, t: f64) -> [f64; 3] {
+    fn eval(&self, r: &dyn Reference, t: f64) -> [f64; 3] {
         if self.rates {
             r.eval(t)
         } else {
