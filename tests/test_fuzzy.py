@@ -380,3 +380,44 @@ def test_fuzzed_fcl_never_crashes(edits: list[tuple[int, str]]) -> None:
     except (ParseError, InvalidParameterError):
         return
     assert np.all(np.isfinite(fis.evaluate(np.zeros((1, len(fis.inputs))))))
+
+
+def _sig(a: float, c: float, y: float) -> float:
+    return 1.0 / (1.0 + np.exp(-a * (y - c)))
+
+
+@pytest.mark.parametrize(
+    ("kind", "params", "mu"),
+    [
+        ("sigmf", lambda c: [0.3, c], lambda p, y: _sig(p[0], p[1], y)),
+        ("dsigmf", lambda c: [0.6, c - 10, 0.4, c + 10], lambda p, y: abs(_sig(p[0], p[1], y) - _sig(p[2], p[3], y))),
+        ("psigmf", lambda c: [0.5, c - 10, -0.5, c + 10], lambda p, y: _sig(p[0], p[1], y) * _sig(p[2], p[3], y)),
+    ],
+)
+def test_exact_sigmoid_centroids_agree_with_scipy_quad(kind: str, params: object, mu: object) -> None:
+    """The exact centroid of sigmoid output sets (integrated in closed form) against
+    scipy's adaptive quadrature of the aggregate written out here from MATLAB's formulas."""
+    integrate = pytest.importorskip("scipy.integrate")
+    centres = [-40.0, 0.0, 40.0]
+    out = [(f"S{k}", kind, params(c)) for k, c in enumerate(centres)]  # type: ignore[operator]
+    gauss = [(f"G{k}", "gaussmf", [2.0, c]) for k, c in enumerate([-5.0, 0.0, 5.0])]
+    rules = [([i + 1, j + 1], [min(i + j, 2) + 1], 1.0, True) for i in range(3) for j in range(3)]
+    fis = prp3.fuzzy.Fis.build([("e", (-6, 6), gauss), ("de", (-6, 6), gauss)], [("u", (-60, 60), out)], rules)
+    for x in ([1.3, -2.2], [-4.0, 3.5], [5.5, 5.9]):
+        fire = [np.exp(-0.5 * ((x[0] - c) / 2.0) ** 2) for c in (-5.0, 0.0, 5.0)]
+        fire2 = [np.exp(-0.5 * ((x[1] - c) / 2.0) ** 2) for c in (-5.0, 0.0, 5.0)]
+        level = [0.0, 0.0, 0.0]
+        for i in range(3):
+            for j in range(3):
+                k = min(i + j, 2)
+                level[k] = max(level[k], min(fire[i], fire2[j]))
+
+        def agg(y: float, level: list[float] = level) -> float:
+            return max(min(level[k], mu(out[k][2], y)) for k in range(3))  # type: ignore[operator]
+
+        pts = np.linspace(-60, 60, 61)
+        kw = {"epsabs": 1e-13, "epsrel": 1e-12, "limit": 500}
+        m0 = sum(integrate.quad(agg, a, b, **kw)[0] for a, b in zip(pts[:-1], pts[1:]))
+        m1 = sum(integrate.quad(lambda y: y * agg(y), a, b, **kw)[0] for a, b in zip(pts[:-1], pts[1:]))
+        got = float(fis.evaluate(np.array([x]))[0, 0])
+        assert abs(got - m1 / m0) <= 1e-9 * 120, (kind, x, got, m1 / m0)
