@@ -259,9 +259,11 @@ pub(crate) struct Watch<'a> {
 }
 
 /// Run `method` along `timeline` on the inputs of `source`, recording into `rec` and
-/// counting swings into `swings`; the number of steps taken. A batch's lanes run the one
-/// loop compiled for AVX2 where the CPU has it (wheels target baseline x86-64; a
-/// `target_feature` reaches only the code inlined into it, so the loop is inlined).
+/// counting swings into `swings`; the number of steps taken. The loop also runs compiled
+/// for AVX2 where the CPU has it (wheels target baseline x86-64): the same arithmetic (no
+/// fused multiply-adds) in three-operand instructions, which drop the baseline build's
+/// register copies, a quarter of a single trapezoidal step's instructions. A
+/// `target_feature` reaches only the code inlined into it, so the loop is inlined.
 #[inline(never)]
 pub(crate) fn drive<T: Value, S: Step<T>>(
     method: &mut S,
@@ -272,7 +274,7 @@ pub(crate) fn drive<T: Value, S: Step<T>>(
     watch: &Watch<'_>,
 ) -> Result<u64> {
     #[cfg(target_arch = "x86_64")]
-    if T::LANES > 1 && std::arch::is_x86_feature_detected!("avx2") {
+    if std::arch::is_x86_feature_detected!("avx2") {
         #[target_feature(enable = "avx2")]
         fn avx2<T: Value, S: Step<T>>(
             method: &mut S,

@@ -287,8 +287,10 @@ impl<const L: usize> Value for Lanes<L> {
     }
 }
 
-/// Σᵢ a[i]·x[i], the even and odd terms summed apart (each in index order) and then
-/// added: half the dependency chain of one running sum, and one order for every form.
+/// Σᵢ a[i]·x[i], the even and odd terms summed apart (each in index order, from 0.0)
+/// and then added: half the dependency chain of one running sum. (Started at the first
+/// terms instead, as [`matvec`] is, the paper PI run measured 1.25× slower:
+/// `benches/python/servo.py`.)
 #[inline(always)]
 pub fn dot<T: Value, const M: usize>(a: &[T; M], x: &[T; M]) -> T {
     let (mut even, mut odd) = (T::splat(0.0), T::splat(0.0));
@@ -303,20 +305,24 @@ pub fn dot<T: Value, const M: usize>(a: &[T; M], x: &[T; M]) -> T {
 }
 
 /// A x for A stored by columns, the even and odd columns summed apart (each in column
-/// order) and then added, as [`dot`] sums.
+/// order) and then added, as [`dot`] sums, but each sum starting at its first column: an
+/// add of 0.0 is not free (it turns −0 into +0, so the compiler keeps it), and these are
+/// on the trapezoidal step's chain.
 #[inline(always)]
 pub fn matvec<T: Value, const M: usize>(cols: &[[T; M]; M], x: &[T; M]) -> [T; M] {
-    let (mut even, mut odd) = ([T::splat(0.0); M], [T::splat(0.0); M]);
-    for j in (0..M).step_by(2) {
-        let (a, xa) = (&cols[j], x[j]);
-        for i in 0..M {
-            even[i] = even[i] + a[i] * xa;
+    let column = |j: usize| -> [T; M] {
+        if j < M {
+            std::array::from_fn(|i| cols[j][i] * x[j])
+        } else {
+            [T::splat(0.0); M]
         }
-        if j + 1 < M {
-            let (b, xb) = (&cols[j + 1], x[j + 1]);
-            for i in 0..M {
-                odd[i] = odd[i] + b[i] * xb;
-            }
+    };
+    let (mut even, mut odd) = (column(0), column(1));
+    for j in 2..M {
+        let (a, xj) = (&cols[j], x[j]);
+        let sum = if j % 2 == 0 { &mut even } else { &mut odd };
+        for i in 0..M {
+            sum[i] = sum[i] + a[i] * xj;
         }
     }
     let mut out = [T::splat(0.0); M];
@@ -329,6 +335,64 @@ pub fn matvec<T: Value, const M: usize>(cols: &[[T; M]; M], x: &[T; M]) -> [T; M
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The even terms summed in order, the odd ones likewise, then added: the orders
+    /// `dot` (from 0.0) and `matvec` (from the first terms) document, written out plainly.
+    fn by_parity(terms: &[f64], from_zero: bool) -> f64 {
+        let sum = |p: usize| {
+            let mut it = terms.iter().skip(p).step_by(2);
+            let first = if from_zero {
+                0.0
+            } else {
+                it.next().copied().unwrap_or(0.0)
+            };
+            it.fold(first, |s, t| s + t)
+        };
+        sum(0) + sum(1)
+    }
+
+    fn check_order<const M: usize>() {
+        let a: [f64; M] =
+            std::array::from_fn(|i| (i as f64 + 0.37).sin() * 10f64.powi(i as i32 % 5));
+        let x: [f64; M] = std::array::from_fn(|i| (1.3 * i as f64 - 2.1).cos() / (i + 1) as f64);
+        let terms: Vec<f64> = (0..M).map(|i| a[i] * x[i]).collect();
+        assert_eq!(
+            dot(&a, &x).to_bits(),
+            by_parity(&terms, true).to_bits(),
+            "dot, M = {M}"
+        );
+        // Columns j of A hold a scaled copy of a, so row i of A x is Σⱼ A[i][j] x[j].
+        let cols: [[f64; M]; M] =
+            std::array::from_fn(|j| std::array::from_fn(|i| a[j] * (i as f64 - 1.5)));
+        let y = matvec(&cols, &x);
+        for i in 0..M {
+            let row: Vec<f64> = (0..M).map(|j| cols[j][i] * x[j]).collect();
+            assert_eq!(
+                y[i].to_bits(),
+                by_parity(&row, false).to_bits(),
+                "matvec row {i}, M = {M}"
+            );
+        }
+        // Four lanes, each its own scaled problem: every lane is the scalar form's bits.
+        let al: [Lanes<4>; M] =
+            std::array::from_fn(|i| Lanes::from_fn(|l| a[i] * (l as f64 + 1.0)));
+        let xl: [Lanes<4>; M] = std::array::from_fn(|i| Lanes::from_fn(|l| x[i] - l as f64));
+        for l in 0..4 {
+            let (a1, x1) = (al.map(|v| v.lane(l)), xl.map(|v| v.lane(l)));
+            assert_eq!(dot(&al, &xl).lane(l).to_bits(), dot(&a1, &x1).to_bits());
+        }
+    }
+
+    #[test]
+    fn dot_and_matvec_sum_even_and_odd_terms_apart() {
+        check_order::<1>();
+        check_order::<2>();
+        check_order::<5>();
+        check_order::<6>();
+        // A product of zeros keeps the sign its terms give it (no hidden 0.0 + …).
+        let y = matvec(&[[-1.0, -1.0], [1.0, 1.0]], &[0.0, -0.0]);
+        assert!(y[0].is_sign_negative() && y[1].is_sign_negative(), "{y:?}");
+    }
 
     #[test]
     fn the_scalar_clamp_is_f64_clamp_bit_for_bit() {
