@@ -171,31 +171,56 @@ fn main() {
         "sampled",
         "sampled_lanes8",
     ];
-    let mut c_ns = vec![[f64::INFINITY; BUILDS.len() + CLANG_BUILDS.len()]; names.len()];
-    let mut c_theta = vec![f64::NAN; names.len()];
-    let mut p_ns = vec![f64::INFINITY; names.len()];
-    let mut p_theta = vec![f64::NAN; names.len()];
-    let mut p_general = vec![f64::INFINITY; names.len()];
+    let n = names.len();
+    let mut res = Results {
+        c_ns: vec![[f64::INFINITY; BUILDS.len() + CLANG_BUILDS.len()]; n],
+        c_theta: vec![f64::NAN; n],
+        p_ns: vec![f64::INFINITY; n],
+        p_theta: vec![f64::NAN; n],
+        p_general: vec![f64::INFINITY; n],
+    };
     let idx = |n: &str| names.iter().position(|m| *m == n).expect("known loop");
     for round in 0..rounds {
         for (b, exe) in exes.iter().enumerate() {
             for row in run_c(exe, &constants, steps, 3) {
                 let i = idx(&row.name);
-                c_ns[i][b] = c_ns[i][b].min(row.ns);
+                res.c_ns[i][b] = res.c_ns[i][b].min(row.ns);
                 if b == 0 {
-                    c_theta[i] = row.theta;
+                    res.c_theta[i] = row.theta;
                 }
             }
         }
         for (n, ns, th, g) in run_prp3(steps) {
             let i = idx(&n);
-            p_ns[i] = p_ns[i].min(ns);
-            p_theta[i] = th;
-            p_general[i] = p_general[i].min(g.unwrap_or(f64::INFINITY));
+            res.p_ns[i] = res.p_ns[i].min(ns);
+            res.p_theta[i] = th;
+            res.p_general[i] = res.p_general[i].min(g.unwrap_or(f64::INFINITY));
         }
         eprint!("\rc_peer: round {}/{rounds}", round + 1);
     }
     eprintln!();
+    report(&names, &res, steps, rounds, clang);
+}
+
+/// The best ns a step of each loop: per C build, prp3's (lean and with every option
+/// compiled in), and the final angles.
+struct Results {
+    c_ns: Vec<[f64; BUILDS.len() + CLANG_BUILDS.len()]>,
+    c_theta: Vec<f64>,
+    p_ns: Vec<f64>,
+    p_theta: Vec<f64>,
+    p_general: Vec<f64>,
+}
+
+/// Print the table of `res` for the loops `names`.
+fn report(names: &[&str], res: &Results, steps: u64, rounds: usize, clang: bool) {
+    let Results {
+        c_ns,
+        c_theta,
+        p_ns,
+        p_theta,
+        p_general,
+    } = res;
     let mut o = std::io::stdout().lock();
     writeln!(
         o,

@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from typing import Any
 
 import numpy as np
 from scipy import signal
@@ -89,7 +90,8 @@ def plant_ss():  # type: ignore[no-untyped-def]
     return balanced(a, b, c)
 
 
-def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
+def fuzzy_loop_nlsys() -> Any:
+    """The paper's fuzzy-PI loop as a python-control nonlinear system (the peer's model)."""
     import control as ct
 
     lookup = gain_lookup()
@@ -127,7 +129,13 @@ def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
     def outfcn(t: float, x: np.ndarray, u: np.ndarray, params: dict) -> np.ndarray:
         return np.array([c @ x[:4]])
 
-    sys = ct.nlsys(updfcn, outfcn, inputs=1, outputs=1, states=6, name="fuzzy_pi_loop")
+    return ct.nlsys(updfcn, outfcn, inputs=1, outputs=1, states=6, name="fuzzy_pi_loop")
+
+
+def fuzzy(repeat: int, horizon: float, methods: list[str]) -> float:
+    import control as ct
+
+    sys = fuzzy_loop_nlsys()
     # The loop rests until the move starts at 0.05 s, so python-control starts there from
     # rest (the same state prp3 has at 0.05 s) and runs `horizon` s into the move.
     tt = 0.05 + np.linspace(0.0, horizon, int(round(horizon / 1e-5)) + 1)

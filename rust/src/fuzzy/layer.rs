@@ -298,36 +298,17 @@ impl LayerCake {
         mut tail_at: impl FnMut(usize) -> f64,
     ) -> (f64, f64) {
         let n = self.centres.len().min(levels.len()).min(r.len()).min(N);
-        // Sets by descending level (insertion sort: a handful of sets).
-        let mut order = [0u8; N];
-        let mut qs = [0.0f64; N];
-        let mut k_total = 0;
-        for (t, &l) in levels[..n].iter().enumerate() {
-            let q = l.min(1.0);
-            if q > 0.0 {
-                let mut i = k_total;
-                while i > 0 && qs[i - 1] < q {
-                    order[i] = order[i - 1];
-                    qs[i] = qs[i - 1];
-                    i -= 1;
-                }
-                order[i] = t as u8;
-                qs[i] = q;
-                k_total += 1;
-            }
-        }
+        let (order, qs, k_total) = by_level::<N>(&levels[..n]);
         if k_total == 0 {
             return (0.0, 0.0);
         }
-        let s = self.sigma;
-        let nc = self.sorted.len();
         let width = self.hi - self.lo;
         // (λ, ∫₀^λ r dλ, ∫₀^λ r² dλ) at a set's level: λ is known, no exp.
         let mut at_level = |t: usize, q: f64| -> (f64, f64, f64) {
             let rt = r[t];
             (q, q * rt + tail_at(t), q * (2.0 + rt * rt))
         };
-        let (mut m0, mut m1) = (0.0, 0.0);
+        let mut m = (0.0, 0.0);
         // The ranks of the sets joined so far, as bits (N ≤ 64): ascending bits are
         // ascending centres, and joining is one `or`, no insertion.
         let mut active = 0u64;
@@ -351,105 +332,196 @@ impl LayerCake {
             // the centroid by at most q_next·w²/∫f: once that is under 1e-13·w (w = the
             // universe's width), integrate the rest in one band down to λ = 0 — the sets
             // still to join change the result by less than 1e-13 of the range.
-            let last = idx >= k_total || (m0 > 0.0 && qs[idx] * width <= 1e-13 * m0);
+            let last = idx >= k_total || (m.0 > 0.0 && qs[idx] * width <= 1e-13 * m.0);
             // The band λ ∈ (q_next, q]  ↔  r ∈ [r_top, r_bot).
             let r_bot = if last {
                 f64::INFINITY
             } else {
                 r[order[idx] as usize]
             };
-            let (a1, ak) = (
-                active.trailing_zeros() as usize,
-                63 - active.leading_zeros() as usize,
-            );
-            let (x1, xk) = (self.sorted[a1], self.sorted[ak]);
-            // Breakpoints in r: gaps closing and ends reaching the universe's edges. The
-            // state just above r_top, then one O(1) update per breakpoint, in order.
-            let mut ne = 0;
-            let (lo_at, hi_at) = (self.lo_at[a1], self.hi_at[ak]);
-            let (r_lo, r_hi) = (self.table[lo_at as usize][0], self.table[hi_at as usize][0]);
-            let (mut lo_clipped, mut hi_clipped) = (r_lo <= r_top, r_hi <= r_top);
-            if !lo_clipped && r_lo < r_bot {
-                insert(&mut ev, &mut ne, r_lo, lo_at, LO_EDGE, 0);
-            }
-            if !hi_clipped && r_hi < r_bot {
-                insert(&mut ev, &mut ne, r_hi, hi_at, HI_EDGE, 0);
-            }
-            let (mut sg, mut sgm, mut sm, mut n_open) = (0.0, 0.0, 0.0, 0.0);
-            // Neighbouring active ranks (ra, rb), ascending.
-            let mut prev = a1;
-            let mut rest = active & (active - 1);
-            while rest != 0 {
-                let (ra, rb) = (prev, rest.trailing_zeros() as usize);
-                rest &= rest - 1;
-                prev = rb;
-                let at = self.gap_at[ra * nc + rb];
-                let c = self.table[at as usize][0];
-                if c > r_top {
-                    let (a, b) = (self.sorted[ra], self.sorted[rb]);
-                    let (g, mid) = (b - a, 0.5 * (a + b));
-                    sg += g;
-                    sgm += g * mid;
-                    sm += mid;
-                    n_open += 1.0;
-                    if c < r_bot {
-                        insert(&mut ev, &mut ne, c, at, ra as u16, rb as u16);
-                    }
-                }
-            }
+            let mut band = self.band_at(active, r_top, r_bot, &mut ev);
             let bottom = if last {
                 (0.0, 0.0, 0.0)
             } else {
                 at_level(order[idx] as usize, qs[idx])
             };
-            let (mut lam_a, mut fa, mut ga) = top;
-            let mut e = 0;
-            loop {
-                let (lam_b, fb, gb) = if e < ne {
-                    let t = &self.table[ev[e].at as usize];
-                    (t[1], t[2], t[3])
-                } else {
-                    bottom
-                };
-                // m = a0 + a1 r ; M = b0 + b1 r + b2 r², from the ends and the open gaps.
-                let (rl0, rl1) = if lo_clipped { (self.lo, 0.0) } else { (x1, -s) };
-                let (rr0, rr1) = if hi_clipped { (self.hi, 0.0) } else { (xk, s) };
-                let a0 = rr0 - rl0 - sg;
-                let a1 = rr1 - rl1 + 2.0 * s * n_open;
-                let b0 = 0.5 * (rr0 * rr0 - rl0 * rl0) - sgm;
-                let b1 = rr0 * rr1 - rl0 * rl1 + 2.0 * s * sm;
-                let b2 = 0.5 * (rr1 * rr1 - rl1 * rl1);
-                // λ decreases as r grows: ∫_{λb}^{λa}.
-                m0 += a0 * (lam_a - lam_b) + a1 * (fa - fb);
-                m1 += b0 * (lam_a - lam_b) + b1 * (fa - fb) + b2 * (ga - gb);
-                (lam_a, fa, ga) = (lam_b, fb, gb);
-                if e >= ne {
-                    break;
-                }
-                match ev[e].kind {
-                    LO_EDGE => lo_clipped = true,
-                    HI_EDGE => hi_clipped = true,
-                    lower => {
-                        let (a, b) = (
-                            self.sorted[lower as usize],
-                            self.sorted[ev[e].upper as usize],
-                        );
-                        let (g, mid) = (b - a, 0.5 * (a + b));
-                        sg -= g;
-                        sgm -= g * mid;
-                        sm -= mid;
-                        n_open -= 1.0;
-                    }
-                }
-                e += 1;
-            }
+            self.integrate(&mut band, &ev, top, bottom, &mut m);
             top = bottom;
             if last {
                 break;
             }
         }
-        (m0, m1)
+        m
     }
+
+    /// The band r ∈ [`r_top`, `r_bot`) of the sets `active` (rank bits): its breakpoints
+    /// in r (gaps closing and ends reaching the universe's edges) sorted into `ev`, and
+    /// the state just above r_top, which one O(1) update per breakpoint carries down.
+    #[inline(always)]
+    fn band_at(&self, active: u64, r_top: f64, r_bot: f64, ev: &mut [Event]) -> Band {
+        let nc = self.sorted.len();
+        let (a1, ak) = (
+            active.trailing_zeros() as usize,
+            63 - active.leading_zeros() as usize,
+        );
+        let mut ne = 0;
+        let (lo_at, hi_at) = (self.lo_at[a1], self.hi_at[ak]);
+        let (r_lo, r_hi) = (self.table[lo_at as usize][0], self.table[hi_at as usize][0]);
+        let (lo_clipped, hi_clipped) = (r_lo <= r_top, r_hi <= r_top);
+        if !lo_clipped && r_lo < r_bot {
+            insert(ev, &mut ne, r_lo, lo_at, LO_EDGE, 0);
+        }
+        if !hi_clipped && r_hi < r_bot {
+            insert(ev, &mut ne, r_hi, hi_at, HI_EDGE, 0);
+        }
+        let mut gaps = Gaps::default();
+        // Neighbouring active ranks (ra, rb), ascending.
+        let mut prev = a1;
+        let mut rest = active & (active - 1);
+        while rest != 0 {
+            let (ra, rb) = (prev, rest.trailing_zeros() as usize);
+            rest &= rest - 1;
+            prev = rb;
+            let at = self.gap_at[ra * nc + rb];
+            let c = self.table[at as usize][0];
+            if c > r_top {
+                gaps.open(self.sorted[ra], self.sorted[rb]);
+                if c < r_bot {
+                    insert(ev, &mut ne, c, at, ra as u16, rb as u16);
+                }
+            }
+        }
+        Band {
+            x1: self.sorted[a1],
+            xk: self.sorted[ak],
+            lo_clipped,
+            hi_clipped,
+            gaps,
+            ne,
+        }
+    }
+
+    /// Add the band's (∫ f, ∫ y f) to `m`, from (λ, ∫r dλ, ∫r² dλ) at its `top` to its
+    /// `bottom`, piece by piece between its breakpoints `ev`.
+    #[inline(always)]
+    fn integrate(
+        &self,
+        band: &mut Band,
+        ev: &[Event],
+        top: (f64, f64, f64),
+        bottom: (f64, f64, f64),
+        m: &mut (f64, f64),
+    ) {
+        let s = self.sigma;
+        let (mut lam_a, mut fa, mut ga) = top;
+        let mut e = 0;
+        loop {
+            let (lam_b, fb, gb) = if e < band.ne {
+                let t = &self.table[ev[e].at as usize];
+                (t[1], t[2], t[3])
+            } else {
+                bottom
+            };
+            // m = a0 + a1 r ; M = b0 + b1 r + b2 r², from the ends and the open gaps.
+            let (rl0, rl1) = if band.lo_clipped {
+                (self.lo, 0.0)
+            } else {
+                (band.x1, -s)
+            };
+            let (rr0, rr1) = if band.hi_clipped {
+                (self.hi, 0.0)
+            } else {
+                (band.xk, s)
+            };
+            let g = &band.gaps;
+            let a0 = rr0 - rl0 - g.sg;
+            let a1 = rr1 - rl1 + 2.0 * s * g.n_open;
+            let b0 = 0.5 * (rr0 * rr0 - rl0 * rl0) - g.sgm;
+            let b1 = rr0 * rr1 - rl0 * rl1 + 2.0 * s * g.sm;
+            let b2 = 0.5 * (rr1 * rr1 - rl1 * rl1);
+            // λ decreases as r grows: ∫_{λb}^{λa}.
+            m.0 += a0 * (lam_a - lam_b) + a1 * (fa - fb);
+            m.1 += b0 * (lam_a - lam_b) + b1 * (fa - fb) + b2 * (ga - gb);
+            (lam_a, fa, ga) = (lam_b, fb, gb);
+            if e >= band.ne {
+                break;
+            }
+            match ev[e].kind {
+                LO_EDGE => band.lo_clipped = true,
+                HI_EDGE => band.hi_clipped = true,
+                lower => band.gaps.close(
+                    self.sorted[lower as usize],
+                    self.sorted[ev[e].upper as usize],
+                ),
+            }
+            e += 1;
+        }
+    }
+}
+
+/// The sets of positive level among `levels`, by descending level (insertion sort: a
+/// handful of sets): their indices, their levels (capped at 1), and how many.
+#[inline(always)]
+fn by_level<const N: usize>(levels: &[f64]) -> ([u8; N], [f64; N], usize) {
+    let mut order = [0u8; N];
+    let mut qs = [0.0f64; N];
+    let mut k = 0;
+    for (t, &l) in levels.iter().enumerate() {
+        let q = l.min(1.0);
+        if q > 0.0 {
+            let mut i = k;
+            while i > 0 && qs[i - 1] < q {
+                order[i] = order[i - 1];
+                qs[i] = qs[i - 1];
+                i -= 1;
+            }
+            order[i] = t as u8;
+            qs[i] = q;
+            k += 1;
+        }
+    }
+    (order, qs, k)
+}
+
+/// The gaps open between neighbouring active sets of centres a < b: Σ (b − a),
+/// Σ (b − a)·(a + b)/2, Σ (a + b)/2 and their count.
+#[derive(Clone, Copy, Default)]
+struct Gaps {
+    sg: f64,
+    sgm: f64,
+    sm: f64,
+    n_open: f64,
+}
+
+impl Gaps {
+    #[inline(always)]
+    fn open(&mut self, a: f64, b: f64) {
+        let (g, mid) = (b - a, 0.5 * (a + b));
+        self.sg += g;
+        self.sgm += g * mid;
+        self.sm += mid;
+        self.n_open += 1.0;
+    }
+
+    #[inline(always)]
+    fn close(&mut self, a: f64, b: f64) {
+        let (g, mid) = (b - a, 0.5 * (a + b));
+        self.sg -= g;
+        self.sgm -= g * mid;
+        self.sm -= mid;
+        self.n_open -= 1.0;
+    }
+}
+
+/// One band of the sweep: the outermost active centres, whether each end is clipped at
+/// the universe's edge, the open gaps, and the number of its breakpoints.
+struct Band {
+    x1: f64,
+    xk: f64,
+    lo_clipped: bool,
+    hi_clipped: bool,
+    gaps: Gaps,
+    ne: usize,
 }
 
 #[cfg(test)]

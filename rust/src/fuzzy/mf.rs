@@ -191,141 +191,39 @@ impl Mf {
     /// Build from a type name (MATLAB's, or fuzzylite's in any case) and parameters in
     /// the order of [`Mf::params`]; `item` names the set in errors.
     pub fn from_params(type_name: &str, p: &[f64], item: &str) -> Result<Mf> {
-        let want = |n: usize| -> Result<()> {
-            if p.len() == n {
-                Ok(())
-            } else {
-                Err(Error::invalid(
-                    format!("{item} parameters"),
-                    format!("{} values", p.len()),
-                    format!("exactly {n} values for {type_name}"),
-                ))
-            }
+        let name = type_name.to_ascii_lowercase();
+        let count = |allowed: String| {
+            Error::invalid(
+                format!("{item} parameters"),
+                format!("{} values", p.len()),
+                allowed,
+            )
         };
-        let four = |p: &[f64]| (p[0], p[1], p[2], p[3]);
-        let mf = match type_name.to_ascii_lowercase().as_str() {
-            "gaussmf" => {
-                want(2)?;
-                Mf::Gaussian {
-                    sigma: p[0],
-                    mean: p[1],
-                }
+        let mf = match (name.as_str(), arity(&name)) {
+            (_, Some(n)) if p.len() != n => {
+                return Err(count(format!("exactly {n} values for {type_name}")))
             }
-            "gauss2mf" => {
-                want(4)?;
-                let (sigma1, mean1, sigma2, mean2) = four(p);
-                Mf::Gauss2 {
-                    sigma1,
-                    mean1,
-                    sigma2,
-                    mean2,
-                }
-            }
-            "trimf" => {
-                want(3)?;
-                Mf::Triangle {
-                    a: p[0],
-                    b: p[1],
-                    c: p[2],
-                }
-            }
-            "trapmf" => {
-                want(4)?;
-                let (a, b, c, d) = four(p);
-                Mf::Trapezoid { a, b, c, d }
-            }
-            "gbellmf" => {
-                want(3)?;
-                Mf::Bell {
-                    a: p[0],
-                    b: p[1],
-                    c: p[2],
-                }
-            }
-            "sigmf" => {
-                want(2)?;
-                Mf::Sigmoid { a: p[0], c: p[1] }
-            }
-            "dsigmf" | "psigmf" => {
-                want(4)?;
-                let (a1, c1, a2, c2) = four(p);
-                if type_name.eq_ignore_ascii_case("dsigmf") {
-                    Mf::SigmoidDifference { a1, c1, a2, c2 }
-                } else {
-                    Mf::SigmoidProduct { a1, c1, a2, c2 }
-                }
-            }
-            "smf" | "zmf" => {
-                want(2)?;
-                if type_name.eq_ignore_ascii_case("smf") {
-                    Mf::SShape { a: p[0], b: p[1] }
-                } else {
-                    Mf::ZShape { a: p[0], b: p[1] }
-                }
-            }
-            "pimf" => {
-                want(4)?;
-                let (a, b, c, d) = four(p);
-                Mf::PiShape { a, b, c, d }
-            }
-            "ramp" | "rectangle" => {
-                want(2)?;
-                let (start, end) = (p[0], p[1]);
-                if type_name.eq_ignore_ascii_case("ramp") {
-                    Mf::Ramp { start, end }
-                } else {
-                    Mf::Rectangle { start, end }
-                }
-            }
-            "cosine" | "spike" => {
-                want(2)?;
-                let (centre, width) = (p[0], p[1]);
-                if type_name.eq_ignore_ascii_case("cosine") {
-                    Mf::Cosine { centre, width }
-                } else {
-                    Mf::Spike { centre, width }
-                }
-            }
-            "concave" => {
-                want(2)?;
-                Mf::Concave {
-                    inflection: p[0],
-                    end: p[1],
-                }
-            }
-            "discrete" => {
+            ("discrete", _) => {
                 if p.is_empty() || p.len() % 2 != 0 || p.len() > 2 * MAX_SET_POINTS {
-                    return Err(Error::invalid(
-                        format!("{item} parameters"),
-                        format!("{} values", p.len()),
-                        format!("x y pairs, 1 to {MAX_SET_POINTS} points, for discrete"),
-                    ));
+                    return Err(count(format!(
+                        "x y pairs, 1 to {MAX_SET_POINTS} points, for discrete"
+                    )));
                 }
                 Mf::Discrete {
                     points: p.chunks_exact(2).map(|q| [q[0], q[1]]).collect(),
                 }
             }
-            "constant" => {
-                want(1)?;
-                Mf::Constant { value: p[0] }
+            ("linear", _) if p.is_empty() => {
+                return Err(count("n_inputs + 1 coefficients for linear".into()))
             }
-            "linear" => {
-                if p.is_empty() {
-                    return Err(Error::invalid(
-                        format!("{item} parameters"),
-                        "0 values",
-                        "n_inputs + 1 coefficients for linear",
-                    ));
-                }
-                Mf::Linear { coefs: p.to_vec() }
-            }
-            other => {
-                return Err(Error::invalid(
+            ("linear", _) => Mf::Linear { coefs: p.to_vec() },
+            (other, _) => fixed(other, p).ok_or_else(|| {
+                Error::invalid(
                     format!("{item} type"),
                     format!("{other:?}"),
                     format!("one of {TYPE_NAMES}"),
-                ))
-            }
+                )
+            })?,
         };
         mf.validate(item)?;
         Ok(mf)
@@ -868,4 +766,95 @@ pub(crate) fn root(
         }
     }
     0.5 * (a + b)
+}
+
+/// How many parameters a set of the fixed-size type `name` (lower case) takes.
+fn arity(name: &str) -> Option<usize> {
+    Some(match name {
+        "constant" => 1,
+        "gaussmf" | "sigmf" | "smf" | "zmf" | "ramp" | "rectangle" | "cosine" | "spike"
+        | "concave" => 2,
+        "trimf" | "gbellmf" => 3,
+        "gauss2mf" | "trapmf" | "dsigmf" | "psigmf" | "pimf" => 4,
+        _ => return None,
+    })
+}
+
+/// The set of the fixed-size type `name` (lower case) from its parameters `p` (as many
+/// as [`arity`] says); `None` for any other name.
+fn fixed(name: &str, p: &[f64]) -> Option<Mf> {
+    if arity(name) != Some(p.len()) {
+        return None;
+    }
+    Some(match name {
+        "constant" => Mf::Constant { value: p[0] },
+        "gaussmf" => Mf::Gaussian {
+            sigma: p[0],
+            mean: p[1],
+        },
+        "sigmf" => Mf::Sigmoid { a: p[0], c: p[1] },
+        "smf" => Mf::SShape { a: p[0], b: p[1] },
+        "zmf" => Mf::ZShape { a: p[0], b: p[1] },
+        "ramp" => Mf::Ramp {
+            start: p[0],
+            end: p[1],
+        },
+        "rectangle" => Mf::Rectangle {
+            start: p[0],
+            end: p[1],
+        },
+        "cosine" => Mf::Cosine {
+            centre: p[0],
+            width: p[1],
+        },
+        "spike" => Mf::Spike {
+            centre: p[0],
+            width: p[1],
+        },
+        "concave" => Mf::Concave {
+            inflection: p[0],
+            end: p[1],
+        },
+        "trimf" => Mf::Triangle {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+        },
+        "gbellmf" => Mf::Bell {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+        },
+        "gauss2mf" => Mf::Gauss2 {
+            sigma1: p[0],
+            mean1: p[1],
+            sigma2: p[2],
+            mean2: p[3],
+        },
+        "trapmf" => Mf::Trapezoid {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+            d: p[3],
+        },
+        "dsigmf" => Mf::SigmoidDifference {
+            a1: p[0],
+            c1: p[1],
+            a2: p[2],
+            c2: p[3],
+        },
+        "psigmf" => Mf::SigmoidProduct {
+            a1: p[0],
+            c1: p[1],
+            a2: p[2],
+            c2: p[3],
+        },
+        "pimf" => Mf::PiShape {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+            d: p[3],
+        },
+        _ => return None,
+    })
 }

@@ -352,210 +352,251 @@ fn check_count(item: &str, n: usize, max: usize) -> Result<()> {
     }
 }
 
+/// The system-wide checks of `spec` (sizes, resolution, names, the no-rule-fired policy,
+/// the defuzzification for its kind); a missing no-rule-fired policy becomes the middle.
+fn check_system(spec: &mut FisSpec) -> Result<()> {
+    if spec.inputs.is_empty() {
+        return Err(Error::invalid("inputs", 0, "at least one input variable"));
+    }
+    if spec.outputs.is_empty() {
+        return Err(Error::invalid("outputs", 0, "at least one output variable"));
+    }
+    check_count("number of inputs", spec.inputs.len(), MAX_VARIABLES)?;
+    check_count("number of outputs", spec.outputs.len(), MAX_VARIABLES)?;
+    check_count("number of rules", spec.rules.len(), MAX_RULES)?;
+    let n_points = match spec.resolution {
+        Resolution::Exact => None,
+        Resolution::Points(n) => Some((n, 2)),
+        Resolution::Midpoints(n) => Some((n, 1)),
+    };
+    if let Some((n, least)) = n_points {
+        if !(least..=MAX_POINTS).contains(&n) {
+            return Err(Error::invalid(
+                "resolution",
+                n,
+                format!("{least} to {MAX_POINTS} output points"),
+            ));
+        }
+    }
+    check_names(spec)?;
+    match spec.no_rule_fired.len() {
+        0 => spec.no_rule_fired = vec![NoRuleFired::Middle; spec.outputs.len()],
+        n if n == spec.outputs.len() => {}
+        n => {
+            return Err(Error::invalid(
+                "no_rule_fired",
+                format!("{n} entries"),
+                format!("one per output ({})", spec.outputs.len()),
+            ))
+        }
+    }
+    for (j, d) in spec.no_rule_fired.iter().enumerate() {
+        if let NoRuleFired::Value(v) = d {
+            if !v.is_finite() {
+                return Err(Error::invalid(
+                    format!(
+                        "output {} ({}) no-rule-fired value",
+                        j + 1,
+                        spec.outputs[j].name
+                    ),
+                    v,
+                    "a finite number (or NaN as its own policy)",
+                ));
+            }
+        }
+    }
+    check_defuzz(spec)
+}
+
+/// The defuzzification against the system's kind.
+fn check_defuzz(spec: &FisSpec) -> Result<()> {
+    match (spec.kind == Kind::Sugeno, spec.defuzz) {
+        (true, Defuzz::WtAver | Defuzz::WtSum) => Ok(()),
+        (true, d) => Err(Error::invalid(
+            "defuzzification",
+            format!("{d:?}"),
+            "wtaver or wtsum for a Sugeno system",
+        )),
+        (false, Defuzz::WtAver | Defuzz::WtSum) => Err(Error::invalid(
+            "defuzzification",
+            format!("{:?}", spec.defuzz),
+            "centroid, bisector, mom, som or lom for a Mamdani system",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Check the input variables and their sets; each input's offset in the membership
+/// buffer, and the number of input sets.
+fn check_inputs(spec: &FisSpec) -> Result<(Vec<usize>, usize)> {
+    let mut input_offset = Vec::with_capacity(spec.inputs.len());
+    let mut n_input_terms = 0;
+    for (i, v) in spec.inputs.iter().enumerate() {
+        let item = format!("input {} ({})", i + 1, v.name);
+        check_range(&item, v.range)?;
+        check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
+        for t in &v.terms {
+            let what = format!("{item} set {}", t.name);
+            if t.mf.is_sugeno() {
+                return Err(Error::invalid(
+                    format!("{what} type"),
+                    t.mf.type_name(),
+                    "a membership function (constant/linear are Sugeno outputs)",
+                ));
+            }
+            t.mf.validate(&what)?;
+        }
+        input_offset.push(n_input_terms);
+        n_input_terms += v.terms.len();
+    }
+    Ok((input_offset, n_input_terms))
+}
+
+/// Check one output set `t` (named `what`) against the system's kind.
+fn check_output_set(spec: &FisSpec, what: &str, t: &Term) -> Result<()> {
+    match (&t.mf, spec.kind == Kind::Sugeno) {
+        (Mf::Linear { coefs }, true) if coefs.len() != spec.inputs.len() + 1 => {
+            return Err(Error::invalid(
+                format!("{what} parameters"),
+                format!("{} coefficients", coefs.len()),
+                format!("{} (one per input and a constant)", spec.inputs.len() + 1),
+            ))
+        }
+        (mf, true) if !mf.is_sugeno() => {
+            return Err(Error::invalid(
+                format!("{what} type"),
+                mf.type_name(),
+                "constant or linear in a Sugeno system",
+            ))
+        }
+        (mf, false) if mf.is_sugeno() => {
+            return Err(Error::invalid(
+                format!("{what} type"),
+                mf.type_name(),
+                "a membership function in a Mamdani system",
+            ))
+        }
+        _ => {}
+    }
+    t.mf.validate(what)
+}
+
+/// Per output: its closed-form centroid (when there is one) and its sets' kinks.
+type OutputPrep = (Vec<Option<LayerCake>>, Vec<Vec<Vec<f64>>>);
+
+/// Check the output variables and their sets; what the evaluation precomputes of them.
+fn check_outputs(spec: &FisSpec) -> Result<OutputPrep> {
+    let mut closed_form = Vec::with_capacity(spec.outputs.len());
+    let mut kinks = Vec::with_capacity(spec.outputs.len());
+    for (j, v) in spec.outputs.iter().enumerate() {
+        let item = format!("output {} ({})", j + 1, v.name);
+        if spec.kind == Kind::Sugeno {
+            // A Sugeno output's range only places the no-rule-fired middle: MATLAB
+            // writes [0 0] (juggler.fis).
+            check_sugeno_range(&item, v.range)?;
+        } else {
+            check_range(&item, v.range)?;
+        }
+        check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
+        for t in &v.terms {
+            check_output_set(spec, &format!("{item} set {}", t.name), t)?;
+        }
+        closed_form.push(LayerCake::for_output(v));
+        kinks.push(
+            v.terms
+                .iter()
+                .map(|t| super::exact::kinks_in(&t.mf, v.range))
+                .collect(),
+        );
+    }
+    Ok((closed_form, kinks))
+}
+
+/// Check every rule's shape, set indices and weight.
+fn check_rules(spec: &FisSpec) -> Result<()> {
+    for (r, rule) in spec.rules.iter().enumerate() {
+        let item = format!("rule {}", r + 1);
+        if rule.antecedent.len() != spec.inputs.len() {
+            return Err(Error::invalid(
+                format!("{item} antecedent"),
+                format!("{} entries", rule.antecedent.len()),
+                format!("one per input ({})", spec.inputs.len()),
+            ));
+        }
+        if rule.consequent.len() != spec.outputs.len() {
+            return Err(Error::invalid(
+                format!("{item} consequent"),
+                format!("{} entries", rule.consequent.len()),
+                format!("one per output ({})", spec.outputs.len()),
+            ));
+        }
+        for (i, &k) in rule.antecedent.iter().enumerate() {
+            let n = spec.inputs[i].terms.len() as i64;
+            if (k as i64).abs() > n {
+                return Err(Error::invalid(
+                    format!("{item} set of input {} ({})", i + 1, spec.inputs[i].name),
+                    k,
+                    format!("0 (unused) or ±1..={n}"),
+                ));
+            }
+        }
+        for (j, &k) in rule.consequent.iter().enumerate() {
+            let n = spec.outputs[j].terms.len() as i64;
+            if k < 0 || k as i64 > n {
+                return Err(Error::invalid(
+                    format!("{item} set of output {} ({})", j + 1, spec.outputs[j].name),
+                    k,
+                    format!("0 (unset) or 1..={n} (negated consequents are not supported)"),
+                ));
+            }
+        }
+        if !(rule.weight.is_finite() && (0.0..=1.0).contains(&rule.weight)) {
+            return Err(Error::invalid(
+                format!("{item} weight"),
+                rule.weight,
+                "a number in [0, 1]",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The rules flattened: every antecedent literal, where each rule's start, and per output
+/// the (rule, 0-based set) pairs that set it.
+type CompiledRules = (Vec<u32>, Vec<u32>, Vec<Vec<(u32, u32)>>);
+
+fn compile_rules(spec: &FisSpec, input_offset: &[usize]) -> CompiledRules {
+    let total: usize = spec.rules.iter().map(|r| r.antecedent.len()).sum();
+    let mut literals = Vec::with_capacity(total);
+    let mut literal_start = vec![0u32];
+    let mut consequents = vec![Vec::new(); spec.outputs.len()];
+    for (r, rule) in spec.rules.iter().enumerate() {
+        for (i, &k) in rule.antecedent.iter().enumerate() {
+            if k != 0 {
+                let m = (input_offset[i] + k.unsigned_abs() as usize - 1) as u32;
+                literals.push((m << 1) | u32::from(k < 0));
+            }
+        }
+        literal_start.push(literals.len() as u32);
+        for (j, &k) in rule.consequent.iter().enumerate() {
+            if k > 0 {
+                consequents[j].push((r as u32, k as u32 - 1));
+            }
+        }
+    }
+    (literals, literal_start, consequents)
+}
+
 impl Fis {
     /// Validate `spec` and build the system. Errors name the offending item (variable,
     /// set, rule number — 1-based, as a file numbers them).
     pub fn new(spec: FisSpec) -> Result<Fis> {
-        if spec.inputs.is_empty() {
-            return Err(Error::invalid("inputs", 0, "at least one input variable"));
-        }
-        if spec.outputs.is_empty() {
-            return Err(Error::invalid("outputs", 0, "at least one output variable"));
-        }
-        check_count("number of inputs", spec.inputs.len(), MAX_VARIABLES)?;
-        check_count("number of outputs", spec.outputs.len(), MAX_VARIABLES)?;
-        check_count("number of rules", spec.rules.len(), MAX_RULES)?;
-        let n_points = match spec.resolution {
-            Resolution::Exact => None,
-            Resolution::Points(n) => Some((n, 2)),
-            Resolution::Midpoints(n) => Some((n, 1)),
-        };
-        if let Some((n, least)) = n_points {
-            if !(least..=MAX_POINTS).contains(&n) {
-                return Err(Error::invalid(
-                    "resolution",
-                    n,
-                    format!("{least} to {MAX_POINTS} output points"),
-                ));
-            }
-        }
-        check_names(&spec)?;
         let mut spec = spec;
-        match spec.no_rule_fired.len() {
-            0 => spec.no_rule_fired = vec![NoRuleFired::Middle; spec.outputs.len()],
-            n if n == spec.outputs.len() => {}
-            n => {
-                return Err(Error::invalid(
-                    "no_rule_fired",
-                    format!("{n} entries"),
-                    format!("one per output ({})", spec.outputs.len()),
-                ))
-            }
-        }
-        for (j, d) in spec.no_rule_fired.iter().enumerate() {
-            if let NoRuleFired::Value(v) = d {
-                if !v.is_finite() {
-                    return Err(Error::invalid(
-                        format!(
-                            "output {} ({}) no-rule-fired value",
-                            j + 1,
-                            spec.outputs[j].name
-                        ),
-                        v,
-                        "a finite number (or NaN as its own policy)",
-                    ));
-                }
-            }
-        }
-        let sugeno = spec.kind == Kind::Sugeno;
-        match (sugeno, spec.defuzz) {
-            (true, Defuzz::WtAver | Defuzz::WtSum) => {}
-            (true, d) => {
-                return Err(Error::invalid(
-                    "defuzzification",
-                    format!("{d:?}"),
-                    "wtaver or wtsum for a Sugeno system",
-                ))
-            }
-            (false, Defuzz::WtAver | Defuzz::WtSum) => {
-                return Err(Error::invalid(
-                    "defuzzification",
-                    format!("{:?}", spec.defuzz),
-                    "centroid, bisector, mom, som or lom for a Mamdani system",
-                ))
-            }
-            _ => {}
-        }
-        let mut input_offset = Vec::with_capacity(spec.inputs.len());
-        let mut n_input_terms = 0;
-        for (i, v) in spec.inputs.iter().enumerate() {
-            let item = format!("input {} ({})", i + 1, v.name);
-            check_range(&item, v.range)?;
-            check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
-            for t in &v.terms {
-                let what = format!("{item} set {}", t.name);
-                if t.mf.is_sugeno() {
-                    return Err(Error::invalid(
-                        format!("{what} type"),
-                        t.mf.type_name(),
-                        "a membership function (constant/linear are Sugeno outputs)",
-                    ));
-                }
-                t.mf.validate(&what)?;
-            }
-            input_offset.push(n_input_terms);
-            n_input_terms += v.terms.len();
-        }
-        let mut closed_form = Vec::with_capacity(spec.outputs.len());
-        let mut kinks = Vec::with_capacity(spec.outputs.len());
-        for (j, v) in spec.outputs.iter().enumerate() {
-            let item = format!("output {} ({})", j + 1, v.name);
-            if sugeno {
-                // A Sugeno output's range only places the no-rule-fired middle: MATLAB
-                // writes [0 0] (juggler.fis).
-                check_sugeno_range(&item, v.range)?;
-            } else {
-                check_range(&item, v.range)?;
-            }
-            check_count(&format!("{item} number of sets"), v.terms.len(), MAX_TERMS)?;
-            for t in &v.terms {
-                let what = format!("{item} set {}", t.name);
-                match (&t.mf, sugeno) {
-                    (Mf::Linear { coefs }, true) if coefs.len() != spec.inputs.len() + 1 => {
-                        return Err(Error::invalid(
-                            format!("{what} parameters"),
-                            format!("{} coefficients", coefs.len()),
-                            format!("{} (one per input and a constant)", spec.inputs.len() + 1),
-                        ))
-                    }
-                    (mf, true) if !mf.is_sugeno() => {
-                        return Err(Error::invalid(
-                            format!("{what} type"),
-                            mf.type_name(),
-                            "constant or linear in a Sugeno system",
-                        ))
-                    }
-                    (mf, false) if mf.is_sugeno() => {
-                        return Err(Error::invalid(
-                            format!("{what} type"),
-                            mf.type_name(),
-                            "a membership function in a Mamdani system",
-                        ))
-                    }
-                    _ => {}
-                }
-                t.mf.validate(&what)?;
-            }
-            closed_form.push(LayerCake::for_output(v));
-            kinks.push(
-                v.terms
-                    .iter()
-                    .map(|t| super::exact::kinks_in(&t.mf, v.range))
-                    .collect(),
-            );
-        }
-        for (r, rule) in spec.rules.iter().enumerate() {
-            let item = format!("rule {}", r + 1);
-            if rule.antecedent.len() != spec.inputs.len() {
-                return Err(Error::invalid(
-                    format!("{item} antecedent"),
-                    format!("{} entries", rule.antecedent.len()),
-                    format!("one per input ({})", spec.inputs.len()),
-                ));
-            }
-            if rule.consequent.len() != spec.outputs.len() {
-                return Err(Error::invalid(
-                    format!("{item} consequent"),
-                    format!("{} entries", rule.consequent.len()),
-                    format!("one per output ({})", spec.outputs.len()),
-                ));
-            }
-            for (i, &k) in rule.antecedent.iter().enumerate() {
-                let n = spec.inputs[i].terms.len() as i64;
-                if (k as i64).abs() > n {
-                    return Err(Error::invalid(
-                        format!("{item} set of input {} ({})", i + 1, spec.inputs[i].name),
-                        k,
-                        format!("0 (unused) or ±1..={n}"),
-                    ));
-                }
-            }
-            for (j, &k) in rule.consequent.iter().enumerate() {
-                let n = spec.outputs[j].terms.len() as i64;
-                if k < 0 || k as i64 > n {
-                    return Err(Error::invalid(
-                        format!("{item} set of output {} ({})", j + 1, spec.outputs[j].name),
-                        k,
-                        format!("0 (unset) or 1..={n} (negated consequents are not supported)"),
-                    ));
-                }
-            }
-            if !(rule.weight.is_finite() && (0.0..=1.0).contains(&rule.weight)) {
-                return Err(Error::invalid(
-                    format!("{item} weight"),
-                    rule.weight,
-                    "a number in [0, 1]",
-                ));
-            }
-        }
-        let total: usize = spec.rules.iter().map(|r| r.antecedent.len()).sum();
-        let mut literals = Vec::with_capacity(total);
-        let mut literal_start = vec![0u32];
-        let mut consequents = vec![Vec::new(); spec.outputs.len()];
-        for (r, rule) in spec.rules.iter().enumerate() {
-            for (i, &k) in rule.antecedent.iter().enumerate() {
-                if k != 0 {
-                    let m = (input_offset[i] + k.unsigned_abs() as usize - 1) as u32;
-                    literals.push((m << 1) | u32::from(k < 0));
-                }
-            }
-            literal_start.push(literals.len() as u32);
-            for (j, &k) in rule.consequent.iter().enumerate() {
-                if k > 0 {
-                    consequents[j].push((r as u32, k as u32 - 1));
-                }
-            }
-        }
+        check_system(&mut spec)?;
+        let (input_offset, n_input_terms) = check_inputs(&spec)?;
+        let (closed_form, kinks) = check_outputs(&spec)?;
+        check_rules(&spec)?;
+        let (literals, literal_start, consequents) = compile_rules(&spec, &input_offset);
         let kernel = Kernel::for_system(&spec, &closed_form).map(Box::new);
         let tables = sample_tables(&spec);
         Ok(Fis {

@@ -46,11 +46,18 @@ const FEEDFORWARD: usize = 37;
 
 /// The servo study's parameter registry, nominal values from the paper presets.
 pub fn servo_parameters() -> Vec<Parameter> {
-    let r = paper::kinematics::robot_params();
-    let sv = paper::servo::config(Controller::Pi);
-    let (b, a) = (paper::servo::PLANT_NUM, paper::servo::PLANT_DEN);
     let mut p = path_parameters();
-    p.extend([
+    p.extend(geometry_parameters());
+    p.extend(plant_parameters());
+    p.extend(gain_parameters());
+    p.extend(disturbance_parameters());
+    p
+}
+
+/// The robot's geometry, at the paper's values.
+fn geometry_parameters() -> [Parameter; 6] {
+    let r = paper::kinematics::robot_params();
+    [
         Parameter::new(
             "geometry.link_length",
             "mm",
@@ -87,6 +94,13 @@ pub fn servo_parameters() -> Vec<Parameter> {
             r.leg_angles_deg[2],
             "rail angle of leg 3",
         ),
+    ]
+}
+
+/// The motor's transfer function, at the paper's values.
+fn plant_parameters() -> [Parameter; 7] {
+    let (b, a) = (paper::servo::PLANT_NUM, paper::servo::PLANT_DEN);
+    [
         Parameter::new("plant.gain", "1", 1.0, "factor on the motor's numerator"),
         Parameter::new("plant.b1", "1", b[0], "numerator coefficient of s"),
         Parameter::new("plant.b0", "1", b[1], "numerator constant"),
@@ -94,6 +108,13 @@ pub fn servo_parameters() -> Vec<Parameter> {
         Parameter::new("plant.a3", "1", a[1], "denominator coefficient of s^3"),
         Parameter::new("plant.a2", "1", a[2], "denominator coefficient of s^2"),
         Parameter::new("plant.a1", "1", a[3], "denominator coefficient of s"),
+    ]
+}
+
+/// The controllers' gains and the fuzzy PI's factors, at the paper's values.
+fn gain_parameters() -> [Parameter; 8] {
+    let sv = paper::servo::config(Controller::Pi);
+    [
         Parameter::new(
             "gain.position_kp",
             "1/s",
@@ -127,6 +148,12 @@ pub fn servo_parameters() -> Vec<Parameter> {
             sv.fuzzy.k_ui,
             "proportionality factor of dK_I",
         ),
+    ]
+}
+
+/// Loads, noise, encoder, actuator and feedforward: off at the paper's values.
+fn disturbance_parameters() -> [Parameter; 8] {
+    [
         Parameter::new(
             "load.value",
             "u",
@@ -170,8 +197,7 @@ pub fn servo_parameters() -> Vec<Parameter> {
             0.0,
             "acceleration feedforward: the planner's acceleration times this at the plant input",
         ),
-    ]);
-    p
+    ]
 }
 
 /// Legs 1 and 3's reference tables (mm), shared between samples.
