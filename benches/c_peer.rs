@@ -178,13 +178,18 @@ fn main() {
         p_ns: vec![f64::INFINITY; n],
         p_theta: vec![f64::NAN; n],
         p_general: vec![f64::INFINITY; n],
+        by_round: vec![vec![]; n],
     };
     let idx = |n: &str| names.iter().position(|m| *m == n).expect("known loop");
     for round in 0..rounds {
+        let mut gcc_now = vec![f64::NAN; n];
         for (b, exe) in exes.iter().enumerate() {
             for row in run_c(exe, &constants, steps, 3) {
                 let i = idx(&row.name);
                 res.c_ns[i][b] = res.c_ns[i][b].min(row.ns);
+                if b == 0 {
+                    gcc_now[i] = row.ns;
+                }
                 if b == 0 {
                     res.c_theta[i] = row.theta;
                 }
@@ -195,6 +200,7 @@ fn main() {
             res.p_ns[i] = res.p_ns[i].min(ns);
             res.p_theta[i] = th;
             res.p_general[i] = res.p_general[i].min(g.unwrap_or(f64::INFINITY));
+            res.by_round[i].push(ns / gcc_now[i]);
         }
         eprint!("\rc_peer: round {}/{rounds}", round + 1);
     }
@@ -210,6 +216,8 @@ struct Results {
     p_ns: Vec<f64>,
     p_theta: Vec<f64>,
     p_general: Vec<f64>,
+    /// prp3 over gcc within each round (a round's loops run within seconds of each other).
+    by_round: Vec<Vec<f64>>,
 }
 
 /// Print the table of `res` for the loops `names`.
@@ -220,6 +228,7 @@ fn report(names: &[&str], res: &Results, steps: u64, rounds: usize, clang: bool)
         p_ns,
         p_theta,
         p_general,
+        by_round,
     } = res;
     let mut o = std::io::stdout().lock();
     writeln!(
@@ -271,6 +280,18 @@ fn report(names: &[&str], res: &Results, steps: u64, rounds: usize, clang: bool)
             c_ns[i][0], c_ns[i][1], c_ns[i][2]
         )
         .ok();
+    }
+    for (n, r) in names.iter().zip(by_round) {
+        let mut r = r.clone();
+        r.sort_by(f64::total_cmp);
+        if let (Some(lo), Some(hi)) = (r.first(), r.last()) {
+            let median = r[r.len() / 2];
+            writeln!(
+                o,
+                "{n}: prp3/gcc round by round: median {median:.2}, range {lo:.2}–{hi:.2}"
+            )
+            .ok();
+        }
     }
     writeln!(
         o,
