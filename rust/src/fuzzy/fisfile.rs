@@ -12,7 +12,7 @@
 //! that MATLAB ignores.
 
 use super::methods::MethodNames;
-use super::mf::{Mf, MAX_SET_POINTS};
+use super::mf::{arity, Mf, MAX_SET_POINTS};
 use super::system::{
     Aggregation, AndMethod, Defuzz, Fis, FisSpec, Implication, Kind, NoRuleFired, OrMethod,
     OutOfRange, Resolution, Rule, Term, Variable, MAX_RULES, MAX_TERMS, MAX_VARIABLES,
@@ -372,21 +372,9 @@ fn mf_type(ty: &str) -> String {
     .to_string()
 }
 
-/// The parameter count of a fixed-size type.
-fn fixed_count(ty: &str) -> Option<usize> {
-    Some(match ty {
-        "constant" => 1,
-        "gaussmf" | "sigmf" | "smf" | "zmf" | "ramp" | "rectangle" | "cosine" | "spike"
-        | "concave" => 2,
-        "trimf" | "gbellmf" => 3,
-        "trapmf" | "gauss2mf" | "dsigmf" | "psigmf" | "pimf" => 4,
-        _ => return None,
-    })
-}
-
 /// Old MATLAB files pad every parameter vector with zeros to the longest one's length.
 fn unpad(ty: &str, mut p: Vec<f64>) -> Vec<f64> {
-    if let Some(n) = fixed_count(ty) {
+    if let Some(n) = arity(ty) {
         if p.len() > n && p[n..].iter().all(|&x| x == 0.0) {
             p.truncate(n);
         }

@@ -769,7 +769,7 @@ pub(crate) fn root(
 }
 
 /// How many parameters a set of the fixed-size type `name` (lower case) takes.
-fn arity(name: &str) -> Option<usize> {
+pub(crate) fn arity(name: &str) -> Option<usize> {
     Some(match name {
         "constant" => 1,
         "gaussmf" | "sigmf" | "smf" | "zmf" | "ramp" | "rectangle" | "cosine" | "spike"
