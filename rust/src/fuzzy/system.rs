@@ -590,8 +590,7 @@ fn compile_rules(spec: &FisSpec, input_offset: &[usize]) -> CompiledRules {
 impl Fis {
     /// Validate `spec` and build the system. Errors name the offending item (variable,
     /// set, rule number — 1-based, as a file numbers them).
-    pub fn new(spec: FisSpec) -> Result<Fis> {
-        let mut spec = spec;
+    pub fn new(mut spec: FisSpec) -> Result<Fis> {
         check_system(&mut spec)?;
         let (input_offset, n_input_terms) = check_inputs(&spec)?;
         let (closed_form, kinks) = check_outputs(&spec)?;

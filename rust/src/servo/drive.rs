@@ -262,8 +262,8 @@ pub(crate) struct Watch<'a> {
 /// counting swings into `swings`; the number of steps taken. The loop also runs compiled
 /// for AVX2 where the CPU has it (wheels target baseline x86-64): the same arithmetic (no
 /// fused multiply-adds) in three-operand instructions, which drop the baseline build's
-/// register copies, a quarter of a single trapezoidal step's instructions. A
-/// `target_feature` reaches only the code inlined into it, so the loop is inlined.
+/// register copies (`docs/perf-history.md`). A `target_feature` reaches only the code
+/// inlined into it, so the loop is inlined.
 #[inline(never)]
 pub(crate) fn drive<T: Value, S: Step<T>>(
     method: &mut S,

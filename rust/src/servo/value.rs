@@ -288,9 +288,8 @@ impl<const L: usize> Value for Lanes<L> {
 }
 
 /// Σᵢ a[i]·x[i], the even and odd terms summed apart (each in index order, from 0.0)
-/// and then added: half the dependency chain of one running sum. (Started at the first
-/// terms instead, as [`matvec`] is, the paper PI run measured 1.25× slower:
-/// `benches/python/servo.py`.)
+/// and then added: half the dependency chain of one running sum. It starts at 0.0, not
+/// at its first terms as [`matvec`] does: that measured slower (`docs/perf-history.md`).
 #[inline(always)]
 pub fn dot<T: Value, const M: usize>(a: &[T; M], x: &[T; M]) -> T {
     let (mut even, mut odd) = (T::splat(0.0), T::splat(0.0));
