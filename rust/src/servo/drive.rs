@@ -1,6 +1,6 @@
 //! The one driver every method runs under: it reads the loop's inputs (the reference and
-//! the load) a step ahead, asks the method for a step, records, counts K_P's swings,
-//! checks for divergence and for cancellation. A method only steps its state.
+//! the load) a block of steps ahead, asks the method for a step, records, counts K_P's
+//! swings, checks for divergence and for cancellation. A method only steps its state.
 
 use super::gains::Swings;
 use super::record::{plan, Recorder, Want, FIELDS};
@@ -89,6 +89,9 @@ pub(crate) fn diverged(t: f64, theta: f64, bound: f64) -> Error {
 /// The most lanes a batch advances together.
 pub(crate) const MAX_LANES: usize = 8;
 
+/// Steps whose inputs the driver reads in one call.
+pub(crate) const BLOCK: usize = 32;
+
 /// Where the inputs come from: one reference per lane (or one shared by all), the
 /// transmission and the load step of each lane.
 pub(crate) struct Source<'a, T> {
@@ -133,22 +136,50 @@ impl<'a, T: Value> Source<'a, T> {
     }
 
     /// The inputs at `t` s.
-    #[inline(always)]
     pub(crate) fn read(&self, t: f64) -> Inputs<T> {
-        // One reference (a single run's is always shared: known when compiled) is called
-        // through the trait, out of line: inlined, its division and conversion lengthened
-        // the exact PI step's loop (1.03 ms against 0.85 ms a paper run).
-        let q: [T; 3] = match &self.paths {
-            _ if T::LANES == 1 || self.shared => self.eval(self.refs[0], t).map(T::splat),
-            Some(p) => leg_paths_at(p, t, self.rates),
-            None => {
-                let mut q = [[0.0; 3]; MAX_LANES];
-                for (ql, r) in q.iter_mut().zip(&self.refs) {
-                    *ql = self.eval(*r, t);
+        let zero = T::splat(0.0);
+        let mut out = [Inputs {
+            r: zero,
+            rd: zero,
+            rdd: zero,
+            load: zero,
+        }];
+        self.read_many(&[t], &mut out);
+        out[0]
+    }
+
+    /// The inputs at each of `ts` s (at most [`BLOCK`] times), into `out` (as long).
+    #[inline(always)]
+    pub(crate) fn read_many(&self, ts: &[f64], out: &mut [Inputs<T>]) {
+        let n = ts.len().min(BLOCK);
+        match &self.paths {
+            _ if T::LANES == 1 || self.shared => {
+                let mut q = [[0.0; 3]; BLOCK];
+                self.eval_many(self.refs[0], &ts[..n], &mut q[..n]);
+                for j in 0..n {
+                    out[j] = self.inputs(ts[j], q[j].map(T::splat));
                 }
-                [0, 1, 2].map(|i| T::from_fn(|l| q[l][i]))
             }
-        };
+            Some(p) => {
+                for j in 0..n {
+                    out[j] = self.inputs(ts[j], leg_paths_at(p, ts[j], self.rates));
+                }
+            }
+            None => {
+                let mut q = [[[0.0; 3]; BLOCK]; MAX_LANES];
+                for (ql, r) in q.iter_mut().zip(&self.refs) {
+                    self.eval_many(*r, &ts[..n], &mut ql[..n]);
+                }
+                for j in 0..n {
+                    out[j] = self.inputs(ts[j], [0, 1, 2].map(|i| T::from_fn(|l| q[l][j][i])));
+                }
+            }
+        }
+    }
+
+    /// The inputs at `t` s from the references' (q, q̇, q̈) there.
+    #[inline(always)]
+    fn inputs(&self, t: f64, q: [T; 3]) -> Inputs<T> {
         let load = if self.loaded {
             T::select(T::splat(t).lt(self.load_time), T::splat(0.0), self.load)
         } else {
@@ -162,12 +193,21 @@ impl<'a, T: Value> Source<'a, T> {
         }
     }
 
+    /// `r` at each of `ts` (at most [`BLOCK`]): (q, q̇, q̈), or q alone when the method
+    /// reads no rates. One call through the trait a block: the reference's own loop is
+    /// compiled with its `eval` inlined, and the step's loop holds its state in registers
+    /// instead of saving it around a call a step.
     #[inline(always)]
-    fn eval(&self, r: &dyn Reference, t: f64) -> [f64; 3] {
+    fn eval_many(&self, r: &dyn Reference, ts: &[f64], out: &mut [[f64; 3]]) {
         if self.rates {
-            r.eval(t)
+            r.eval_many(ts, out);
         } else {
-            [r.position(t), 0.0, 0.0]
+            let mut p = [0.0; BLOCK];
+            let n = ts.len().min(BLOCK);
+            r.position_many(&ts[..n], &mut p[..n]);
+            for (o, &q) in out.iter_mut().zip(&p[..n]) {
+                *o = [q, 0.0, 0.0];
+            }
         }
     }
 }
@@ -304,38 +344,47 @@ fn steps<T: Value, S: Step<T>>(
     watch: &Watch<'_>,
 ) -> Result<u64> {
     let mut k = 0u64;
-    let mut now = source.read(timeline.t0);
     let mut state = method.state();
     // Held here rather than behind `swings`, so the step keeps them in registers.
     let mut sw = *swings;
     // The next step at which the driver looks up from the loop (to record, or check).
     let mut due = 0u64;
+    let mut now = source.read(timeline.t0);
+    // A block's step times, and the inputs at their ends.
+    let (mut ts, mut tn, mut next) = ([0.0; BLOCK], [0.0; BLOCK], [now; BLOCK]);
     for seg in &timeline.segments {
         method.set_step(seg.h)?;
         // The step count as a float, counted (a 64-bit integer's conversion is long).
         let mut fi = 0.0;
-        for i in 0..seg.steps {
-            let t = seg.start + fi * seg.h;
-            fi += 1.0;
-            let tn = if seg.added {
-                t + seg.h
-            } else if i + 1 == seg.steps {
-                seg.end
-            } else {
-                seg.start + fi * seg.h
-            };
-            // The next inputs first, where few values are live: the call saves every
-            // live register around it.
-            let next = source.read(tn);
-            let s = method.step(&mut state, t, &now, Some(&next));
-            if s.updated {
-                sw.update(s.kp, t);
+        let mut i = 0;
+        while i < seg.steps {
+            let n = (seg.steps - i).min(BLOCK as u64) as usize;
+            for j in 0..n {
+                ts[j] = seg.start + fi * seg.h;
+                fi += 1.0;
+                tn[j] = if seg.added {
+                    ts[j] + seg.h
+                } else if i + j as u64 + 1 == seg.steps {
+                    seg.end
+                } else {
+                    seg.start + fi * seg.h
+                };
             }
-            if k == due {
-                due = look::<T, S>(&state, k, t, &s, rec, watch)?;
+            source.read_many(&tn[..n], &mut next[..n]);
+            for j in 0..n {
+                let t = ts[j];
+                let s = method.step(&mut state, t, &now, Some(&next[j]));
+                if s.updated {
+                    sw.update(s.kp, t);
+                }
+                if k == due {
+                    due = look(S::finite(&state), k, t, &s, rec, watch)?;
+                }
+                // A copy the step's loop keeps in registers.
+                now = next[j];
+                k += 1;
             }
-            now = next;
-            k += 1;
+            i += n as u64;
         }
     }
     let t = timeline.end();
@@ -343,7 +392,7 @@ fn steps<T: Value, S: Step<T>>(
     if s.updated {
         sw.update(s.kp, t);
     }
-    look::<T, S>(&state, k, t, &s, rec, watch)?;
+    look(S::finite(&state), k, t, &s, rec, watch)?;
     *swings = sw;
     Ok(k)
 }
@@ -352,15 +401,17 @@ fn steps<T: Value, S: Step<T>>(
 /// divergence and, now and then, for cancellation; the next step it must look at. Out of
 /// line: most steps do not come here.
 #[inline(never)]
-fn look<T: Value, S: Step<T>>(
-    state: &S::State,
+fn look<T: Value>(
+    finite: bool,
     k: u64,
     t: f64,
     s: &Signals<T>,
     rec: &mut Recorder<'_, T>,
     watch: &Watch<'_>,
 ) -> Result<u64> {
-    check::<T, S>(state, t, s.theta, watch)?;
+    if s.theta.beyond(watch.bound) || !finite {
+        return Err(failed(t, s.theta, watch.bound));
+    }
     if k & (CANCEL_CHECK - 1) == 0 && watch.cancel.cancelled() {
         return Err(Error::Interrupted);
     }
@@ -382,15 +433,57 @@ fn failed<T: Value>(t: f64, theta: T, bound: f64) -> Error {
     diverged(t, theta.lane(l), bound)
 }
 
-#[inline(always)]
-fn check<T: Value, S: Step<T>>(
-    state: &S::State,
-    t: f64,
-    theta: T,
-    watch: &Watch<'_>,
-) -> Result<()> {
-    if theta.beyond(watch.bound) || !S::finite(state) {
-        return Err(failed(t, theta, watch.bound));
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::servo::{config, joint_reference};
+    use crate::servo::config::Controller;
+    use crate::servo::reference::{QuinticMove, Sampled};
+    use crate::servo::value::Lanes;
+
+    /// The inputs a block read gives, bit for bit the references' own (q, q̇, q̈) times
+    /// the transmission, in every lane: one reference shared, the lanes' own tables, and
+    /// references of different kinds.
+    #[test]
+    fn a_block_read_is_each_references_own_value() {
+        let mut c = config(Controller::Pi);
+        c.transmission = 3.0;
+        let servo = Servo::new(&c).unwrap();
+        let servos = [&servo; 4];
+        let (leg1, leg3) = (joint_reference(1).unwrap(), joint_reference(3).unwrap());
+        let quintic = QuinticMove {
+            t0: 0.05,
+            duration: 0.2,
+            from: 1.0,
+            to: -4.0,
+            horizon: 0.3,
+        };
+        let t: Vec<f64> = (0..31).map(|i| i as f64 * 0.01).collect();
+        let q: Vec<f64> = t.iter().map(|t| t * t).collect();
+        let sampled = Sampled::new(t, q).unwrap();
+        let sets: [[&dyn Reference; 4]; 3] = [
+            [&leg3; 4],
+            [&leg1, &leg3, &leg3, &leg1],
+            [&leg1, &quintic, &sampled, &leg3],
+        ];
+        let ts: Vec<f64> = (0..BLOCK).map(|i| 0.013 * i as f64 - 0.01).collect();
+        for refs in &sets {
+            for rates in [true, false] {
+                let source = Source::<Lanes<4>>::new(&servos, refs, rates);
+                let mut out = [source.read(0.0); BLOCK];
+                source.read_many(&ts, &mut out);
+                for (j, &t) in ts.iter().enumerate() {
+                    for (l, r) in refs.iter().enumerate() {
+                        let want = if rates {
+                            r.eval(t)
+                        } else {
+                            [r.position(t), 0.0, 0.0]
+                        };
+                        let got = [out[j].r, out[j].rd, out[j].rdd].map(|v| v.lane(l));
+                        assert_eq!(got.map(f64::to_bits), want.map(|v| (3.0 * v).to_bits()));
+                    }
+                }
+            }
+        }
     }
-    Ok(())
 }

@@ -14,6 +14,19 @@ pub trait Reference: Sync {
     fn position(&self, t: f64) -> f64 {
         self.eval(t)[0]
     }
+    /// [`Reference::eval`] at each of `ts`, into `out` (as long): a run reads its
+    /// reference a block of steps at a time, one call a block.
+    fn eval_many(&self, ts: &[f64], out: &mut [[f64; 3]]) {
+        for (o, &t) in out.iter_mut().zip(ts) {
+            *o = self.eval(t);
+        }
+    }
+    /// [`Reference::position`] at each of `ts`, into `out` (as long).
+    fn position_many(&self, ts: &[f64], out: &mut [f64]) {
+        for (o, &t) in out.iter_mut().zip(ts) {
+            *o = self.position(t);
+        }
+    }
     /// Whether q̈ is the reference's own (false for one interpolated linearly, whose q̈ is
     /// zero): a run with acceleration feedforward needs it.
     fn knows_acceleration(&self) -> bool {
