@@ -243,24 +243,41 @@ fn cancel_keeps_completed_samples() {
 #[test]
 fn bad_input_is_named() {
     let s = Lag::new();
-    let unknown = Plan::new(
-        &s,
-        0,
-        vec![Perturbation {
-            parameter: "tua".into(),
-            distribution: Distribution::Uniform {
-                low: 0.0,
-                high: 1.0,
-            },
-            mode: Mode::Absolute,
-        }],
-    )
-    .unwrap_err();
+    let unknown = Plan::new(&s, 0, vec![absolute("tua", uniform01())]).unwrap_err();
     let msg = unknown.to_string();
     assert!(
         msg.contains("tua") && msg.contains("tau, slope, gain"),
         "{msg}"
     );
+    let twice = absolute("tau", uniform01());
+    assert!(Plan::new(&s, 0, vec![twice.clone(), twice]).is_err());
+    let p = plan(&s, 0);
+    assert!(run(&s, &p, &[3, 2], 1, &Never, &mut |_| true).is_err());
+    assert!(run(&s, &p, &[], 1, &Never, &mut |_| true)
+        .unwrap()
+        .samples
+        .is_empty());
+}
+
+fn uniform01() -> Distribution {
+    Distribution::Uniform {
+        low: 0.0,
+        high: 1.0,
+    }
+}
+
+fn absolute(parameter: &str, distribution: Distribution) -> Perturbation {
+    Perturbation {
+        parameter: parameter.into(),
+        distribution,
+        mode: Mode::Absolute,
+    }
+}
+
+#[test]
+fn a_bad_distribution_names_its_parameter() {
+    let s = Lag::new();
+    let nan = f64::NAN;
     for (d, what) in [
         (
             Distribution::Normal {
@@ -306,44 +323,13 @@ fn bad_input_is_named() {
             },
             "tau.weights",
         ),
-        (
-            Distribution::Normal {
-                mean: f64::NAN,
-                sd: 1.0,
-            },
-            "tau.mean",
-        ),
+        (Distribution::Normal { mean: nan, sd: 1.0 }, "tau.mean"),
     ] {
-        let e = Plan::new(
-            &s,
-            0,
-            vec![Perturbation {
-                parameter: "tau".into(),
-                distribution: d,
-                mode: Mode::Absolute,
-            }],
-        )
-        .unwrap_err();
-        match e {
+        match Plan::new(&s, 0, vec![absolute("tau", d)]).unwrap_err() {
             Error::InvalidParameter { name, .. } => assert_eq!(name, what),
             other => panic!("{other:?}"),
         }
     }
-    let twice = Perturbation {
-        parameter: "tau".into(),
-        distribution: Distribution::Uniform {
-            low: 0.0,
-            high: 1.0,
-        },
-        mode: Mode::Absolute,
-    };
-    assert!(Plan::new(&s, 0, vec![twice.clone(), twice]).is_err());
-    let p = plan(&s, 0);
-    assert!(run(&s, &p, &[3, 2], 1, &Never, &mut |_| true).is_err());
-    assert!(run(&s, &p, &[], 1, &Never, &mut |_| true)
-        .unwrap()
-        .samples
-        .is_empty());
 }
 
 #[test]
