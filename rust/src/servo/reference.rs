@@ -297,7 +297,7 @@ impl<F: Fn(f64) -> [f64; 3] + Sync> Reference for FnReference<F> {
 
 /// The paper's joint-space reference built inside Rust: one axis of the planner's
 /// motion, a 0 → `distance` quintic over [t0, t0 + duration], held before and after.
-/// Used by the sweep and the benches when no kinematics is needed.
+/// Used by the benches, and by Rust callers that need no kinematics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuinticMove {
     /// Start of the move, s.
@@ -323,15 +323,14 @@ impl Reference for QuinticMove {
         let g = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
         let inside = t > self.t0 && t < self.t0 + self.duration;
         let [h, v, a, _] = crate::planner::Profile::Quintic.eval(g);
-        if inside {
-            [
-                self.from + s * h,
-                s * v / self.duration,
-                s * a / (self.duration * self.duration),
-            ]
-        } else {
-            [self.from + s * h, 0.0, 0.0]
-        }
+        // Both rates computed and one chosen, not branched on: the loop of `eval_many`
+        // then runs without a branch a step.
+        let (v, a) = (
+            s * v / self.duration,
+            s * a / (self.duration * self.duration),
+        );
+        let held = |x: f64| if inside { x } else { 0.0 };
+        [self.from + s * h, held(v), held(a)]
     }
     fn start(&self) -> f64 {
         0.0
