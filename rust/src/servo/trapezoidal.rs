@@ -210,9 +210,8 @@ pub(crate) struct Trapezoidal<'a, T, const M: usize> {
     law: GainLaw<'a, T>,
     rate: ErrorRate<T>,
     opts: Options<T>,
-    /// Steps between fuzzy updates, and those left to the next.
+    /// Steps between fuzzy updates.
     every: usize,
-    countdown: usize,
     /// Half the fuzzy update interval, s.
     hf2: f64,
     /// The state at the start.
@@ -220,8 +219,8 @@ pub(crate) struct Trapezoidal<'a, T, const M: usize> {
 }
 
 /// What one step carries to the next: the loop's states X (balanced coordinates), the
-/// gains in use, the last controller output and the rate at the last update. A plain
-/// value the driver keeps in registers.
+/// gains in use, the last controller output, the rate at the last update and the steps
+/// left to the next. A plain value the driver keeps in registers.
 #[derive(Clone, Copy)]
 pub(crate) struct State<T, const M: usize> {
     xs: [T; M],
@@ -229,6 +228,7 @@ pub(crate) struct State<T, const M: usize> {
     ki: T,
     uprev: T,
     ec_prev: T,
+    countdown: usize,
 }
 
 /// The step's values at its start that the advance reads.
@@ -288,7 +288,6 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
             rate: ErrorRate::new(servos, hf),
             opts: options(servos),
             every: c.fuzzy_every,
-            countdown: 0,
             hf2: 0.5 * hf,
             initial: State {
                 xs: col(&|s, i| s.xs[i]),
@@ -296,6 +295,7 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
                 ki: T::from_fn(|l| lane(l).gains().ki),
                 uprev: v(&|s| s.u0),
                 ec_prev: T::splat(0.0),
+                countdown: 0,
             },
         };
         // The rate at the first update, for the midpoint's extrapolation: that update's
@@ -357,12 +357,12 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
         }
         let cex = dot(&self.ce, &x.xs);
         let e = cex + s_in;
-        let updated = self.law.fuzzy && self.countdown == 0;
+        let updated = self.law.fuzzy && x.countdown == 0;
         if updated {
             self.update_gains(x, e, theta, w, now);
         }
         if self.law.fuzzy {
-            self.countdown -= 1;
+            x.countdown -= 1;
         }
         let z = self.dz * x.xs[M - 1];
         let mut u = x.kp * e + if self.opts.inside { z } else { x.ki * z };
@@ -417,7 +417,7 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
             EcSource::Difference => (e, self.rate.difference(e)),
         };
         (x.kp, x.ki) = self.law.gains(eg, ecg);
-        self.countdown = self.every;
+        x.countdown = self.every;
     }
 
     /// X⁺ from X, the step's start and the next inputs.
