@@ -94,17 +94,20 @@ def test_signals_during_reproduce_end_cleanly(tmp_path: Path) -> None:
 def test_signals_during_a_sweep_keep_a_resumable_checkpoint(tmp_path: Path) -> None:
     rng = random.Random(24)
     stopped = 0
-    # Long enough (≈ 5 s) for a signal at a random moment of the first 3 s to land inside it.
     args = ["sweep", "--samples", "48", "--chunk-size", "4", "--seed", "5", "--no-plots", "--quiet", "--out", "o"]
     reference = tmp_path / "ref"
     reference.mkdir()
+    start = time.monotonic()
     done = subprocess.run([sys.executable, "-m", "prp3", *args], cwd=reference, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+    # Signals land in the first half of the uninterrupted run's time, however fast this
+    # machine runs the sweep (a few seconds).
+    within = 0.5 * (time.monotonic() - start)
     for k in range(ROUNDS // 3):
         sig = rng.choice([signal.SIGINT, signal.SIGTERM])
         cwd = tmp_path / f"s{k}"
         cwd.mkdir()
-        code, output = _interrupt(args, cwd, sig, rng.uniform(0.0, 3.0))
+        code, output = _interrupt(args, cwd, sig, rng.uniform(0.0, within))
         _clean(output)
         assert code in (0, STATUS[sig]), (k, sig, code, output)
         stopped += code != 0
