@@ -148,10 +148,11 @@ impl<'a, T: Value> Source<'a, T> {
         out[0]
     }
 
-    /// The inputs at each of `ts` s (at most [`BLOCK`] times), into `out` (as long).
+    /// The inputs at each of `ts` s (at most [`BLOCK`] times), into `out` (as long; the
+    /// shorter of the two is read).
     #[inline(always)]
     pub(crate) fn read_many(&self, ts: &[f64], out: &mut [Inputs<T>]) {
-        let n = ts.len().min(BLOCK);
+        let n = ts.len().min(out.len()).min(BLOCK);
         match &self.paths {
             _ if T::LANES == 1 || self.shared => {
                 let mut q = [[0.0; 3]; BLOCK];
