@@ -437,6 +437,7 @@ impl Surface {
             last_x: self.nx as i32 - 2,
             last_y: self.ny as i32 - 2,
             nx: self.nx,
+            row: self.nx * self.n_out,
             n_out: self.n_out,
             values: &self.values,
         }
@@ -605,6 +606,8 @@ pub(crate) struct Bilinear<'a> {
     last_x: i32,
     last_y: i32,
     nx: usize,
+    /// Values a row of nodes holds, nx · n_out.
+    row: usize,
     n_out: usize,
     values: &'a [f64],
 }
@@ -626,7 +629,8 @@ impl Bilinear<'_> {
         // SAFETY: 0 < u < n − 1 < MAX_SURFACE_SIDE (just checked; false for NaN), so u
         // truncates to a u32 exactly. (The checked cast costs a clamp on the chain.)
         let (ix, iy) = unsafe { (ux.to_int_unchecked::<u32>(), uy.to_int_unchecked::<u32>()) };
-        let b = (iy as usize * self.nx + ix as usize) * self.n_out;
+        // Two products side by side, not one after the other: this is on the step's chain.
+        let b = iy as usize * self.row + ix as usize * self.n_out;
         (b, ux - f64::from(ix), uy - f64::from(iy))
     }
 
@@ -643,7 +647,7 @@ impl Bilinear<'_> {
     #[inline(always)]
     fn lerp(&self, b: usize, k: usize, fx: f64, fy: f64) -> f64 {
         let (v, n) = (self.values, self.n_out);
-        let r = b + self.nx * n;
+        let r = b + self.row;
         // Every `b` here is a cell's (ix ≤ nx − 2, iy ≤ ny − 2: `cell`, `locate`) and
         // k < n, so the largest index r + n + k ≤ ((ny − 2)·nx + nx − 2)·n + nx·n + 2n − 1
         // = nx·ny·n − 1, below values.len() = nx·ny·n (a `Surface`'s invariant).

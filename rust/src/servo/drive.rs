@@ -350,9 +350,11 @@ fn steps<T: Value, S: Step<T>>(
     let mut sw = *swings;
     // The next step at which the driver looks up from the loop (to record, or check).
     let mut due = 0u64;
-    let mut now = source.read(timeline.t0);
-    // A block's step times, and the inputs at their ends.
-    let (mut ts, mut tn, mut next) = ([0.0; BLOCK], [0.0; BLOCK], [now; BLOCK]);
+    // A block's step times and the times of their ends; the inputs at the block's start
+    // and then at each step's end, read where they lie.
+    let (mut ts, mut tn) = ([0.0; BLOCK], [0.0; BLOCK]);
+    let mut inputs = [source.read(timeline.t0); BLOCK + 1];
+    let mut held = inputs[0];
     for seg in &timeline.segments {
         method.set_step(seg.h)?;
         // The step count as a float, counted (a 64-bit integer's conversion is long).
@@ -371,25 +373,30 @@ fn steps<T: Value, S: Step<T>>(
                     seg.start + fi * seg.h
                 };
             }
-            source.read_many(&tn[..n], &mut next[..n]);
+            source.read_many(&tn[..n], &mut inputs[1..=n]);
             for j in 0..n {
                 let t = ts[j];
-                let s = method.step(&mut state, t, &now, Some(&next[j]));
+                // One lane's inputs are copied (the loop keeps them in registers); a batch's
+                // do not fit there and are read where they lie.
+                let now = if T::LANES == 1 { &held } else { &inputs[j] };
+                let s = method.step(&mut state, t, now, Some(&inputs[j + 1]));
                 if s.updated {
                     sw.update(s.kp, t);
                 }
                 if k == due {
                     due = look(S::finite(&state), k, t, &s, rec, watch)?;
                 }
-                // A copy the step's loop keeps in registers.
-                now = next[j];
+                if T::LANES == 1 {
+                    held = inputs[j + 1];
+                }
                 k += 1;
             }
+            inputs[0] = inputs[n];
             i += n as u64;
         }
     }
     let t = timeline.end();
-    let s = method.step(&mut state, t, &now, None);
+    let s = method.step(&mut state, t, &inputs[0], None);
     if s.updated {
         sw.update(s.kp, t);
     }

@@ -337,6 +337,14 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
         (dth, dw)
     }
 
+    /// [`Self::measurement`] out of line: one lane's step, with this rarely used option
+    /// inline, measured 3 % slower with the option off (`c_peer`; a batch's lanes lose
+    /// their vector forms out of line, so they keep it inline).
+    #[inline(never)]
+    fn measurement_apart(&mut self, theta: T) -> (T, T) {
+        self.measurement(theta)
+    }
+
     /// The step's start: outputs, measurement, gains, controller output.
     #[inline(always)]
     fn start(&mut self, x: &mut State<T, M>, now: &Inputs<T>) -> (Start<T>, Signals<T>) {
@@ -344,7 +352,11 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
         let w = dot(&self.cw, &x.xs);
         let measured = self.opts.measured;
         let (dth, dw) = if measured {
-            self.measurement(theta)
+            if T::LANES == 1 {
+                self.measurement_apart(theta)
+            } else {
+                self.measurement(theta)
+            }
         } else {
             (T::splat(0.0), T::splat(0.0))
         };
