@@ -639,7 +639,7 @@ impl Bilinear<'_> {
     fn cell_clipped(&self, x: f64, y: f64) -> (usize, f64, f64) {
         let (ix, fx) = clip_locate(x, self.x0, self.inv_dx, self.umax_x, self.last_x);
         let (iy, fy) = clip_locate(y, self.y0, self.inv_dy, self.umax_y, self.last_y);
-        ((iy as usize * self.nx + ix as usize) * self.n_out, fx, fy)
+        (iy as usize * self.row + ix as usize * self.n_out, fx, fy)
     }
 
     /// Output `k` (< n_out) of the bilinear cell whose lower-left node value (output 0) is
@@ -688,7 +688,7 @@ impl Bilinear<'_> {
             base[l] = (iy as u32 * nx + ix as u32) * 2;
             (fx[l], fy[l]) = (f, g);
         }
-        let (v, row) = (self.values, 2 * self.nx);
+        let (v, row) = (self.values, self.row);
         let (mut a, mut b) = ([0.0; L], [0.0; L]);
         for l in 0..L {
             let c = base[l] as usize;

@@ -337,9 +337,8 @@ impl<'a, T: Value, const M: usize> Trapezoidal<'a, T, M> {
         (dth, dw)
     }
 
-    /// [`Self::measurement`] out of line: one lane's step, with this rarely used option
-    /// inline, measured 3 % slower with the option off (`c_peer`; a batch's lanes lose
-    /// their vector forms out of line, so they keep it inline).
+    /// [`Self::measurement`] out of line, for one lane: inline, it made the step 3 % slower
+    /// with the option off (`c_peer`). A batch keeps it inline, for its vector forms.
     #[inline(never)]
     fn measurement_apart(&mut self, theta: T) -> (T, T) {
         self.measurement(theta)
